@@ -5,12 +5,16 @@ from ndo_pin.certify import Certificate, certify
 from ndo_pin.errors import (
     GainError,
     InvalidInputError,
+    LogError,
+    LogNotFoundError,
     ModelError,
     ModelNotFoundError,
     NdoError,
     UnknownRobotError,
     UrdfError,
 )
+from ndo_pin.friction import JointFriction
+from ndo_pin.logs import JointLog
 from ndo_pin.models.arm3r import Arm3RParameters, arm3r_urdf
 from ndo_pin.models.loading import load_model
 from ndo_pin.observers.base import DisturbanceObserver
@@ -27,7 +31,11 @@ __all__ = [
     "DisturbanceObserver",
     "GainError",
     "InvalidInputError",
+    "JointFriction",
+    "JointLog",
     "LinearDisturbanceObserver",
+    "LogError",
+    "LogNotFoundError",
     "ModelError",
     "ModelNotFoundError",
     "MomentumObserver",

@@ -13,9 +13,9 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from ndo_pin.friction import JointFriction
 from ndo_pin.models.loading import load_model
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
-from ndo_pin.sim.friction import JointFriction
 from ndo_pin.sim.payload import Payload
 from ndo_pin.sim.plant import Plant
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 __all__ = [
     "GainError",
     "InvalidInputError",
+    "LogError",
+    "LogNotFoundError",
     "ModelError",
     "ModelNotFoundError",
     "NdoError",
@@ -39,6 +41,14 @@ class UrdfError(ModelError):
 
 class ModelNotFoundError(NdoError, FileNotFoundError):
     """A URDF path that does not exist."""
+
+
+class LogError(NdoError, ValueError):
+    """A joint log (arrays, a file, its columns or rows) that cannot be used as one."""
+
+
+class LogNotFoundError(NdoError, FileNotFoundError):
+    """A log file that does not exist."""
 
 
 class UnknownRobotError(NdoError, KeyError):

@@ -9,7 +9,7 @@ importing the package does not import matplotlib):
 * ``payload_sweep`` → ``[SweepRow]``; ``reproduce`` → ``ReproductionResult``.
 """
 
-from ndo_pin.sim.friction import JointFriction
+from ndo_pin.friction import JointFriction
 from ndo_pin.sim.metrics import RunMetrics, run_metrics
 from ndo_pin.sim.payload import Payload, with_payload
 from ndo_pin.sim.plant import Plant

@@ -40,7 +40,7 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.checks import finite_vector
 from ndo_pin.errors import InvalidInputError, ModelError
-from ndo_pin.sim.friction import JointFriction
+from ndo_pin.friction import JointFriction
 from ndo_pin.sim.payload import Payload, with_payload
 from ndo_pin.sim.ripple import CoggingRipple, SinusoidalRipple
 

@@ -47,7 +47,7 @@ from dataclasses import dataclass
 
 import pinocchio as pin
 
-from ndo_pin.sim.friction import JointFriction
+from ndo_pin.friction import JointFriction
 from ndo_pin.sim.payload import Payload
 from ndo_pin.sim.plant import Plant
 from ndo_pin.sim.reference import SinusoidalReference

@@ -1,0 +1,255 @@
+"""A robot's joint log: time stamps, positions, velocities, torques, optional ground truth."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from ndo_pin.errors import LogError
+from ndo_pin.logs.cleaning import CleaningReport, clean_rows
+from ndo_pin.logs.model_order import column_order, model_joint_names
+
+__all__ = ["JointLog"]
+
+_PER_JOINT = ("q", "dq", "tau", "f_ext", "f_dis")
+
+
+def _matrix(name: str, value: ArrayLike, n: int, width: int | None) -> np.ndarray:
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise LogError(f"expected {name} as numbers, got {type(value).__name__}") from None
+    if array.ndim == 1 and width == 1:
+        array = array[:, None]
+    if array.ndim != 2 or array.shape[0] != n or (width is not None and array.shape[1] != width):
+        shape = f"({n}, {width if width is not None else 'n'})"
+        raise LogError(f"expected {name} of shape {shape}, got shape {array.shape}")
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class JointLog:
+    """N samples of n joints, in the order of ``joint_names``; arrays are read-only.
+
+    Sample k is the state measured at t[k] and the torque commanded (or measured) at t[k],
+    held until t[k+1]: ``ndo_pin.estimate`` feeds the observer (q[k], dq[k]) with tau[k−1]
+    over dt = t[k] − t[k−1]. Build one with :meth:`from_arrays` or a reader
+    (``read_csv``, ``read_parquet``, ``read_bag``); the constructor only checks.
+
+    Attributes:
+        t: time stamps [s], (N,), strictly increasing, per-sample dt (no resampling).
+        q: joint positions [rad or m], (N, n): one per joint (Pinocchio's q when nq == nv;
+            ``ndo_pin.logs.configuration`` converts for continuous joints).
+        dq: joint velocities [rad/s], (N, n), or ``None`` when the log has none
+            (:meth:`with_velocity_from_positions` makes them).
+        tau: joint torques [N·m], (N, n).
+        joint_names: the n joint names, unique.
+        f_ext: optional true external joint torque J_fᵀ w [N·m], (N, n) (simulated logs).
+        f_dis: optional true disturbance of eq. (3) as the nominal model sees it [N·m], (N, n).
+        labels: optional per-sample label (e.g. ``"free"``, ``"payload"``), (N,) str.
+        start_ns: the absolute time of t = 0 [ns] (a bag's first stamp; 0 if unknown).
+        source: where the log came from (a file name or ``"arrays"``), for messages.
+        cleaning: what was dropped on the way in (``CleaningReport``).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray | None
+    tau: np.ndarray
+    joint_names: tuple[str, ...]
+    f_ext: np.ndarray | None = None
+    f_dis: np.ndarray | None = None
+    labels: np.ndarray | None = None
+    start_ns: int = 0
+    source: str = "arrays"
+    cleaning: CleaningReport = field(default_factory=CleaningReport)
+
+    def __post_init__(self) -> None:
+        names = tuple(str(name) for name in self.joint_names)
+        if len(set(names)) != len(names) or not names:
+            raise LogError(f"{self.source}: expected unique joint names, got {list(names)}")
+        try:
+            t = np.array(self.t, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise LogError(f"{self.source}: expected time stamps as numbers") from None
+        n = len(names)
+        if len(t) < 1:
+            raise LogError(f"{self.source}: expected at least one sample, got none")
+        if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):
+            raise LogError(f"{self.source}: expected finite, strictly increasing time stamps")
+        arrays: dict[str, Any] = {"t": t, "joint_names": names}
+        for name in _PER_JOINT:
+            value = getattr(self, name)
+            if value is None:
+                if name in ("q", "tau"):
+                    raise LogError(f"{self.source}: expected {name}, got None")
+                continue
+            array = _matrix(name, value, len(t), n)
+            bad = np.argwhere(~np.isfinite(array))
+            if bad.size:
+                row, col = bad[0]
+                raise LogError(
+                    f"{self.source}: expected finite {name}, got {array[row, col]} at row {row},"
+                    f" joint {names[col]!r}"
+                )
+            arrays[name] = array
+        if self.labels is not None:
+            labels = np.array(self.labels, dtype=str).reshape(-1)
+            if labels.shape != t.shape:
+                raise LogError(f"expected labels of shape ({len(t)},), got {labels.shape}")
+            arrays["labels"] = labels
+        arrays["start_ns"] = int(self.start_ns)
+        for name, value in arrays.items():
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False
+            object.__setattr__(self, name, value)
+
+    # -- constructors ------------------------------------------------------------------
+    @classmethod
+    def from_arrays(
+        cls,
+        t: ArrayLike,
+        q: ArrayLike,
+        tau: ArrayLike,
+        dq: ArrayLike | None = None,
+        joint_names: Sequence[str] | None = None,
+        *,
+        f_ext: ArrayLike | None = None,
+        f_dis: ArrayLike | None = None,
+        labels: ArrayLike | None = None,
+        start_ns: int = 0,
+        clean: bool = True,
+        source: str = "arrays",
+        malformed: int = 0,
+    ) -> JointLog:
+        """A log from arrays, with its bad rows dropped (``clean``) or refused.
+
+        Args:
+            t: time stamps [s], (N,).
+            q: positions, (N, n) (or (N,) for one joint).
+            tau: torques [N·m], (N, n).
+            dq: velocities [rad/s], (N, n), or ``None``.
+            joint_names: n names; ``joint_1`` … ``joint_n`` if omitted.
+            f_ext, f_dis, labels: optional ground truth (see the class attributes).
+            start_ns: the absolute time of t = 0 [ns].
+            clean: drop rows with NaN, absurd or non-increasing stamps and repeats, counted
+                in ``cleaning`` and announced by a ``LogCleaningWarning``
+                (``ndo_pin.logs.cleaning``); ``False`` refuses them instead.
+            source: a name for messages (the file the arrays came from).
+            malformed: rows a reader could not parse, to add to the report.
+
+        Raises:
+            LogError: inconsistent shapes, names that do not match the columns, no usable row,
+                or (``clean=False``) a row that breaks a rule.
+        """
+        try:
+            t = np.array(t, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise LogError(f"{source}: expected time stamps as numbers") from None
+        n = len(t)
+        q = _matrix("q", q, n, None if joint_names is None else len(joint_names))
+        width = q.shape[1]
+        names = (
+            tuple(f"joint_{i + 1}" for i in range(width))
+            if joint_names is None
+            else tuple(joint_names)
+        )
+        per_joint = {
+            "q": q,
+            "tau": _matrix("tau", tau, n, width),
+            "dq": None if dq is None else _matrix("dq", dq, n, width),
+            "f_ext": None if f_ext is None else _matrix("f_ext", f_ext, n, width),
+            "f_dis": None if f_dis is None else _matrix("f_dis", f_dis, n, width),
+        }
+        label_array = None if labels is None else np.array(labels, dtype=str).reshape(-1)
+        if label_array is not None and label_array.shape != t.shape:
+            raise LogError(f"expected labels of shape ({n},), got {label_array.shape}")
+        values = [a for a in per_joint.values() if a is not None]
+        keep, report = clean_rows(t, values, source=source, malformed=malformed, strict=not clean)
+        kept = {k: None if a is None else a[keep] for k, a in per_joint.items()}
+        return cls(
+            t=t[keep],
+            joint_names=names,
+            labels=None if label_array is None else label_array[keep],
+            start_ns=start_ns,
+            source=source,
+            cleaning=report,
+            **kept,
+        )
+
+    # -- views -------------------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self.t)
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return len(self.joint_names)
+
+    @property
+    def dt(self) -> np.ndarray:
+        """Per-sample intervals t[k] − t[k−1] [s], (N − 1,)."""
+        return np.diff(self.t)
+
+    @property
+    def duration(self) -> float:
+        """t[−1] − t[0] [s]."""
+        return float(self.t[-1] - self.t[0])
+
+    def rows(self, start: int | None = None, stop: int | None = None) -> JointLog:
+        """The samples start … stop − 1 (Python slice rules), same joints and report."""
+        window = slice(start, stop)
+        changes = {
+            name: getattr(self, name)[window]
+            for name in ("t", *_PER_JOINT, "labels")
+            if getattr(self, name) is not None
+        }
+        return replace(self, **changes)
+
+    def for_model(self, model: pin.Model, drop_extra: bool = False) -> JointLog:
+        """The log with its joints in the model's velocity order and names.
+
+        Args:
+            model: the Pinocchio model (1-DOF joints; locked joints are simply absent).
+            drop_extra: ignore the log's joints the model does not have (e.g. the fingers
+                of a Panda whose model locks them) instead of refusing them.
+
+        Raises:
+            LogError: the model has joints the log lacks, or the log has extra joints and
+                not ``drop_extra``; the message lists the missing and the extra names.
+        """
+        wanted = model_joint_names(model)
+        order = column_order(self.joint_names, wanted, drop_extra, self.source)
+        if tuple(order) == tuple(range(self.n)):
+            return self
+        changes = {
+            name: getattr(self, name)[:, order]
+            for name in _PER_JOINT
+            if getattr(self, name) is not None
+        }
+        return replace(self, joint_names=wanted, **changes)
+
+    def with_torque_from_current(self, current: ArrayLike, gains: ArrayLike) -> JointLog:
+        """The log with τ = K·i per joint, for arms that log motor currents.
+
+        Args:
+            current: motor currents [A], (N, n), in the log's joint order.
+            gains: torque constants times gear ratios K [N·m/A], a float or (n,).
+
+        Raises:
+            LogError: shapes that do not match the log, or non-finite values.
+        """
+        current = _matrix("current", current, len(self), self.n)
+        try:
+            gains = np.broadcast_to(np.array(gains, dtype=float), (self.n,))
+        except (TypeError, ValueError):
+            raise LogError(f"expected gains as a float or ({self.n},) [N·m/A]") from None
+        if not (np.all(np.isfinite(current)) and all(math.isfinite(g) for g in gains)):
+            raise LogError("expected finite currents and gains")
+        return replace(self, tau=current * gains)

@@ -1,0 +1,73 @@
+"""Matching a log's joints to a model's: names, order, and positions as Pinocchio's q."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ndo_pin.errors import LogError
+
+__all__ = ["column_order", "configuration", "model_joint_names"]
+
+
+def model_joint_names(model: pin.Model) -> tuple[str, ...]:
+    """The names of the model's joints that move, in velocity order (one per DOF).
+
+    Raises:
+        LogError: a joint with more than one DOF (free-flyer, spherical): a log holds one
+            position per joint, so such a model cannot be matched to it.
+    """
+    names = []
+    for index in range(1, model.njoints):
+        joint = model.joints[index]
+        if joint.nv == 0:
+            continue
+        if joint.nv != 1:
+            raise LogError(
+                f"expected 1-DOF joints to match a joint log, but joint {model.names[index]!r}"
+                f" ({joint.shortname()}) has nv = {joint.nv}"
+            )
+        names.append(model.names[index])
+    return tuple(names)
+
+
+def column_order(
+    log_names: tuple[str, ...], wanted: tuple[str, ...], drop_extra: bool, source: str
+) -> np.ndarray:
+    """Indices of ``wanted`` in ``log_names``.
+
+    Raises:
+        LogError: names the log lacks, or (unless ``drop_extra``) names only the log has;
+            the message lists both.
+    """
+    position = {name: i for i, name in enumerate(log_names)}
+    missing = [name for name in wanted if name not in position]
+    extra = [name for name in log_names if name not in set(wanted)]
+    if missing or (extra and not drop_extra):
+        hint = " (pass drop_extra=True to ignore the extra ones)" if extra and not missing else ""
+        raise LogError(
+            f"{source}: the log's joints do not match the model's: missing {missing},"
+            f" extra {extra}{hint}; model joints {list(wanted)}"
+        )
+    return np.array([position[name] for name in wanted], dtype=int)
+
+
+def configuration(model: pin.Model, positions: np.ndarray) -> np.ndarray:
+    """Pinocchio configurations (N, nq) from one position per joint (N, nv) [rad or m].
+
+    Revolute and prismatic joints take the position as it is; an unbounded (continuous)
+    revolute joint, whose configuration is (cos θ, sin θ), takes it from the angle θ.
+    """
+    positions = np.asarray(positions, dtype=float)
+    if model.nq == model.nv:
+        return positions
+    q = np.empty((len(positions), model.nq))
+    for index in range(1, model.njoints):
+        joint = model.joints[index]
+        iq, iv = joint.idx_q, joint.idx_v
+        if joint.nq == joint.nv:
+            q[:, iq : iq + joint.nq] = positions[:, iv : iv + joint.nv]
+        else:  # continuous: nq = 2, nv = 1
+            angle = positions[:, iv]
+            q[:, iq], q[:, iq + 1] = np.cos(angle), np.sin(angle)
+    return q
