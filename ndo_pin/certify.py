@@ -23,6 +23,7 @@ q̇ = 0; ``eq22_bound`` evaluates (22) for comparison only.
 from __future__ import annotations
 
 import itertools
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,7 +32,9 @@ from numpy.typing import ArrayLike
 from scipy.optimize import minimize
 from scipy.stats import qmc
 
+from ndo_pin.checks import finite_number, real_array
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.models.source import as_model
 from ndo_pin.observers.gains import gain_matrix, lower_triangular_ones
 
 __all__ = ["Certificate", "certify"]
@@ -124,7 +127,7 @@ def _bounds(model):
 
 
 def certify(
-    model: pin.Model,
+    model: pin.Model | str,
     gain: float | ArrayLike = 50.0,
     dq_max: ArrayLike = 1.0,
     *,
@@ -137,7 +140,7 @@ def certify(
     """Certify the NDO's error decay over |q̇ᵢ| ≤ dq_maxᵢ and q within the joint limits.
 
     Args:
-        model: nominal Pinocchio model.
+        model: nominal Pinocchio model, or anything :func:`ndo_pin.load_model` accepts.
         gain: the observer's gain: a scalar c (the paper's shape c·X) or an (nv, nv) matrix Y
             (its multiples are certified).
         dq_max: velocity bound per coordinate [rad/s], scalar or (nv,), > 0.
@@ -151,21 +154,30 @@ def certify(
         A :class:`Certificate`.
 
     Raises:
-        InvalidInputError: dq_max not positive / finite / of shape (nv,), or margin < 0.
+        InvalidInputError: dq_max not positive / finite / of shape (nv,), margin not a finite
+            number >= 0, or n_samples, n_refine, max_vertex_dof, seed not integers in range.
         GainError: the gain is invalid.
     """
+    model = as_model(model)
     nv = model.nv
-    dq_max = (
-        np.broadcast_to(np.asarray(dq_max, dtype=float), (nv,)).copy()
-        if np.ndim(dq_max) == 0
-        else np.asarray(dq_max, dtype=float)
-    )
+    dq_max = real_array("dq_max", dq_max)
+    if dq_max.ndim == 0:
+        dq_max = np.full(nv, float(dq_max))
     if dq_max.shape != (nv,) or not np.all(np.isfinite(dq_max)) or np.any(dq_max <= 0):
         raise InvalidInputError(
             f"expected dq_max as a positive finite scalar or shape ({nv},), got {dq_max!r}"
         )
-    if not np.isfinite(margin) or margin < 0:
+    margin = finite_number("margin", margin)
+    if margin < 0:
         raise InvalidInputError(f"expected a margin >= 0, got {margin!r}")
+    for name, value, low in (
+        ("n_samples", n_samples, 1),
+        ("n_refine", n_refine, 0),
+        ("max_vertex_dof", max_vertex_dof, 1),
+        ("seed", seed, 0),
+    ):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+            raise InvalidInputError(f"expected {name} as an integer >= {low}, got {value!r:.80}")
     shape, scale = _shape_and_scale(nv, gain)
     evaluator = _Evaluator(model, shape, dq_max, max_vertex_dof)
     lower, upper = _bounds(model)

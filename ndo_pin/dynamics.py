@@ -1,7 +1,9 @@
 """Nominal rigid-body terms of M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + f_dis, from Pinocchio.
 
-Plain functions of (model, q, dq); each takes an optional ``data`` to reuse (else it makes a
-fresh one). Shapes: q (nq,), dq (nv,); results (nv,) or (nv, nv).
+Plain functions of (model, q, dq); each takes an optional ``data`` of that model to reuse
+(else it makes a fresh one). ``model`` is anything :func:`ndo_pin.models.as_model` accepts.
+Shapes: q (nq,), dq (nv,); results (nv,) or (nv, nv). Bad input (another shape, complex,
+strings, NaN/inf, a Data of another model) raises :class:`~ndo_pin.errors.InvalidInputError`.
 """
 
 from __future__ import annotations
@@ -9,6 +11,9 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
+
+from ndo_pin.checks import finite_vector, model_data
+from ndo_pin.models.source import as_model
 
 __all__ = [
     "coriolis_matrix",
@@ -19,8 +24,11 @@ __all__ = [
 ]
 
 
-def _data(model: pin.Model, data: pin.Data | None) -> pin.Data:
-    return model.createData() if data is None else data
+def _inputs(model, data, q, dq=None):
+    model = as_model(model)
+    q = finite_vector("q", q, model.nq)
+    dq = None if dq is None else finite_vector("dq", dq, model.nv)
+    return model, model_data(model, data), q, dq
 
 
 def mass_matrix(model: pin.Model, q: ArrayLike, data: pin.Data | None = None) -> np.ndarray:
@@ -29,20 +37,22 @@ def mass_matrix(model: pin.Model, q: ArrayLike, data: pin.Data | None = None) ->
     Pinocchio's C++ CRBA fills the upper triangle only; its Python binding returns the full
     symmetric matrix, which the tests check.
     """
-    return pin.crba(model, _data(model, data), np.asarray(q, dtype=float))
+    model, data, q, _ = _inputs(model, data, q)
+    return pin.crba(model, data, q)
 
 
 def nonlinear_effects(
     model: pin.Model, q: ArrayLike, dq: ArrayLike, data: pin.Data | None = None
 ) -> np.ndarray:
     """C(q, q̇) q̇ + G(q) = RNEA(q, q̇, 0) [N·m], (nv,)."""
-    q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
-    return pin.nonLinearEffects(model, _data(model, data), q, dq)
+    model, data, q, dq = _inputs(model, data, q, dq)
+    return pin.nonLinearEffects(model, data, q, dq)
 
 
 def gravity(model: pin.Model, q: ArrayLike, data: pin.Data | None = None) -> np.ndarray:
     """G(q) = RNEA(q, 0, 0) [N·m], (nv,)."""
-    return pin.computeGeneralizedGravity(model, _data(model, data), np.asarray(q, dtype=float))
+    model, data, q, _ = _inputs(model, data, q)
+    return pin.computeGeneralizedGravity(model, data, q)
 
 
 def coriolis_matrix(
@@ -52,8 +62,8 @@ def coriolis_matrix(
 
     Units [N·m·s] for revolute joints. C is linear in q̇.
     """
-    q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
-    return pin.computeCoriolisMatrix(model, _data(model, data), q, dq)
+    model, data, q, dq = _inputs(model, data, q, dq)
+    return pin.computeCoriolisMatrix(model, data, q, dq)
 
 
 def mass_matrix_derivative(

@@ -28,10 +28,13 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ndo_pin.checks import finite_vector
+from ndo_pin.checks import finite_number, finite_vector, model_data
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.models.source import as_model
 
 __all__ = ["WrenchEstimate", "estimate_wrench"]
+
+_MAX_DAMPING = 1e100
 
 
 @dataclass(frozen=True)
@@ -73,6 +76,10 @@ class WrenchEstimate:
 
 
 def _frame_id(model: pin.Model, frame: str | int) -> int:
+    if isinstance(frame, bool | np.bool_):  # True would silently mean frame 1
+        raise InvalidInputError(f"expected a frame name or integer id, got {frame!r}")
+    if isinstance(frame, np.integer):
+        frame = int(frame)
     if isinstance(frame, str):
         if not model.existFrame(frame):
             names = [f.name for f in model.frames]
@@ -84,7 +91,7 @@ def _frame_id(model: pin.Model, frame: str | int) -> int:
 
 
 def estimate_wrench(
-    model: pin.Model,
+    model: pin.Model | str,
     q: ArrayLike,
     tau_ext: ArrayLike,
     frame: str | int = "tip",
@@ -97,7 +104,7 @@ def estimate_wrench(
     """Estimate the wrench at ``frame`` whose joint torque J_fᵀ w best matches ``tau_ext``.
 
     Args:
-        model: the (nominal) Pinocchio model.
+        model: the (nominal) Pinocchio model, or anything :func:`ndo_pin.load_model` accepts.
         q: configuration [rad], (nq,).
         tau_ext: joint torque attributed to the contact [N·m], (nv,), e.g. an observer's
             estimate of f_dis (sign of eq. 3: positive when it helps the motors).
@@ -106,7 +113,7 @@ def estimate_wrench(
         damping: λ ≥ 0 of the damped pseudo-inverse σ/(σ² + λ²) [m or 1]; 0 = plain.
         force_only: assume a pure force (no torque) at the frame: solves J_linᵀ f = τ_ext,
             which is what a 3-joint arm can determine.
-        data: optional Data of ``model`` to reuse.
+        data: optional Data of ``model`` to reuse (a Data of another model is refused).
 
     Returns:
         A :class:`WrenchEstimate`.
@@ -115,14 +122,22 @@ def estimate_wrench(
         InvalidInputError: unknown frame, wrong shapes, non-finite values, or bad rcond or
             damping.
     """
+    model = as_model(model)
     frame_id = _frame_id(model, frame)
     q = finite_vector("q", q, model.nq)
     tau_ext = finite_vector("tau_ext", tau_ext, model.nv)
-    if not (isinstance(rcond, int | float) and 0.0 <= rcond < 1.0):
+    rcond = finite_number("rcond", rcond)
+    if not 0.0 <= rcond < 1.0:
         raise InvalidInputError(f"expected rcond in [0, 1), got {rcond!r}")
-    if not (isinstance(damping, int | float) and math.isfinite(damping) and damping >= 0.0):
-        raise InvalidInputError(f"expected a finite damping >= 0, got {damping!r}")
-    data = model.createData() if data is None else data
+    damping = finite_number("damping", damping, "[m or 1]")
+    # λ² must stay finite next to σ², so λ is bounded far above any useful damping.
+    if not 0.0 <= damping <= _MAX_DAMPING:
+        raise InvalidInputError(
+            f"expected a finite damping >= 0 (at most {_MAX_DAMPING:g}), got {damping!r}"
+        )
+    if not isinstance(force_only, bool | np.bool_):
+        raise InvalidInputError(f"expected force_only as True or False, got {force_only!r:.80}")
+    data = model_data(model, data)
     jacobian = pin.computeFrameJacobian(model, data, q, frame_id, pin.LOCAL_WORLD_ALIGNED)
     rows = jacobian[:3] if force_only else jacobian
     u, sigma, vt = np.linalg.svd(rows.T, full_matrices=True)

@@ -16,7 +16,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from ndo_pin.checks import finite_number, real_array
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.models.source import as_model
 
 __all__ = ["DisturbanceObserver", "SampledObserver"]
 
@@ -44,12 +46,8 @@ class DisturbanceObserver(Protocol):
         ...
 
 
-def _vector(name: str, value: ArrayLike, size: int, copy: bool = False) -> np.ndarray:
-    try:
-        # A copy where the observer keeps the array: callers often mutate theirs in place.
-        array = np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"expected {name} as {size} numbers, got {value!r}") from None
+def _vector(name: str, value: ArrayLike, size: int, copy: bool = True) -> np.ndarray:
+    array = real_array(name, value, copy=copy, size=size)
     if array.shape != (size,):
         raise InvalidInputError(f"expected {name} of shape ({size},), got shape {array.shape}")
     return array
@@ -75,7 +73,8 @@ class SampledObserver:
     without a sample only primes the observer: it returns the current estimate.
     """
 
-    def __init__(self, model: pin.Model) -> None:
+    def __init__(self, model: pin.Model | str) -> None:
+        model = as_model(model)
         self._model = model
         self._data = model.createData()
         self._nq, self._nv = model.nq, model.nv
@@ -119,10 +118,27 @@ class SampledObserver:
         if q is not None:
             q, dq = _vector("q", q, self._nq), _vector("dq", dq, self._nv)
             _require_finite(q=q, dq=dq, estimate=f_hat)
-            q, dq = q.copy(), dq.copy()
+            self._require_usable(q, dq, "reset")
         _require_finite(estimate=f_hat)
         self._reset_state()
         self._f_hat, self._q, self._dq = f_hat.copy(), q, dq
+
+    def _usable(self, q: np.ndarray, dq: np.ndarray) -> bool:
+        """Whether M(q) and C(q, q̇) q̇ + G(q) are finite (one CRBA and one RNEA)."""
+        with np.errstate(all="ignore"):
+            mass = pin.crba(self._model, self._data, q)
+            bias = pin.nonLinearEffects(self._model, self._data, q, dq)
+            return bool(np.isfinite(mass.sum() + bias.sum()))
+
+    def _require_usable(self, q: np.ndarray, dq: np.ndarray, action: str) -> None:
+        # Only a sample that is stored is checked: a finite but absurd one (q = 1e200 on a
+        # prismatic finger) would otherwise make every later, good sample fail.
+        if not self._usable(q, dq):
+            raise InvalidInputError(
+                f"expected a sample with finite dynamics to {action}, got q = {q.tolist()},"
+                f" dq = {dq.tolist()}: M(q) or C(q, dq) dq + G(q) overflows; the state is"
+                " unchanged"
+            )
 
     def _reset_state(self) -> None:
         """Hook for subclasses with more state than the estimate and the last sample."""
@@ -142,24 +158,19 @@ class SampledObserver:
         Raises:
             InvalidInputError: wrong shape, non-finite value or dt ≤ 0; the state is unchanged.
         """
+        q, dq = _vector("q", q, self._nq), _vector("dq", dq, self._nv)
+        tau = _vector("tau", tau, self._nv, copy=False)
         try:
-            # Copies of q and dq, which the observer keeps: callers often mutate theirs.
-            q, dq = np.array(q, dtype=float), np.array(dq, dtype=float)
-            tau = np.asarray(tau, dtype=float)
-            shapes_ok = q.shape == self._q_shape and dq.shape == tau.shape == self._v_shape
-        except (TypeError, ValueError):
-            shapes_ok = False
-        if not shapes_ok:  # the slow path only names the culprit
-            q, dq = _vector("q", q, self._nq), _vector("dq", dq, self._nv)
-            tau = _vector("tau", tau, self._nv)
-        try:
-            dt = float(dt)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"expected dt as a number of seconds, got {dt!r}") from None
-        if not 0.0 < dt < math.inf:
+            dt = finite_number("dt", dt, "[s]")
+        except InvalidInputError as exc:
+            raise InvalidInputError(
+                f"expected dt as a number of seconds (a finite dt > 0 [s]): {exc}"
+            ) from None
+        if not dt > 0.0:
             raise InvalidInputError(f"expected a finite dt > 0 [s], got {dt!r}")
         if self._q is None:
             _require_finite(q=q, dq=dq, tau=tau)
+            self._require_usable(q, dq, "prime the observer")
             self._q, self._dq = q, dq
             return self._f_hat.copy()
         new = self._step(self._q, self._dq, q, dq, tau, dt)
@@ -168,6 +179,13 @@ class SampledObserver:
         # stored, so it is checked on its own. Unlike new·new, a sum does not overflow.
         if not math.isfinite(new.dot(self._ones_v) + q.dot(self._ones_q)):
             _require_finite(q=q, dq=dq, tau=tau)
+            if not self._usable(self._q, self._dq):
+                raise InvalidInputError(
+                    "the estimate became non-finite because the STORED previous sample"
+                    f" (q = {self._q.tolist()}, dq = {self._dq.tolist()}) gives non-finite"
+                    " dynamics, not because of this sample; the state is unchanged: call"
+                    " reset() (or reset(q, dq) with a valid sample) to drop it"
+                )
             raise InvalidInputError(
                 "the estimate became non-finite, so the sample was rejected and the state is"
                 f" unchanged (estimate {new.tolist()}); with method='explicit' this is the"

@@ -28,14 +28,16 @@ constant residual.
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ndo_pin.checks import finite_vector
-from ndo_pin.errors import GainError, InvalidInputError
+from ndo_pin.errors import InvalidInputError
 from ndo_pin.observers.base import SampledObserver
+from ndo_pin.observers.gains import positive_gain
 
 __all__ = ["NOMINALS", "LinearDisturbanceObserver"]
 
@@ -47,7 +49,7 @@ class LinearDisturbanceObserver(SampledObserver):
 
     Args:
         model: nominal Pinocchio model; the observer keeps a reference and its own Data.
-        bandwidth: ω, the Q-filter cut-off [rad/s], positive and finite.
+        bandwidth: ω, the Q-filter cut-off [rad/s], in (0, MAX_GAIN].
         order: n, the relative degree of Q: 1 or 2 (2 is the classical choice: no direct
             feedthrough of the differentiated velocity).
         nominal: ``"rigid_body"`` or ``"decoupled"`` (module docstring).
@@ -61,29 +63,28 @@ class LinearDisturbanceObserver(SampledObserver):
 
     def __init__(
         self,
-        model: pin.Model,
+        model: pin.Model | str,
         bandwidth: float = 45.0,
         order: int = 2,
         nominal: str = "rigid_body",
         q_ref: ArrayLike | None = None,
     ) -> None:
-        try:
-            omega = float(bandwidth)
-        except (TypeError, ValueError):
-            raise GainError(
-                f"expected a bandwidth [rad/s] as a number, got {bandwidth!r}"
-            ) from None
-        if not (math.isfinite(omega) and omega > 0.0):
-            raise GainError(f"expected a positive finite bandwidth [rad/s], got {bandwidth!r}")
-        if order not in (1, 2):
-            raise InvalidInputError(f"expected a Q-filter order of 1 or 2, got {order!r}")
-        if nominal not in NOMINALS:
-            raise InvalidInputError(f"expected nominal in {NOMINALS}, got {nominal!r}")
+        omega = positive_gain("bandwidth", bandwidth, "[rad/s]")
+        integral = isinstance(order, numbers.Integral) and not isinstance(order, bool)
+        if not integral or order not in (1, 2):
+            raise InvalidInputError(f"expected a Q-filter order of 1 or 2, got {order!r:.80}")
+        if not isinstance(nominal, str) or nominal not in NOMINALS:
+            raise InvalidInputError(f"expected nominal in {NOMINALS}, got {nominal!r:.80}")
         super().__init__(model)
+        model = self._model
         self._omega, self._order, self._nominal = omega, int(order), nominal
         if nominal == "decoupled":
             q_ref = pin.neutral(model) if q_ref is None else finite_vector("q_ref", q_ref, model.nq)
             self._inertia = np.diag(pin.crba(model, self._data, q_ref)).copy()
+            if not np.all(np.isfinite(self._inertia)):
+                raise InvalidInputError(
+                    f"expected q_ref with a finite mass matrix, got q_ref = {q_ref.tolist()}"
+                )
         self._stages = np.zeros((self._order, model.nv))
         self._pending: np.ndarray | None = None
         self._dt_cached, self._blend = -1.0, 0.0

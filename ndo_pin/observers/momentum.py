@@ -27,8 +27,6 @@ force/motion control", ICRA 2005.
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
@@ -36,6 +34,11 @@ from scipy.linalg import expm
 
 from ndo_pin.errors import GainError
 from ndo_pin.observers.base import SampledObserver
+from ndo_pin.observers.gains import (
+    min_symmetric_eigenvalue,
+    positive_gain,
+    real_gain_array,
+)
 
 __all__ = ["MomentumObserver", "momentum_gain"]
 
@@ -46,36 +49,21 @@ def momentum_gain(nv: int, gain: float | ArrayLike) -> np.ndarray:
     Args:
         nv: the model's number of velocity coordinates.
         gain: a positive float k (K = k·I), (nv,) positive entries (K diagonal), or an
-            (nv, nv) matrix with K + Kᵀ positive definite.
+            (nv, nv) matrix with K + Kᵀ positive definite; entries at most ``MAX_GAIN``.
 
     Raises:
         GainError: not finite, not positive (definite), or of the wrong shape.
     """
-    if isinstance(gain, numbers.Real) or np.ndim(gain) == 0:
-        try:
-            k = float(gain)
-        except (TypeError, ValueError):
-            raise GainError(
-                f"expected a positive float, ({nv},) or ({nv}, {nv}) gain, got {gain!r}"
-            ) from None
-        if not np.isfinite(k) or k <= 0.0:
-            raise GainError(f"expected a positive finite gain [1/s], got {k!r}")
-        matrix = k * np.eye(nv)
+    if np.ndim(gain) == 0 and not isinstance(gain, list | tuple):
+        matrix = positive_gain("gain", gain, "[1/s]") * np.eye(nv)
     else:
-        try:
-            array = np.array(gain, dtype=float)
-        except (TypeError, ValueError):
-            raise GainError(
-                f"expected a positive float, ({nv},) or ({nv}, {nv}) gain, got {gain!r}"
-            ) from None
+        array = real_gain_array("gain", gain)
         if array.shape not in ((nv,), (nv, nv)):
             raise GainError(
                 f"expected a gain of shape ({nv},) or ({nv}, {nv}), got shape {array.shape}"
             )
-        if not np.all(np.isfinite(array)):
-            raise GainError("expected a finite gain, got non-finite entries")
         matrix = np.diag(array) if array.ndim == 1 else array
-        smallest = np.linalg.eigvalsh(matrix + matrix.T)[0] / 2.0
+        smallest = min_symmetric_eigenvalue(matrix)
         if smallest <= 0.0:
             raise GainError(
                 "expected a positive definite gain K (K + Kᵀ ≻ 0), got smallest eigenvalue of"
@@ -98,12 +86,12 @@ class MomentumObserver(SampledObserver):
         >>> r = obs.update(q, dq, tau, dt)  # doctest: +SKIP
     """
 
-    def __init__(self, model: pin.Model, gain: float | ArrayLike = 45.0) -> None:
+    def __init__(self, model: pin.Model | str, gain: float | ArrayLike = 45.0) -> None:
         super().__init__(model)
-        self._gain = momentum_gain(model.nv, gain)
+        self._gain = momentum_gain(self._nv, gain)
         self._diagonal = bool(np.all(self._gain == np.diag(np.diag(self._gain))))
         self._dt_cached = -1.0
-        self._decay = np.eye(model.nv)
+        self._decay = np.eye(self._nv)
         # Terms (p, β) of the last sample seen by _step, keyed by the identity of its arrays:
         # the base class stores exactly those arrays once it accepts the sample, so a match
         # means they belong to the committed previous sample. Not observable state.

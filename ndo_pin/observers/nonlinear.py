@@ -44,7 +44,8 @@ class NonlinearDisturbanceObserver(SampledObserver):
     """Acceleration-free NDO with the paper's gain p(q̇) = c·X·q̇ or any p(q̇) = Y q̇.
 
     Args:
-        model: nominal Pinocchio model (nq may differ from nv); the observer keeps a
+        model: nominal Pinocchio model (nq may differ from nv), or anything
+            :func:`ndo_pin.load_model` accepts (a name or a URDF path); the observer keeps a
             reference and creates its own Data.
         gain: positive float c (Y = c·X, X the lower-triangular matrix of ones, eqs. 12–13),
             or an (nv, nv) matrix Y with Y + Yᵀ ≻ 0 [N·m·s/rad].
@@ -56,11 +57,13 @@ class NonlinearDisturbanceObserver(SampledObserver):
         >>> f_hat = obs.update(q, dq, tau, dt)  # doctest: +SKIP
     """
 
-    def __init__(self, model: pin.Model, gain: float | ArrayLike = 50.0, method: str = "momentum"):
-        if method not in METHODS:
+    def __init__(
+        self, model: pin.Model | str, gain: float | ArrayLike = 50.0, method: str = "momentum"
+    ):
+        if not isinstance(method, str) or method not in METHODS:
             raise InvalidInputError(f"expected method in {METHODS}, got {method!r}")
         super().__init__(model)
-        self._gain = gain_matrix(model.nv, gain)
+        self._gain = gain_matrix(self._nv, gain)
         self._method = method
         self._step = getattr(self, f"_step_{method}")
         self._dt_cached = -1.0
