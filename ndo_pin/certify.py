@@ -1,19 +1,24 @@
-"""Stability certificate of the NDO: the correct condition Y + Yᵀ − Ṁ(q, q̇) ≻ 0.
+"""Stability certificate of the NDO: the correct condition Y + Yᵀ − Ṁ(q, q̇) ≻ 0, and its rate.
 
 With z = Y⁻¹ e and V = zᵀ M(q) z, the error dynamics ė = −Y M⁻¹ e give
 V̇ = −zᵀ (Y + Yᵀ − Ṁ(q, q̇)) z (``math.md``; Ṁ = C + Cᵀ). For a gain shape Y₀ scaled by s,
 stability over an operating set holds when s > s* = sup λ_max(B⁻¹ Ṁ(q, q̇)), B = Y₀ + Y₀ᵀ, a
 generalized eigenvalue. For the paper's shape Y₀ = X, B = I + 𝟙𝟙ᵀ ≻ 0 for every nv.
 
-How the supremum is bounded:
+The decay rate is tight in the same sense: Y + Yᵀ − Ṁ ⪰ 2β M(q) gives V̇ ≤ −2βV, so
+‖z‖_M = √(zᵀ M z) decays at least as e^(−βt), with
+β = ½ inf λ_min(Y + Yᵀ − Ṁ(q, q̇), M(q)), a second generalized eigenvalue searched the same way.
 
-* q̇: Ṁ is linear in q̇ and λ_max is convex, so over the box |q̇ᵢ| ≤ dq_maxᵢ the maximum is at
-  a vertex; Ṁ(−q̇) = −Ṁ(q̇) halves them. Up to ``max_vertex_dof`` velocity coordinates every
-  vertex is evaluated (exact in q̇); beyond, the triangle inequality
-  λ_max(Σ q̇ᵢ Tᵢ) ≤ Σ dq_maxᵢ ‖Tᵢ‖₂ bounds it (sound, but more conservative).
+How the suprema are bounded (``ndo_pin.certificate``):
+
+* q̇: Ṁ is linear in q̇ and λ_max of the pencil is convex in it, so over the box
+  |q̇ᵢ| ≤ dq_maxᵢ the maximum is at a vertex. Up to ``max_vertex_dof`` velocity coordinates
+  every vertex is evaluated at the points that decide the result (exact in q̇); beyond, the
+  triangle inequality λ_max(Σ q̇ᵢ Tᵢ) ≤ Σ dq_maxᵢ ‖Tᵢ‖₂ bounds it (sound, more conservative).
 * q: a scrambled Sobol sample inside the joint limits, then local refinement (L-BFGS-B in
-  the tangent space) from the worst points, then a relative ``margin`` for what the search
-  can miss. The tests check on independent dense samples that nothing exceeds ``c_min``.
+  the tangent space, with the eigenvalue's gradient) from the worst points, then a relative
+  ``margin`` for what the search can miss. The tests check on independent dense samples that
+  nothing exceeds ``c_min`` and that no point decays slower than ``decay_rate``.
 
 The paper's own bound (22) rests on strict diagonal dominance of the matrix in (21), whose
 middle row has |−c| + |−c| = 2c, equal to its diagonal, so the argument fails even at
@@ -22,16 +27,15 @@ q̇ = 0; ``eq22_bound`` evaluates (22) for comparison only.
 
 from __future__ import annotations
 
-import itertools
 import numbers
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
-from scipy.optimize import minimize
 from scipy.stats import qmc
 
+from ndo_pin.certificate import VelocityBox, maximize, norm_bound
 from ndo_pin.checks import finite_number, real_array
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.models.source import as_model
@@ -49,18 +53,24 @@ class Certificate:
             the multiple of Y for a matrix gain), margin included [same unit as the gain].
         stable: whether the given gain exceeds ``c_min``.
         scale: the given gain's scale (c, or 1 for a matrix gain).
-        decay_rate: guaranteed exponential decay rate of ‖z‖ = ‖Y⁻¹ e‖ at the given gain
-            [1/s]; ‖e(t)‖ ≤ κ e^(−rate·t) ‖e(0)‖ with κ = cond(Y)·sqrt(m_max/m_min); 0.0 when
-            not stable.
+        decay_rate: guaranteed exponential decay rate β of the error in the norm
+            ‖z‖_M = √(zᵀ M(q) z), z = Y⁻¹ e, at the given gain, margin included [1/s]:
+            ‖z(t)‖_M(q(t)) ≤ e^(−β t) ‖z(0)‖_M(q(0)), hence ‖e(t)‖ ≤ κ e^(−β t) ‖e(0)‖ with
+            κ = cond(Y)·sqrt(m_max/m_min). β = ½ inf λ_min(Y + Yᵀ − Ṁ, M) over the search
+            with Ṁ and M inflated by the margin; 0.0 when not stable.
         c_found: largest value of λ_max(B⁻¹ Ṁ) actually attained at a searched point, a lower
             bound of the true threshold (the gap to ``c_min`` is the conservatism).
         worst_q: configuration of ``c_found`` [rad], (nq,).
-        worst_dq: velocity (a box vertex) of ``c_found`` [rad/s], (nv,).
+        worst_dq: velocity (a box vertex) of ``c_found`` [rad/s], (nv,); NaN on the
+            norm-bound path.
         margin: relative margin added to the search's supremum.
         exact_in_velocity: True when every box vertex was evaluated (False: norm bound).
-        mass_eigenvalue_bounds: (min, max) eigenvalue of M(q) over the search [kg·m²], with
-            the margin applied, used for ``decay_rate``.
-        n_configurations: number of configurations evaluated.
+        mass_eigenvalue_bounds: (min, max) eigenvalue of M(q) over the sample [kg·m²], with
+            the margin applied (for κ above).
+        n_configurations: number of configurations evaluated over the box.
+        rate_q: configuration of the slowest decay found [rad], (nq,); NaN when not stable.
+        rate_dq: its velocity (a box vertex) [rad/s], (nv,); NaN when not stable or on the
+            norm-bound path.
     """
 
     c_min: float
@@ -74,6 +84,8 @@ class Certificate:
     exact_in_velocity: bool
     mass_eigenvalue_bounds: tuple[float, float]
     n_configurations: int
+    rate_q: np.ndarray
+    rate_dq: np.ndarray
 
 
 def _shape_and_scale(nv: int, gain: float | ArrayLike) -> tuple[np.ndarray, float]:
@@ -81,43 +93,6 @@ def _shape_and_scale(nv: int, gain: float | ArrayLike) -> tuple[np.ndarray, floa
         gain_matrix(nv, gain)  # validates
         return lower_triangular_ones(nv), float(gain)
     return gain_matrix(nv, gain), 1.0
-
-
-class _Evaluator:
-    """λ_max(B⁻¹ Ṁ(q, ·)) over the velocity box at one q, for a fixed whitening W = B^(-1/2)."""
-
-    def __init__(self, model, shape, dq_max, max_vertex_dof):
-        self.model, self.data = model, model.createData()
-        eigenvalues, vectors = np.linalg.eigh(shape + shape.T)
-        self.whiten = vectors @ np.diag(eigenvalues**-0.5) @ vectors.T
-        self.b_min = float(eigenvalues[0])
-        self.dq_max = dq_max
-        nv = model.nv
-        self.exact = nv <= max_vertex_dof
-        if self.exact:
-            signs = np.array([(1.0, *s) for s in itertools.product((1.0, -1.0), repeat=nv - 1)])
-            self.vertices = signs * dq_max
-        self.unit = np.eye(nv)
-
-    def terms(self, q):
-        """Tᵢ = W Ṁ(q, eᵢ) W, (nv, nv, nv): Ṁ is linear in q̇."""
-        model, data = self.model, self.data
-        out = np.empty((model.nv, model.nv, model.nv))
-        for i in range(model.nv):
-            coriolis = pin.computeCoriolisMatrix(model, data, q, self.unit[i])
-            out[i] = self.whiten @ (coriolis + coriolis.T) @ self.whiten
-        return out
-
-    def value(self, q):
-        """(sup over the box of λ_max, the maximizing vertex or None)."""
-        terms = self.terms(q)
-        if not self.exact:
-            norms = np.linalg.norm(terms, ord=2, axis=(1, 2))
-            return float(norms @ self.dq_max), None
-        stacked = np.einsum("vi,ijk->vjk", self.vertices, terms)
-        top = np.linalg.eigvalsh(stacked)[:, -1]
-        best = int(np.argmax(top))
-        return float(top[best]), self.vertices[best]
 
 
 def _bounds(model):
@@ -179,53 +154,58 @@ def certify(
         if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
             raise InvalidInputError(f"expected {name} as an integer >= {low}, got {value!r:.80}")
     shape, scale = _shape_and_scale(nv, gain)
-    evaluator = _Evaluator(model, shape, dq_max, max_vertex_dof)
+    box = VelocityBox(model, dq_max, seed=seed)
     lower, upper = _bounds(model)
     sampler = qmc.Sobol(d=model.nq, scramble=True, seed=seed)
     points = lower + sampler.random_base2(int(np.ceil(np.log2(max(n_samples, 2))))) * (
         upper - lower
     )
     configurations = [pin.normalize(model, p) for p in points]
-    values = np.array([evaluator.value(q)[0] for q in configurations])
-    mass_eigs = [np.linalg.eigvalsh(pin.crba(model, evaluator.data, q)) for q in configurations]
-    best_value, best_q = float(values.max()), configurations[int(values.argmax())]
-    for index in np.argsort(values)[::-1][:n_refine]:
-        start = configurations[int(index)]
+    masses = np.array([pin.crba(model, box.data, q) for q in configurations])
+    terms = np.array([box.terms(q) for q in configurations])
+    exact = nv <= max_vertex_dof
+    b_matrix = shape + shape.T
 
-        def objective(delta, start=start):
-            return -evaluator.value(pin.integrate(model, start, delta))[0]
-
-        span = upper - lower
-        result = minimize(
-            objective,
-            np.zeros(nv),
-            method="L-BFGS-B",
-            bounds=[(-0.1 * s, 0.1 * s) for s in span[:nv]] if model.nq == nv else None,
-            options={"maxiter": 60},
+    def search(offset, metric, hint=None):
+        if not exact:
+            return norm_bound(box, configurations, masses, terms, offset, metric)
+        return maximize(
+            box,
+            configurations,
+            masses,
+            terms,
+            offset,
+            metric,
+            bounds=(lower, upper),
+            n_refine=n_refine,
+            hint=hint,
         )
-        candidate = pin.integrate(model, start, result.x)
-        if model.nq == nv:
-            candidate = np.clip(candidate, lower, upper)
-        value = evaluator.value(candidate)[0]
-        if value > best_value:
-            best_value, best_q = value, candidate
-    _, worst_dq = evaluator.value(best_q)
-    c_min = max(best_value, 0.0) * (1.0 + margin)
-    m_low = min(float(e[0]) for e in mass_eigs) / (1.0 + margin)
-    m_high = max(float(e[-1]) for e in mass_eigs) * (1.0 + margin)
+
+    threshold = search(None, b_matrix)
+    c_min = max(threshold.value, 0.0) * (1.0 + margin)
     stable = scale > c_min
-    # s·B − Ṁ ⪰ (s − c_min)·λ_min(B)·I, and V ≤ m_high‖z‖², so ‖z‖ decays at this rate.
-    rate = (scale - c_min) * evaluator.b_min / (2.0 * m_high) if stable else 0.0
+    nan_q, nan_v = np.full(model.nq, np.nan), np.full(nv, np.nan)
+    rate, rate_q, rate_dq, evaluated = 0.0, nan_q, nan_v, threshold.n_evaluated
+    if stable:
+        # λ_min(sB − (1+m)Ṁ, (1+m)M) = λ_min(sB/(1+m) − Ṁ, M): the margin covers both.
+        slowest = search(scale / (1.0 + margin) * b_matrix, None, threshold.sample_vertices)
+        rate, rate_q, rate_dq = max(-0.5 * slowest.value, 0.0), slowest.q, slowest.dq
+        evaluated += slowest.n_evaluated
+    mass_eigs = np.linalg.eigvalsh(masses)
+    m_low = float(mass_eigs[:, 0].min()) / (1.0 + margin)
+    m_high = float(mass_eigs[:, -1].max()) * (1.0 + margin)
     return Certificate(
         c_min=float(c_min),
         stable=bool(stable),
         scale=scale,
         decay_rate=float(rate),
-        c_found=best_value,
-        worst_q=np.asarray(best_q, dtype=float),
-        worst_dq=np.full(nv, np.nan) if worst_dq is None else np.asarray(worst_dq),
+        c_found=threshold.value,
+        worst_q=np.asarray(threshold.q, dtype=float),
+        worst_dq=np.asarray(threshold.dq, dtype=float),
         margin=float(margin),
-        exact_in_velocity=evaluator.exact,
+        exact_in_velocity=exact,
         mass_eigenvalue_bounds=(m_low, m_high),
-        n_configurations=len(configurations) + n_refine,
+        n_configurations=evaluated,
+        rate_q=np.asarray(rate_q, dtype=float),
+        rate_dq=np.asarray(rate_dq, dtype=float),
     )
