@@ -8,6 +8,7 @@ from __future__ import annotations
 
 __all__ = [
     "GainError",
+    "IdentificationError",
     "InvalidInputError",
     "LogError",
     "LogNotFoundError",
@@ -29,6 +30,10 @@ class InvalidInputError(NdoError, ValueError):
 
 class GainError(NdoError, ValueError):
     """An observer gain that is not positive, not finite, singular or of the wrong shape."""
+
+
+class IdentificationError(NdoError, RuntimeError):
+    """An identification's convex program could not be solved (infeasible or solver failure)."""
 
 
 class ModelError(NdoError, ValueError):

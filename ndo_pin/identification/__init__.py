@@ -1,0 +1,12 @@
+"""Identification of a robot's dynamics from free-motion logs (``identify``).
+
+Modules, one step each: ``regressor`` (τ = W θ), ``filtering`` (q̈ from zero-phase filtered
+q̇), ``excitation`` (base parameters, what the data could not tell), ``consistency`` (the
+physically consistent fit, one SDP), ``result`` (the result and its JSON file), ``identify``
+(the pipeline).
+"""
+
+from ndo_pin.identification.identify import identify
+from ndo_pin.identification.result import Identification, IdentificationReport
+
+__all__ = ["Identification", "IdentificationReport", "identify"]

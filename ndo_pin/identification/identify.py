@@ -1,0 +1,207 @@
+"""``identify``: inertial parameters, rotor inertia and friction from free-motion logs.
+
+The pipeline, for logs of a robot moving freely (no contact, no unknown load):
+
+1. ``filtering``: zero-phase low-pass of q̇, q̈ by its differentiation, edges trimmed;
+2. ``regressor``: τ = W(q, q̇, q̈) θ with θ = [10 per body | armature | viscous | Coulomb |
+   offset] (the terms asked for), stacked over all samples of all logs into the R factor
+   normal equations, chunk by chunk (``normal``: memory O(nv·p²), not O(N));
+3. ``excitation``: base parameters, condition number, unexcited parameters;
+4. ``consistency``: the physically consistent, regularised least squares (one SDP);
+5. the report: RMS torque error per joint on the fitting and held-out logs, identified and
+   nominal.
+
+Parameter scales s (which set what "near the URDF" means for the regularisation): for a
+body of nominal mass m (at least 0.1 kg) and a length ℓ = 0.1 m, s = m for the mass, m·ℓ for
+the first moments, m·ℓ² for the inertias; 0.1 kg·m² for an armature; 1 N·m·s/rad, 1 N·m and
+1 N·m for viscous, Coulomb and offset.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ndo_pin.errors import InvalidInputError
+from ndo_pin.friction import JointFriction
+from ndo_pin.identification.consistency import solve
+from ndo_pin.identification.excitation import excitation
+from ndo_pin.identification.filtering import filter_motion
+from ndo_pin.identification.normal import NormalEquations
+from ndo_pin.identification.regressor import (
+    Terms,
+    inertial_parameters,
+    parse_friction,
+    regressor,
+)
+from ndo_pin.identification.result import Identification, IdentificationReport, apply_parameters
+from ndo_pin.models.loading import load_model
+
+__all__ = ["identify", "log_arrays"]
+
+_LENGTH = 0.1  # [m], the characteristic body size of the parameter scales
+_CHUNK = 2000  # samples per QR update
+
+
+def log_arrays(log: Any, model: pin.Model) -> tuple[np.ndarray, ...]:
+    """(t, q, dq or None, tau) of a JointLog-like object, in the model's joint order.
+
+    Raises:
+        InvalidInputError: missing fields or shapes that do not fit the model.
+    """
+    if hasattr(log, "for_model"):
+        log = log.for_model(model)
+    try:
+        t, q, dq, tau = log.t, log.q, log.dq, log.tau
+    except AttributeError:
+        raise InvalidInputError(
+            f"expected a JointLog (t, q, dq, tau), got {type(log).__name__}"
+        ) from None
+    t, q, tau = (np.asarray(x, dtype=float) for x in (t, q, tau))
+    dq = None if dq is None else np.asarray(dq, dtype=float)
+    n = len(t)
+    shapes = {"q": (q, model.nq), "tau": (tau, model.nv)}
+    if dq is not None:
+        shapes["dq"] = (dq, model.nv)
+    for name, (array, width) in shapes.items():
+        if array.shape != (n, width):
+            raise InvalidInputError(
+                f"expected log.{name} of shape ({n}, {width}) for this model, got {array.shape}"
+            )
+    return t, q, dq, tau
+
+
+def _scales(model: pin.Model, terms: Terms) -> np.ndarray:
+    parts = []
+    if terms.inertia:
+        unit = np.array([1.0, *[_LENGTH] * 3, *[_LENGTH**2] * 6])
+        for i in range(1, model.njoints):
+            parts.append(max(model.inertias[i].mass, 0.1) * unit)
+    groups = {"armature": 0.1, "viscous": 1.0, "coulomb": 1.0, "offset": 1.0}
+    for group in (["armature"] if terms.armature else []) + list(terms.friction):
+        parts.append(np.full(model.nv, groups[group]))
+    return np.concatenate(parts)
+
+
+def _prior(model: pin.Model, terms: Terms) -> np.ndarray:
+    parts = [inertial_parameters(model)] if terms.inertia else []
+    if terms.armature:
+        parts.append(np.asarray(model.armature, dtype=float))
+    parts += [np.zeros(model.nv) for _ in terms.friction]
+    return np.concatenate(parts)
+
+
+def _equations(model, data, terms, logs, scale, cutoff, stride) -> NormalEquations:
+    """The normal equations of all logs: y = τ − τ_known against W."""
+    equations = NormalEquations(model.nv, scale)
+    for log in logs:
+        t, q, dq, tau = log_arrays(log, model)
+        motion = filter_motion(t, q, dq, tau, cutoff=cutoff, stride=stride)
+        for start in range(0, len(motion.t), _CHUNK):
+            part = slice(start, start + _CHUNK)
+            W, known = regressor(model, data, terms, motion.q[part], motion.dq[part], motion.ddq[part])
+            equations.add(W, motion.tau[part].reshape(-1) - known)
+    return equations
+
+
+def _floats(values: np.ndarray) -> tuple[float, ...]:
+    return tuple(float(x) for x in values)
+
+
+def identify(
+    model: pin.Model | str,
+    logs: Any | Sequence[Any],
+    *,
+    friction: str | None = "coulomb_viscous_offset",
+    armature: bool = True,
+    inertia: bool = True,
+    validate: Sequence[Any] = (),
+    velocity_scale: float = 0.01,
+    cutoff: float = 10.0,
+    regularization: float = 1e-4,
+    stride: int = 1,
+) -> Identification:
+    """Identify a robot's dynamics from logs of free motion.
+
+    Args:
+        model: the nominal model (a ``pinocchio.Model``, a name or a URDF path); not modified.
+        logs: one JointLog (t, q, dq, tau, joint_names) or several, with no contact.
+        friction: the friction terms to identify, joined by '_' from "viscous", "coulomb"
+            (smooth, tanh(q̇/v_s)) and "offset"; None for none.
+        armature: identify a rotor inertia per joint (else the model's armature is kept).
+        inertia: identify the 10 parameters of every body (else the model's are kept).
+        validate: held-out logs, reported but not fitted.
+        velocity_scale: v_s of the Coulomb term [rad/s].
+        cutoff: the zero-phase Butterworth cut-off of q̇ [Hz] (``filtering``).
+        regularization: ρ [N·m²] toward the nominal parameters (``consistency``).
+        stride: keep every stride-th sample after filtering (faster fits of long logs).
+
+    Returns:
+        An :class:`Identification`.
+
+    Raises:
+        InvalidInputError: no logs, logs that do not fit the model, unknown friction terms.
+        IdentificationError: the convex program failed.
+    """
+    robot = str(model) if isinstance(model, str) else None
+    model = load_model(model)
+    logs = [logs] if hasattr(logs, "tau") else list(logs)
+    if not logs:
+        raise InvalidInputError("expected at least one free-motion log, got none")
+    if not (np.isfinite(regularization) and regularization >= 0.0):
+        raise InvalidInputError(f"expected regularization >= 0 [N·m²], got {regularization!r}")
+    terms = Terms(inertia, armature, parse_friction(friction), velocity_scale)
+    if terms.size(model) == 0:
+        raise InvalidInputError("expected something to identify: inertia, armature or friction")
+    validate = [validate] if hasattr(validate, "tau") else list(validate)
+    data = model.createData()
+    p = terms.size(model)
+    scale, prior = _scales(model, terms), _prior(model, terms)
+    fitting = _equations(model, data, terms, logs, scale, cutoff, stride)
+    R, z = fitting.factor()
+    nb = model.njoints - 1 if inertia else 0
+    first = 10 * nb
+    nonnegative = [i for i, name in enumerate(terms.names(model)) if name.split(".")[0]
+                   in ("armature", "viscous", "coulomb")]
+    theta = solve(R, z, fitting.rows, prior, scale, regularization, nb, np.array(nonnegative))
+    found = excitation(R, scale, fitting.rows, regularization)
+    names = terms.names(model)
+
+    groups = {g: theta[first + k * model.nv : first + (k + 1) * model.nv]
+              for k, g in enumerate((["armature"] if armature else []) + list(terms.friction))}
+    identified = apply_parameters(
+        model, theta[:first] if inertia else None, groups.get("armature")
+    )
+    zeros = np.zeros(model.nv)
+    friction_model = None
+    if terms.friction:
+        friction_model = JointFriction(
+            coulomb=groups.get("coulomb", zeros),
+            viscous=groups.get("viscous", zeros),
+            offset=groups.get("offset", zeros),
+            velocity_scale=velocity_scale,
+        )
+    held, held_nominal = None, None
+    if validate:
+        checking = _equations(model, data, terms, validate, scale, cutoff, stride)
+        held, held_nominal = _floats(checking.rms(theta)), _floats(checking.rms(prior))
+    report = IdentificationReport(
+        joint_names=tuple(model.names[1:]),
+        rms_fit=_floats(fitting.rms(theta)),
+        rms_fit_nominal=_floats(fitting.rms(prior)),
+        rms_validate=held,
+        rms_validate_nominal=held_nominal,
+        condition_number=found.condition_number,
+        rank=found.rank,
+        parameters=p,
+        base_parameters=tuple(names[i] for i in found.base),
+        unexcited=tuple(names[i] for i in found.unexcited),
+        samples=fitting.samples,
+        filter=f"Butterworth order 4, {cutoff:g} Hz, zero-phase (sosfiltfilt) on dq; tau unfiltered",
+        velocity_scale=float(velocity_scale),
+        regularization=float(regularization),
+    )
+    return Identification(identified, friction_model, report, names, theta, robot)

@@ -1,0 +1,55 @@
+"""Seeded free-motion logs of the true Panda, made by inverse dynamics on a multi-sine.
+
+Stand-in until the closed-loop engine simulates the Panda with a true plant: the joint
+path is a sum of sines (exact q, q̇, q̈), the motor torque is the true robot's inverse
+dynamics plus its friction and any external joint torque, and the log is degraded as a
+driver would: velocity noise, torque noise, encoder quantisation.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pinocchio as pin
+
+MID = np.array([0.0, -0.3, 0.0, -1.9, 0.0, 1.7, 0.8])
+
+
+def multisine(t, seed, base=0.2, harmonics=5, amplitude=0.3):
+    """q, q̇, q̈ of Σ_l (A/l) sin(2π l f0 t + φ_jl) around MID, (N, 7) each."""
+    rng = np.random.default_rng(seed)
+    phase = rng.uniform(0, 2 * np.pi, (harmonics, 7))
+    gain = rng.uniform(0.5, 1.0, (harmonics, 7)) * amplitude
+    q, dq, ddq = np.tile(MID, (len(t), 1)), np.zeros((len(t), 7)), np.zeros((len(t), 7))
+    for l in range(1, harmonics + 1):
+        w = 2 * np.pi * base * l
+        arg = w * t[:, None] + phase[l - 1]
+        a = gain[l - 1] / l
+        q += a * np.sin(arg)
+        dq += a * w * np.cos(arg)
+        ddq -= a * w**2 * np.sin(arg)
+    return q, dq, ddq
+
+
+def record(true, friction, duration, seed, *, rate=1000.0, tau_ext=None, dq_noise=2e-3,
+           tau_noise=0.05, quantum=1e-5, names=None):
+    """A degraded log of the true robot on a multi-sine; tau_ext(t, q) (nv,) optional."""
+    rng = np.random.default_rng(seed + 1000)
+    t = np.arange(round(duration * rate)) / rate
+    q, dq, ddq = multisine(t, seed)
+    data = true.createData()
+    tau = np.array([pin.rnea(true, data, q[k], dq[k], ddq[k]) for k in range(len(t))])
+    tau += friction.torque(dq)
+    f_ext = np.zeros_like(tau)
+    if tau_ext is not None:
+        f_ext = np.array([tau_ext(t[k], q[k]) for k in range(len(t))])
+        tau -= f_ext
+    return SimpleNamespace(
+        t=t,
+        q=np.round(q / quantum) * quantum,
+        dq=dq + dq_noise * rng.standard_normal(dq.shape),
+        tau=tau + tau_noise * rng.standard_normal(tau.shape),
+        joint_names=list(true.names)[1:] if names is None else names,
+        f_ext=f_ext,
+    )

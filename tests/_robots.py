@@ -1,0 +1,50 @@
+"""Test robots: the fingerless Panda, and a "true" Panda that differs from it by stated amounts.
+
+The true robot (seeded) differs from the nominal URDF per body by: mass × (1 + δ_m),
+δ_m ~ U(−15 %, +15 %); centre of mass moved by U(−2, 2) cm per axis; rotational inertia
+about the centre of mass × (1 + δ_I), δ_I ~ U(−20 %, +20 %); per joint a rotor inertia
+(armature) U(0.05, 0.3) kg·m², Coulomb friction U(0.5, 2) N·m with v_s = 0.01 rad/s, viscous
+U(0.2, 1) N·m·s/rad and an offset U(−0.3, 0.3) N·m.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import pinocchio as pin
+
+import ndo_pin
+from ndo_pin.friction import JointFriction
+
+VELOCITY_SCALE = 0.01
+
+
+@lru_cache(maxsize=1)
+def panda() -> pin.Model:
+    """The Panda with its fingers locked, nv = 7."""
+    full = ndo_pin.load_model("panda")
+    fingers = [full.getJointId(n) for n in ("panda_finger_joint1", "panda_finger_joint2")]
+    return pin.buildReducedModel(full, fingers, pin.neutral(full))
+
+
+def true_panda(seed: int = 7) -> tuple[pin.Model, JointFriction]:
+    """The "true" robot and its friction (module docstring)."""
+    rng = np.random.default_rng(seed)
+    nominal = panda()
+    true = pin.Model(nominal)
+    for i in range(1, true.njoints):
+        body = nominal.inertias[i]
+        mass = body.mass * (1.0 + rng.uniform(-0.15, 0.15))
+        com = body.lever + rng.uniform(-0.02, 0.02, 3)
+        rotational = body.inertia * (1.0 + rng.uniform(-0.2, 0.2))
+        true.inertias[i] = pin.Inertia(mass, com, rotational)
+    nv = true.nv
+    true.armature = rng.uniform(0.05, 0.3, nv)
+    friction = JointFriction(
+        coulomb=rng.uniform(0.5, 2.0, nv),
+        viscous=rng.uniform(0.2, 1.0, nv),
+        offset=rng.uniform(-0.3, 0.3, nv),
+        velocity_scale=VELOCITY_SCALE,
+    )
+    return true, friction
