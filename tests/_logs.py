@@ -8,10 +8,10 @@ driver would: velocity noise, torque noise, encoder quantisation.
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
 import pinocchio as pin
+
+import ndo_pin
 
 MID = np.array([0.0, -0.3, 0.0, -1.9, 0.0, 1.7, 0.8])
 
@@ -45,11 +45,11 @@ def record(true, friction, duration, seed, *, rate=1000.0, tau_ext=None, dq_nois
     if tau_ext is not None:
         f_ext = np.array([tau_ext(t[k], q[k]) for k in range(len(t))])
         tau -= f_ext
-    return SimpleNamespace(
-        t=t,
-        q=np.round(q / quantum) * quantum,
+    return ndo_pin.JointLog.from_arrays(
+        t,
+        np.round(q / quantum) * quantum,
+        tau + tau_noise * rng.standard_normal(tau.shape),
         dq=dq + dq_noise * rng.standard_normal(dq.shape),
-        tau=tau + tau_noise * rng.standard_normal(tau.shape),
         joint_names=list(true.names)[1:] if names is None else names,
         f_ext=f_ext,
     )

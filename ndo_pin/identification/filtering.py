@@ -37,7 +37,7 @@ class FilteredMotion(NamedTuple):
     Attributes:
         index: indices of the kept samples in the log, (n,).
         t: time [s], (n,).
-        q: configuration, unfiltered [rad], (n, nq).
+        q: positions, one per joint, unfiltered [rad], (n, nv).
         dq: filtered velocity [rad/s], (n, nv).
         ddq: acceleration of the filtered velocity [rad/s²], (n, nv).
         tau: motor torque, filtered if asked [N·m], (n, nv).
@@ -72,9 +72,8 @@ def filter_motion(
 
     Args:
         t: time stamps, strictly increasing [s], (N,).
-        q: configurations [rad], (N, nq).
-        dq: velocities [rad/s], (N, nv); ``None`` to differentiate the filtered positions
-            (then nq must equal nv).
+        q: positions, one per joint [rad], (N, nv) (a JointLog's ``q``).
+        dq: velocities [rad/s], (N, nv); ``None`` to differentiate the filtered positions.
         tau: motor torques [N·m], (N, nv).
         cutoff: the low-pass cut-off [Hz], below the Nyquist frequency.
         order: Butterworth order (applied twice by the zero-phase pass).
@@ -104,10 +103,6 @@ def filter_motion(
             f" rate {rate:.4g} Hz), got {cutoff!r}"
         )
     if dq is None:
-        if q.shape[1] != tau.shape[1]:
-            raise InvalidInputError(
-                f"expected velocities for a model with nq != nv ({q.shape[1]} != {tau.shape[1]})"
-            )
         velocity = np.gradient(_lowpass(q, cutoff, rate, order), t, axis=0)
     else:
         velocity = _lowpass(np.asarray(dq, dtype=float), cutoff, rate, order)

@@ -20,8 +20,6 @@ the first moments, m·ℓ² for the inertias; 0.1 kg·m² for an armature; 1 N·
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
-
 import numpy as np
 import pinocchio as pin
 
@@ -38,6 +36,7 @@ from ndo_pin.identification.regressor import (
     regressor,
 )
 from ndo_pin.identification.result import Identification, IdentificationReport, apply_parameters
+from ndo_pin.logs import JointLog, configuration
 from ndo_pin.models.loading import load_model
 
 __all__ = ["identify", "log_arrays"]
@@ -46,32 +45,19 @@ _LENGTH = 0.1  # [m], the characteristic body size of the parameter scales
 _CHUNK = 2000  # samples per QR update
 
 
-def log_arrays(log: Any, model: pin.Model) -> tuple[np.ndarray, ...]:
-    """(t, q, dq or None, tau) of a JointLog-like object, in the model's joint order.
+def log_arrays(log: JointLog, model: pin.Model) -> tuple[np.ndarray, ...]:
+    """(t, positions, dq or None, tau) of a JointLog, in the model's joint order.
+
+    Positions are one per joint, (N, nv) (``ndo_pin.logs.configuration`` makes Pinocchio's q).
 
     Raises:
-        InvalidInputError: missing fields or shapes that do not fit the model.
+        InvalidInputError: not a JointLog.
+        LogError: joints that do not match the model's.
     """
-    if hasattr(log, "for_model"):
-        log = log.for_model(model)
-    try:
-        t, q, dq, tau = log.t, log.q, log.dq, log.tau
-    except AttributeError:
-        raise InvalidInputError(
-            f"expected a JointLog (t, q, dq, tau), got {type(log).__name__}"
-        ) from None
-    t, q, tau = (np.asarray(x, dtype=float) for x in (t, q, tau))
-    dq = None if dq is None else np.asarray(dq, dtype=float)
-    n = len(t)
-    shapes = {"q": (q, model.nq), "tau": (tau, model.nv)}
-    if dq is not None:
-        shapes["dq"] = (dq, model.nv)
-    for name, (array, width) in shapes.items():
-        if array.shape != (n, width):
-            raise InvalidInputError(
-                f"expected log.{name} of shape ({n}, {width}) for this model, got {array.shape}"
-            )
-    return t, q, dq, tau
+    if not isinstance(log, JointLog):
+        raise InvalidInputError(f"expected a JointLog, got {type(log).__name__}")
+    log = log.for_model(model)
+    return log.t, log.q, log.dq, log.tau
 
 
 def _scales(model: pin.Model, terms: Terms) -> np.ndarray:
@@ -102,7 +88,8 @@ def _equations(model, data, terms, logs, scale, cutoff, stride) -> NormalEquatio
         motion = filter_motion(t, q, dq, tau, cutoff=cutoff, stride=stride)
         for start in range(0, len(motion.t), _CHUNK):
             part = slice(start, start + _CHUNK)
-            W, known = regressor(model, data, terms, motion.q[part], motion.dq[part], motion.ddq[part])
+            q = configuration(model, motion.q[part])
+            W, known = regressor(model, data, terms, q, motion.dq[part], motion.ddq[part])
             equations.add(W, motion.tau[part].reshape(-1) - known)
     return equations
 
@@ -113,12 +100,12 @@ def _floats(values: np.ndarray) -> tuple[float, ...]:
 
 def identify(
     model: pin.Model | str,
-    logs: Any | Sequence[Any],
+    logs: JointLog | Sequence[JointLog],
     *,
     friction: str | None = "coulomb_viscous_offset",
     armature: bool = True,
     inertia: bool = True,
-    validate: Sequence[Any] = (),
+    validate: JointLog | Sequence[JointLog] = (),
     velocity_scale: float = 0.01,
     cutoff: float = 10.0,
     regularization: float = 1e-4,
@@ -128,7 +115,7 @@ def identify(
 
     Args:
         model: the nominal model (a ``pinocchio.Model``, a name or a URDF path); not modified.
-        logs: one JointLog (t, q, dq, tau, joint_names) or several, with no contact.
+        logs: one JointLog or several, of free motion (no contact, no unknown load).
         friction: the friction terms to identify, joined by '_' from "viscous", "coulomb"
             (smooth, tanh(q̇/v_s)) and "offset"; None for none.
         armature: identify a rotor inertia per joint (else the model's armature is kept).
@@ -143,12 +130,13 @@ def identify(
         An :class:`Identification`.
 
     Raises:
-        InvalidInputError: no logs, logs that do not fit the model, unknown friction terms.
+        InvalidInputError: no logs, not JointLogs, unknown friction terms.
+        LogError: a log whose joints do not match the model's.
         IdentificationError: the convex program failed.
     """
     robot = str(model) if isinstance(model, str) else None
     model = load_model(model)
-    logs = [logs] if hasattr(logs, "tau") else list(logs)
+    logs = [logs] if isinstance(logs, JointLog) else list(logs)
     if not logs:
         raise InvalidInputError("expected at least one free-motion log, got none")
     if not (np.isfinite(regularization) and regularization >= 0.0):
@@ -156,7 +144,7 @@ def identify(
     terms = Terms(inertia, armature, parse_friction(friction), velocity_scale)
     if terms.size(model) == 0:
         raise InvalidInputError("expected something to identify: inertia, armature or friction")
-    validate = [validate] if hasattr(validate, "tau") else list(validate)
+    validate = [validate] if isinstance(validate, JointLog) else list(validate)
     data = model.createData()
     p = terms.size(model)
     scale, prior = _scales(model, terms), _prior(model, terms)
