@@ -4,6 +4,7 @@ from ndo_pin import dynamics
 from ndo_pin.certify import Certificate, certify
 from ndo_pin.errors import (
     GainError,
+    IdentificationError,
     InvalidInputError,
     LogError,
     LogNotFoundError,
@@ -14,6 +15,7 @@ from ndo_pin.errors import (
     UrdfError,
 )
 from ndo_pin.friction import JointFriction
+from ndo_pin.identification import Identification, IdentificationReport, identify
 from ndo_pin.logs import JointLog
 from ndo_pin.models.arm3r import Arm3RParameters, arm3r_urdf
 from ndo_pin.models.loading import load_model
@@ -30,6 +32,9 @@ __all__ = [
     "Certificate",
     "DisturbanceObserver",
     "GainError",
+    "Identification",
+    "IdentificationError",
+    "IdentificationReport",
     "InvalidInputError",
     "JointFriction",
     "JointLog",
@@ -48,5 +53,6 @@ __all__ = [
     "certify",
     "dynamics",
     "estimate_wrench",
+    "identify",
     "load_model",
 ]

@@ -22,18 +22,29 @@ def multisine(t, seed, base=0.2, harmonics=5, amplitude=0.3):
     phase = rng.uniform(0, 2 * np.pi, (harmonics, 7))
     gain = rng.uniform(0.5, 1.0, (harmonics, 7)) * amplitude
     q, dq, ddq = np.tile(MID, (len(t), 1)), np.zeros((len(t), 7)), np.zeros((len(t), 7))
-    for l in range(1, harmonics + 1):
-        w = 2 * np.pi * base * l
-        arg = w * t[:, None] + phase[l - 1]
-        a = gain[l - 1] / l
+    for h in range(1, harmonics + 1):
+        w = 2 * np.pi * base * h
+        arg = w * t[:, None] + phase[h - 1]
+        a = gain[h - 1] / h
         q += a * np.sin(arg)
         dq += a * w * np.cos(arg)
         ddq -= a * w**2 * np.sin(arg)
     return q, dq, ddq
 
 
-def record(true, friction, duration, seed, *, rate=1000.0, tau_ext=None, dq_noise=2e-3,
-           tau_noise=0.05, quantum=1e-5, names=None):
+def record(
+    true,
+    friction,
+    duration,
+    seed,
+    *,
+    rate=1000.0,
+    tau_ext=None,
+    dq_noise=2e-3,
+    tau_noise=0.05,
+    quantum=1e-5,
+    names=None,
+):
     """A degraded log of the true robot on a multi-sine; tau_ext(t, q) (nv,) optional."""
     rng = np.random.default_rng(seed + 1000)
     t = np.arange(round(duration * rate)) / rate

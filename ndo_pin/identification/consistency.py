@@ -23,8 +23,8 @@ n is the number of torque rows, so the first term is the mean squared torque err
 parameter space that changes the torque by less than √ρ RMS per unit of s stays near
 θ_nom, one the data excites moves with a relative bias of about ρ / (ρ + its σ²). W enters
 only through a square-root factor of its normal equations (‖Wθ − τ‖² = ‖Rθ − z‖² + const,
-``normal``), so the program has p unknowns whatever the log's length. ε = 1e-9 keeps each J strictly positive
-so the identified model has a positive-definite mass matrix.
+``normal``), so the program has p unknowns whatever the log's length. ε = 1e-9 keeps each
+J strictly positive so the identified model has a positive-definite mass matrix.
 """
 
 from __future__ import annotations

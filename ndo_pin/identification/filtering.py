@@ -2,10 +2,11 @@
 
 The filter is a Butterworth low-pass of order ``order`` (default 4) with cut-off ``cutoff``
 [Hz] (default 10 Hz), designed for the log's median sample rate and run forwards and
-backwards (``scipy.signal.sosfiltfilt``, filtfilt in second-order sections): no delay, an amplitude response |H(f)|² (order 2·4,
-−6 dB at the cut-off). The filtered velocity is differentiated with second-order central
-differences on the actual time stamps (``numpy.gradient``), so jitter in the stamps does not
-bias q̈, though the filter itself treats the samples as equally spaced.
+backwards (``scipy.signal.sosfiltfilt``, filtfilt in second-order sections): no delay, an
+amplitude response |H(f)|² (order 2·4, −6 dB at the cut-off). The filtered velocity is
+differentiated with second-order central differences on the actual time stamps
+(``numpy.gradient``), so jitter in the stamps does not bias q̈, though the filter itself
+treats the samples as equally spaced.
 
 The motor torque is NOT filtered by default: its noise is output noise, which least squares
 averages without bias, whereas the Coulomb friction in it switches within milliseconds at

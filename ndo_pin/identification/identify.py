@@ -20,6 +20,7 @@ the first moments, m·ℓ² for the inertias; 0.1 kg·m² for an armature; 1 N·
 from __future__ import annotations
 
 from collections.abc import Sequence
+
 import numpy as np
 import pinocchio as pin
 
@@ -37,7 +38,7 @@ from ndo_pin.identification.regressor import (
 )
 from ndo_pin.identification.result import Identification, IdentificationReport, apply_parameters
 from ndo_pin.logs import JointLog, configuration
-from ndo_pin.models.loading import load_model
+from ndo_pin.models.source import as_model
 
 __all__ = ["identify", "log_arrays"]
 
@@ -135,7 +136,7 @@ def identify(
         IdentificationError: the convex program failed.
     """
     robot = str(model) if isinstance(model, str) else None
-    model = load_model(model)
+    model = as_model(model)
     logs = [logs] if isinstance(logs, JointLog) else list(logs)
     if not logs:
         raise InvalidInputError("expected at least one free-motion log, got none")
@@ -152,17 +153,20 @@ def identify(
     R, z = fitting.factor()
     nb = model.njoints - 1 if inertia else 0
     first = 10 * nb
-    nonnegative = [i for i, name in enumerate(terms.names(model)) if name.split(".")[0]
-                   in ("armature", "viscous", "coulomb")]
+    nonnegative = [
+        i
+        for i, name in enumerate(terms.names(model))
+        if name.split(".")[0] in ("armature", "viscous", "coulomb")
+    ]
     theta = solve(R, z, fitting.rows, prior, scale, regularization, nb, np.array(nonnegative))
     found = excitation(R, scale, fitting.rows, regularization)
     names = terms.names(model)
 
-    groups = {g: theta[first + k * model.nv : first + (k + 1) * model.nv]
-              for k, g in enumerate((["armature"] if armature else []) + list(terms.friction))}
-    identified = apply_parameters(
-        model, theta[:first] if inertia else None, groups.get("armature")
-    )
+    groups = {
+        g: theta[first + k * model.nv : first + (k + 1) * model.nv]
+        for k, g in enumerate((["armature"] if armature else []) + list(terms.friction))
+    }
+    identified = apply_parameters(model, theta[:first] if inertia else None, groups.get("armature"))
     zeros = np.zeros(model.nv)
     friction_model = None
     if terms.friction:
@@ -188,7 +192,7 @@ def identify(
         base_parameters=tuple(names[i] for i in found.base),
         unexcited=tuple(names[i] for i in found.unexcited),
         samples=fitting.samples,
-        filter=f"Butterworth order 4, {cutoff:g} Hz, zero-phase (sosfiltfilt) on dq; tau unfiltered",
+        filter=f"Butterworth order 4, {cutoff:g} Hz, zero-phase, on dq (tau unfiltered)",
         velocity_scale=float(velocity_scale),
         regularization=float(regularization),
     )

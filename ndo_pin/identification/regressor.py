@@ -107,7 +107,9 @@ class Terms:
 
 def inertial_parameters(model: pin.Model) -> np.ndarray:
     """θ_I of ``model``: the 10 dynamic parameters of each moving body, (10·nb,)."""
-    return np.concatenate([model.inertias[i].toDynamicParameters() for i in range(1, model.njoints)])
+    return np.concatenate(
+        [model.inertias[i].toDynamicParameters() for i in range(1, model.njoints)]
+    )
 
 
 def regressor(

@@ -21,7 +21,7 @@ import pinocchio as pin
 
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.friction import JointFriction
-from ndo_pin.models.loading import load_model
+from ndo_pin.models.source import as_model
 
 __all__ = ["FORMAT", "Identification", "IdentificationReport", "apply_parameters"]
 
@@ -162,7 +162,7 @@ class Identification:
             raise InvalidInputError(f"expected an identification file ({FORMAT!r}) in {path}")
         if model is None and data.get("robot") is None:
             raise InvalidInputError(f"{path} names no robot: pass the nominal model")
-        nominal = load_model(data["robot"] if model is None else model)
+        nominal = as_model(data["robot"] if model is None else model)
         joints = list(nominal.names)[1:]
         if joints != data["joints"]:
             raise InvalidInputError(

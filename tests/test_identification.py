@@ -1,0 +1,103 @@
+"""identify() on seeded logs of a true Panda that differs from its URDF (tests/_robots.py).
+
+Measured here (the README quotes these): friction within 5 % per joint, held-out torque error
+reduced at least 5× against the nominal URDF, every identified body physically consistent.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from _logs import record
+from _robots import VELOCITY_SCALE, panda, true_panda
+
+import ndo_pin
+from ndo_pin.identification import Identification, identify
+from ndo_pin.identification.consistency import pseudo_inertia
+
+
+@pytest.fixture(scope="module")
+def truth():
+    return true_panda()
+
+
+@pytest.fixture(scope="module")
+def identified(truth):
+    true, friction = truth
+    fit = record(true, friction, 20.0, seed=1)  # 20 s at 1 kHz, multi-sine up to 1 Hz
+    held = record(true, friction, 10.0, seed=2)  # another multi-sine, never fitted
+    return identify(panda(), fit, validate=[held], velocity_scale=VELOCITY_SCALE)
+
+
+def test_friction_within_five_percent(identified, truth):
+    _, friction = truth
+    found = identified.friction
+    coulomb = np.array(found.coulomb) / friction.coulomb - 1.0
+    viscous = np.array(found.viscous) / friction.viscous - 1.0
+    print(
+        "Coulomb error %", np.round(100 * coulomb, 2), "viscous error %", np.round(100 * viscous, 2)
+    )
+    assert np.abs(coulomb).max() < 0.05
+    assert np.abs(viscous).max() < 0.05
+    assert found.velocity_scale == VELOCITY_SCALE
+
+
+def test_held_out_torque_error_reduced_five_times(identified):
+    report = identified.report
+    ratio = np.array(report.rms_validate_nominal) / np.array(report.rms_validate)
+    print("held-out RMS nominal", np.round(report.rms_validate_nominal, 3))
+    print("held-out RMS identified", np.round(report.rms_validate, 3), "ratio", np.round(ratio, 1))
+    assert ratio.min() >= 5.0
+    # at the noise floor: the logs carry 0.05 N·m of white torque noise
+    np.testing.assert_allclose(report.rms_validate, 0.05, rtol=0.25)
+
+
+def test_every_body_physically_consistent_and_input_untouched(identified):
+    model = identified.model
+    for i in range(1, model.njoints):
+        assert np.linalg.eigvalsh(pseudo_inertia(model.inertias[i].toDynamicParameters())).min() > 0
+    nominal = panda()
+    assert model is not nominal
+    assert np.all(nominal.armature == 0.0)
+    assert np.all(np.asarray(model.armature) > 0.0)
+
+
+def test_report_names_what_the_data_could_not_tell(identified):
+    report = identified.report
+    assert report.rank < report.parameters
+    assert "panda_joint1.m" in report.unexcited  # the base body's mass moves no torque
+    assert report.condition_number > 1.0
+    assert "10 Hz" in report.filter
+    assert report.samples > 15000
+
+
+def test_save_load_round_trip(identified, tmp_path):
+    path = tmp_path / "identified.json"
+    identified.save(path)
+    text = json.loads(path.read_text())
+    assert text["bodies"][0]["joint"] == "panda_joint1" and "mass" in text["bodies"][0]
+    loaded = Identification.load(path, panda())
+    for i in range(1, panda().njoints):
+        np.testing.assert_allclose(
+            loaded.model.inertias[i].toDynamicParameters(),
+            identified.model.inertias[i].toDynamicParameters(),
+            rtol=1e-12,
+        )
+    np.testing.assert_allclose(loaded.model.armature, identified.model.armature, rtol=1e-15)
+    assert loaded.friction == identified.friction
+    assert loaded.report == identified.report
+    with pytest.raises(ndo_pin.InvalidInputError, match="expected the joints .* the model has"):
+        Identification.load(path, "arm3r")
+
+
+def test_bad_inputs_say_what_was_expected(truth, tmp_path):
+    with pytest.raises(ndo_pin.InvalidInputError, match="expected at least one free-motion log"):
+        identify(panda(), [])
+    with pytest.raises(ndo_pin.InvalidInputError, match="expected a JointLog, got dict"):
+        identify(panda(), [{"t": []}])
+    bad = tmp_path / "bad.json"
+    bad.write_text("{}")
+    with pytest.raises(ndo_pin.InvalidInputError, match="expected an identification file"):
+        Identification.load(bad, panda())
