@@ -1,0 +1,226 @@
+"""Run an observer over a whole log: the same numbers as the ``update`` loop, faster.
+
+``estimate(observer, log)`` resets the observer at the log's first sample and feeds it every
+later sample with the torque of the interval before, tau[k−1] held over [t[k−1], t[k]],
+dt = t[k] − t[k−1] per sample. Where the observer has a fast path (the NDO's momentum and
+implicit steps, the momentum observer with a diagonal K, the DOB), the rigid-body terms of a
+whole chunk are computed at once and only the small filter runs sample by sample, compiled;
+elsewhere (the NDO's explicit step, other observers) it is the loop itself. Both give the
+loop's numbers (tested to 1e-12 N·m) and leave the observer in the loop's final state, so a
+log read in pieces (``estimate_chunks``) gives the same estimate as the whole log.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Iterator
+
+import numpy as np
+import pinocchio as pin
+
+from ndo_pin.errors import InvalidInputError, LogError
+from ndo_pin.estimation import kernels
+from ndo_pin.estimation.result import Estimate, observer_settings
+from ndo_pin.friction import friction_torque
+from ndo_pin.logs.joint_log import JointLog
+from ndo_pin.logs.model_order import configuration
+from ndo_pin.observers.base import DisturbanceObserver
+from ndo_pin.observers.linear_dob import LinearDisturbanceObserver
+from ndo_pin.observers.momentum import MomentumObserver
+from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
+
+__all__ = ["CHUNK", "estimate", "estimate_chunks"]
+
+CHUNK = 16384
+"""Samples per chunk: the mass matrices of one chunk take CHUNK·nv² doubles (6 MB at nv = 7)."""
+
+
+class _Stream:
+    """The observer and the last sample seen, carried from one chunk to the next."""
+
+    def __init__(self, observer: DisturbanceObserver, threads: int | None) -> None:
+        if not isinstance(observer, DisturbanceObserver):
+            raise InvalidInputError(
+                f"expected an observer with model, estimate, update and reset, got {observer!r}"
+            )
+        self.observer, self.model = observer, observer.model
+        self.friction = getattr(observer, "friction", None)
+        self.kind = _fast_path(observer)
+        self.threads = threads or max(1, min(2, os.cpu_count() or 1))
+        if self.kind is not None:
+            self.pool = pin.ModelPool(self.model, self.threads)
+            self.data = self.model.createData()
+        self.last: tuple[np.ndarray, np.ndarray, np.ndarray, float] | None = None
+
+    def feed(self, t: np.ndarray, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """The estimates at the samples t (m,); q is Pinocchio's configuration (m, nq)."""
+        out = np.empty((len(t), self.model.nv))
+        if self.last is None:
+            self.observer.reset(q[0], dq[0])
+            out[0] = self.observer.estimate
+            first = 1
+        else:
+            q0, dq0, tau0, t0 = self.last
+            q, dq = np.vstack([q0, q]), np.vstack([dq0, dq])
+            tau, t = np.vstack([tau0, tau]), np.concatenate([[t0], t])
+            first = 0
+        held, dts = tau[:-1], np.diff(t)
+        if self.kind is None:
+            update = self.observer.update
+            for k in range(len(dts)):
+                out[first + k] = update(q[k + 1], dq[k + 1], held[k], dts[k])
+        elif len(dts):
+            if self.friction is not None:  # as the observer does: τ − τ_f(q̇) at t_k
+                held = held - friction_torque(self.friction, dq[:-1])
+            self.kind(self, q, dq, np.ascontiguousarray(held), dts, out[first:])
+            bad = np.flatnonzero(~np.all(np.isfinite(out[first:]), axis=1))
+            if bad.size:
+                raise InvalidInputError(
+                    f"the estimate became non-finite at t = {t[bad[0] + 1]!r} s; the observer"
+                    " is left at its state before this chunk"
+                )
+            self._commit(q[-1], dq[-1], out[-1])
+        self.last = (q[-1].copy(), dq[-1].copy(), tau[-1].copy(), float(t[-1]))
+        return out
+
+    def _commit(self, q: np.ndarray, dq: np.ndarray, f_hat: np.ndarray) -> None:
+        stages = getattr(self, "stages", None)
+        self.observer.reset(q, dq, estimate=f_hat)
+        if stages is not None:  # the DOB's filter state beyond its output
+            self.observer._stages = stages.copy()
+
+
+def _ndo_momentum(stream, q, dq, held, dts, out):
+    acceleration = (dq[1:] - dq[:-1]) * (1.0 / dts)[:, None]
+    balance = kernels.rnea_batch(stream.pool, stream.threads, q[:-1], dq[:-1], acceleration)
+    mass = kernels.mass_matrices(stream.model, stream.data, q[:-1])
+    gain = np.ascontiguousarray(stream.observer.gain)
+    f0 = stream.observer.estimate
+    _check(kernels.ndo_momentum_filter(balance - held, mass, dts, gain, f0, out), dts)
+
+
+def _ndo_implicit(stream, q, dq, held, dts, out):
+    zeros = np.zeros_like(dq[:-1])
+    effects = kernels.rnea_batch(stream.pool, stream.threads, q[:-1], dq[:-1], zeros)
+    mass = kernels.mass_matrices(stream.model, stream.data, q[:-1])
+    gain = np.ascontiguousarray(stream.observer.gain)
+    f0 = stream.observer.estimate
+    _check(kernels.ndo_implicit_filter(effects - held, mass, dq, dts, gain, f0, out), dts)
+
+
+def _check(singular: int, dts: np.ndarray) -> None:
+    if singular >= 0:
+        raise InvalidInputError(
+            f"M + dt·Y is singular at interval {singular} (dt = {dts[singular]!r} s); the"
+            " observer is left at its state before this chunk"
+        )
+
+
+def _momentum(stream, q, dq, held, dts, out):
+    model, data = stream.model, stream.data
+    momentum, beta = np.empty_like(dq), np.empty_like(dq)
+    for k, (qk, dqk) in enumerate(zip(q, dq, strict=True)):  # exactly the observer's _terms
+        momentum[k] = pin.crba(model, data, qk).dot(dqk)
+        beta[k] = pin.computeCoriolisMatrix(model, data, qk, dqk).T.dot(dqk)
+        beta[k] -= pin.computeGeneralizedGravity(model, data, qk)
+    rates = np.ascontiguousarray(np.diag(stream.observer.gain))
+    kernels.momentum_filter(momentum, beta, held, dts, rates, stream.observer.estimate, out)
+
+
+def _lowpass(stream, q, dq, held, dts, out):
+    observer = stream.observer
+    acceleration = (dq[1:] - dq[:-1]) * (1.0 / dts)[:, None]
+    if observer.nominal == "rigid_body":
+        balance = kernels.rnea_batch(stream.pool, stream.threads, q[:-1], dq[:-1], acceleration)
+    else:
+        balance = observer._inertia * acceleration
+    stages = np.array(observer._stages)
+    stream.stages = kernels.lowpass_filter(balance - held, dts, observer.bandwidth, stages, out)
+
+
+def _fast_path(observer):
+    kind = type(observer)
+    if kind is NonlinearDisturbanceObserver:
+        return {"momentum": _ndo_momentum, "implicit": _ndo_implicit}.get(observer.method)
+    if kind is MomentumObserver:
+        gain = observer.gain
+        return _momentum if np.array_equal(gain, np.diag(np.diag(gain))) else None
+    if kind is LinearDisturbanceObserver:
+        return _lowpass
+    return None
+
+
+def _arrays(log: JointLog, model: pin.Model):
+    log = log.for_model(model)
+    if log.dq is None:
+        raise LogError(
+            f"{log.source}: the log has no velocities; make them with"
+            " log.with_velocity_from_positions()"
+        )
+    return log, configuration(model, log.q)
+
+
+def estimate(
+    observer: DisturbanceObserver,
+    log: JointLog,
+    *,
+    chunk_size: int = CHUNK,
+    threads: int | None = None,
+) -> Estimate:
+    """The observer's estimate at every sample of the log, as the ``update`` loop gives it.
+
+    Args:
+        observer: any observer (``DisturbanceObserver``); it is reset at the first sample
+            and left in the state after the last one.
+        log: the samples; its joints are matched to the observer's model by name
+            (``log.for_model``), and it needs velocities.
+        chunk_size: samples per chunk (memory O(chunk_size·nv²) on top of the O(N·nv) result).
+        threads: threads for the batched RNEA; ``min(2, cpu_count)`` if omitted.
+
+    Returns:
+        An :class:`Estimate` (N samples).
+
+    Raises:
+        LogError: fewer than two samples, joints that do not match, no velocities.
+        InvalidInputError: not an observer, or an estimate that became non-finite.
+    """
+    if len(log) < 2:
+        raise LogError(f"{log.source}: expected at least two samples, got {len(log)}")
+    if int(chunk_size) < 1:
+        raise InvalidInputError(f"expected chunk_size >= 1, got {chunk_size!r}")
+    stream = _Stream(observer, threads)
+    log, q = _arrays(log, stream.model)
+    f_hat = np.empty((len(log), stream.model.nv))
+    for start in range(0, len(log), int(chunk_size)):
+        stop = start + int(chunk_size)
+        f_hat[start:stop] = stream.feed(
+            log.t[start:stop], q[start:stop], log.dq[start:stop], log.tau[start:stop]
+        )
+    return Estimate(
+        log.t.copy(), f_hat, log.joint_names, type(observer).__name__, observer_settings(observer)
+    )
+
+
+def estimate_chunks(
+    observer: DisturbanceObserver, logs: Iterable[JointLog], *, threads: int | None = None
+) -> Iterator[Estimate]:
+    """Estimates for consecutive pieces of one long log (a log bigger than memory).
+
+    The observer is reset at the first piece's first sample; each later piece continues
+    from the last sample of the one before (its torque held until the piece's first stamp),
+    so the concatenated estimates equal ``estimate`` on the whole log.
+
+    Raises:
+        LogError: a piece that does not start after the previous one ends, or as ``estimate``.
+    """
+    stream = _Stream(observer, threads)
+    for log in logs:
+        log, q = _arrays(log, stream.model)
+        if stream.last is not None and log.t[0] <= stream.last[3]:
+            raise LogError(
+                f"{log.source}: expected the piece to start after {stream.last[3]!r} s,"
+                f" got {log.t[0]!r} s"
+            )
+        f_hat = stream.feed(log.t, q, log.dq, log.tau)
+        settings = observer_settings(observer)
+        yield Estimate(log.t.copy(), f_hat, log.joint_names, type(observer).__name__, settings)

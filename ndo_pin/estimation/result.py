@@ -1,0 +1,57 @@
+"""The result of running an observer over a log, and the observer settings it records."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Estimate", "observer_settings"]
+
+
+@dataclass(frozen=True, eq=False)
+class Estimate:
+    """An observer's estimate at every sample of a log; arrays are read-only.
+
+    Attributes:
+        t: the log's time stamps [s], (N,).
+        f_hat: the estimate of f_dis at t[k] [N·m], (N, nv), from samples ≤ k and the
+            torque tau[k−1] held over [t[k−1], t[k]] (``update``'s convention); f_hat[0] is
+            the initial estimate (zeros) unless the run continues an earlier chunk.
+        joint_names: the nv joint names, in the model's order.
+        observer: the observer's class name.
+        settings: the observer's settings (gain, method, friction, ...), JSON-friendly.
+    """
+
+    t: np.ndarray
+    f_hat: np.ndarray
+    joint_names: tuple[str, ...]
+    observer: str
+    settings: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for array in (self.t, self.f_hat):
+            array.flags.writeable = False
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+def _friction_setting(friction: Any) -> Any:
+    if friction is None:
+        return None
+    to_dict = getattr(friction, "to_dict", None)
+    return to_dict() if callable(to_dict) else f"callable {getattr(friction, '__name__', '?')}"
+
+
+def observer_settings(observer: Any) -> dict[str, Any]:
+    """The public settings of an ndo_pin observer as plain lists, floats and strings."""
+    settings: dict[str, Any] = {}
+    for name in ("method", "gain", "bandwidth", "order", "nominal"):
+        if hasattr(observer, name):
+            value = getattr(observer, name)
+            settings[name] = value.tolist() if isinstance(value, np.ndarray) else value
+    settings["friction"] = _friction_setting(getattr(observer, "friction", None))
+    return settings
