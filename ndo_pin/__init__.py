@@ -14,6 +14,7 @@ from ndo_pin.errors import (
     UnknownRobotError,
     UrdfError,
 )
+from ndo_pin.estimation import Estimate, estimate
 from ndo_pin.friction import JointFriction
 from ndo_pin.identification import Identification, IdentificationReport, identify
 from ndo_pin.logs import JointLog
@@ -31,6 +32,7 @@ __all__ = [
     "Arm3RParameters",
     "Certificate",
     "DisturbanceObserver",
+    "Estimate",
     "GainError",
     "Identification",
     "IdentificationError",
@@ -52,6 +54,7 @@ __all__ = [
     "arm3r_urdf",
     "certify",
     "dynamics",
+    "estimate",
     "estimate_wrench",
     "identify",
     "load_model",

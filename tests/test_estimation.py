@@ -106,3 +106,25 @@ def test_bad_logs_say_what_is_wrong(arm3r):
         estimate(object(), log)
     with pytest.raises(LogError, match="start after"):
         list(estimate_chunks(observer, [log, log]))
+
+
+@pytest.mark.parametrize("name", ["ndo-momentum", "ndo-implicit", "momentum", "dob-2"])
+def test_batch_with_friction_equals_the_loop(name, panda7):
+    friction = ndo_pin.JointFriction([2.0] * 7, [0.5] * 7, [0.1] * 7, velocity_scale=0.05)
+    log = _log(panda7, n=400, seed=5)
+
+    def make():
+        observer = OBSERVERS[name](panda7)
+        kind, kwargs = type(observer), {"friction": friction}
+        if kind is ndo_pin.NonlinearDisturbanceObserver:
+            return kind(panda7, observer.gain, method=observer.method, **kwargs)
+        if kind is ndo_pin.MomentumObserver:
+            return kind(panda7, observer.gain, **kwargs)
+        return kind(panda7, observer.bandwidth, observer.order, **kwargs)
+
+    expected = _loop(make(), log)
+    result = estimate(make(), log, chunk_size=150)
+    np.testing.assert_allclose(result.f_hat, expected, rtol=0, atol=1e-12)
+    assert result.settings["friction"] == friction.to_dict()
+    plain = estimate(OBSERVERS[name](panda7), log)
+    assert np.abs(plain.f_hat - result.f_hat).max() > 0.1  # the friction did enter

@@ -19,7 +19,6 @@ import numpy as np
 import pinocchio as pin
 
 from ndo_pin.errors import InvalidInputError, LogError
-from ndo_pin.estimation import kernels
 from ndo_pin.estimation.result import Estimate, observer_settings
 from ndo_pin.friction import friction_torque
 from ndo_pin.logs.joint_log import JointLog
@@ -85,12 +84,15 @@ class _Stream:
 
     def _commit(self, q: np.ndarray, dq: np.ndarray, f_hat: np.ndarray) -> None:
         stages = getattr(self, "stages", None)
-        self.observer.reset(q, dq, estimate=f_hat)
-        if stages is not None:  # the DOB's filter state beyond its output
-            self.observer._stages = stages.copy()
+        if stages is None:
+            self.observer.reset(q, dq, estimate=f_hat)
+        else:  # the DOB's filter state beyond its output
+            self.observer.reset(q, dq, stages=stages)
 
 
 def _ndo_momentum(stream, q, dq, held, dts, out):
+    from ndo_pin.estimation import kernels  # numba: imported only when used
+
     acceleration = (dq[1:] - dq[:-1]) * (1.0 / dts)[:, None]
     balance = kernels.rnea_batch(stream.pool, stream.threads, q[:-1], dq[:-1], acceleration)
     mass = kernels.mass_matrices(stream.model, stream.data, q[:-1])
@@ -100,6 +102,8 @@ def _ndo_momentum(stream, q, dq, held, dts, out):
 
 
 def _ndo_implicit(stream, q, dq, held, dts, out):
+    from ndo_pin.estimation import kernels  # numba: imported only when used
+
     zeros = np.zeros_like(dq[:-1])
     effects = kernels.rnea_batch(stream.pool, stream.threads, q[:-1], dq[:-1], zeros)
     mass = kernels.mass_matrices(stream.model, stream.data, q[:-1])
@@ -117,6 +121,8 @@ def _check(singular: int, dts: np.ndarray) -> None:
 
 
 def _momentum(stream, q, dq, held, dts, out):
+    from ndo_pin.estimation import kernels  # numba: imported only when used
+
     model, data = stream.model, stream.data
     momentum, beta = np.empty_like(dq), np.empty_like(dq)
     for k, (qk, dqk) in enumerate(zip(q, dq, strict=True)):  # exactly the observer's _terms
@@ -128,13 +134,15 @@ def _momentum(stream, q, dq, held, dts, out):
 
 
 def _lowpass(stream, q, dq, held, dts, out):
+    from ndo_pin.estimation import kernels  # numba: imported only when used
+
     observer = stream.observer
     acceleration = (dq[1:] - dq[:-1]) * (1.0 / dts)[:, None]
     if observer.nominal == "rigid_body":
         balance = kernels.rnea_batch(stream.pool, stream.threads, q[:-1], dq[:-1], acceleration)
     else:
-        balance = observer._inertia * acceleration
-    stages = np.array(observer._stages)
+        balance = observer.nominal_inertia * acceleration
+    stages = np.ascontiguousarray(observer.stages)
     stream.stages = kernels.lowpass_filter(balance - held, dts, observer.bandwidth, stages, out)
 
 

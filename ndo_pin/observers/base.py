@@ -5,6 +5,12 @@ at t_k+1 and the torque τ_k that was applied (zero-order hold) over the interva
 [t_k, t_k+1] of length dt that just ended; it returns the estimate of f_dis at t_k+1, so a
 compensating controller can read it before it chooses the next torque. Sign convention of
 eq. (3): M q̈ + C q̇ + G = τ + f_dis.
+
+What the model already knows is not estimated: Pinocchio's CRBA, RNEA and ABA include
+``model.armature`` (rotor inertia, added to M's diagonal), so every observer's M already
+holds it; and a known joint friction τ_f(q̇) (``friction=``, ``ndo_pin.friction``) is taken
+off the held torque, τ_k − τ_f(q̇_k) at the interval's first sample, so f̂ estimates
+f_dis + τ_f: the disturbance the model with its friction does not explain.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.checks import finite_number, real_array
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.friction import FrictionModel, JointFriction, friction_torque
 from ndo_pin.models.source import as_model
 
 __all__ = ["DisturbanceObserver", "SampledObserver"]
@@ -73,8 +80,22 @@ class SampledObserver:
     without a sample only primes the observer: it returns the current estimate.
     """
 
-    def __init__(self, model: pin.Model | str) -> None:
+    def __init__(self, model: pin.Model | str, friction: FrictionModel | None = None) -> None:
         model = as_model(model)
+        if isinstance(friction, JointFriction) and friction.nv != model.nv:
+            raise InvalidInputError(
+                f"expected friction for {model.nv} joints, got JointFriction for {friction.nv}"
+            )
+        if (
+            friction is not None
+            and not callable(friction)
+            and not isinstance(friction, JointFriction)
+        ):
+            raise InvalidInputError(
+                "expected friction as a JointFriction or a callable dq -> tau_f, got"
+                f" {type(friction).__name__}"
+            )
+        self._friction = friction
         self._model = model
         self._data = model.createData()
         self._nq, self._nv = model.nq, model.nv
@@ -93,6 +114,11 @@ class SampledObserver:
     def estimate(self) -> np.ndarray:
         """A copy of the current estimate of f_dis [N·m], (nv,)."""
         return self._f_hat.copy()
+
+    @property
+    def friction(self) -> FrictionModel | None:
+        """The known joint friction taken off the torque (module docstring), or ``None``."""
+        return self._friction
 
     @property
     def primed(self) -> bool:
@@ -173,6 +199,8 @@ class SampledObserver:
             self._require_usable(q, dq, "prime the observer")
             self._q, self._dq = q, dq
             return self._f_hat.copy()
+        if self._friction is not None:
+            tau = tau - friction_torque(self._friction, self._dq)
         new = self._step(self._q, self._dq, q, dq, tau, dt)
         # Two sums (as dot products with ones, the cheapest reduction) instead of four
         # isfinite passes: NaN or inf in dq or tau always reaches the estimate; q is only

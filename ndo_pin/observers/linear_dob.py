@@ -34,8 +34,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ndo_pin.checks import finite_vector
+from ndo_pin.checks import finite_vector, real_array
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.friction import FrictionModel
 from ndo_pin.observers.base import SampledObserver
 from ndo_pin.observers.gains import positive_gain
 
@@ -55,6 +56,8 @@ class LinearDisturbanceObserver(SampledObserver):
         nominal: ``"rigid_body"`` or ``"decoupled"`` (module docstring).
         q_ref: configuration [rad], (nq,), whose diagonal inertia the decoupled plant uses;
             the model's neutral configuration if omitted. Ignored for ``"rigid_body"``.
+        friction: a known joint friction (``JointFriction`` or a callable ``dq -> τ_f``)
+            taken off the torque; ``None``.
 
     Raises:
         GainError: a bandwidth that is not positive and finite.
@@ -68,6 +71,7 @@ class LinearDisturbanceObserver(SampledObserver):
         order: int = 2,
         nominal: str = "rigid_body",
         q_ref: ArrayLike | None = None,
+        friction: FrictionModel | None = None,
     ) -> None:
         omega = positive_gain("bandwidth", bandwidth, "[rad/s]")
         integral = isinstance(order, numbers.Integral) and not isinstance(order, bool)
@@ -75,7 +79,7 @@ class LinearDisturbanceObserver(SampledObserver):
             raise InvalidInputError(f"expected a Q-filter order of 1 or 2, got {order!r:.80}")
         if not isinstance(nominal, str) or nominal not in NOMINALS:
             raise InvalidInputError(f"expected nominal in {NOMINALS}, got {nominal!r:.80}")
-        super().__init__(model)
+        super().__init__(model, friction)
         model = self._model
         self._omega, self._order, self._nominal = omega, int(order), nominal
         if nominal == "decoupled":
@@ -104,10 +108,34 @@ class LinearDisturbanceObserver(SampledObserver):
         """The nominal plant in use."""
         return self._nominal
 
-    def reset(self, q=None, dq=None, estimate=None) -> None:
-        """Forget the past; every Q stage starts at ``estimate`` (zeros if omitted)."""
+    @property
+    def stages(self) -> np.ndarray:
+        """The Q filter's state: the output of each first-order section [N·m], (order, nv)."""
+        return self._stages.copy()
+
+    @property
+    def nominal_inertia(self) -> np.ndarray | None:
+        """The decoupled plant's inertia per joint [kg·m²], (nv,); ``None`` for rigid_body."""
+        return None if self._nominal == "rigid_body" else self._inertia.copy()
+
+    def reset(self, q=None, dq=None, estimate=None, stages: ArrayLike | None = None) -> None:
+        """Forget the past; every Q stage starts at ``estimate`` (zeros if omitted).
+
+        Args:
+            q, dq, estimate: as :meth:`SampledObserver.reset`.
+            stages: the Q filter's state (order, nv) [N·m] to resume from (a run carried
+                over from another observer); its last row is then the estimate.
+        """
+        if stages is not None:
+            stages = real_array("stages", stages, copy=True)
+            if stages.shape != (self._order, self._nv) or not np.all(np.isfinite(stages)):
+                raise InvalidInputError(
+                    f"expected finite stages of shape ({self._order}, {self._nv}), got shape"
+                    f" {stages.shape}"
+                )
+            estimate = stages[-1]
         super().reset(q, dq, estimate)
-        self._stages = np.tile(self._f_hat, (self._order, 1))
+        self._stages = np.tile(self._f_hat, (self._order, 1)) if stages is None else stages
 
     def update(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike, dt: float) -> np.ndarray:
         """As :meth:`SampledObserver.update`; the Q stages advance only on success."""

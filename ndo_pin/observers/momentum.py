@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike
 from scipy.linalg import expm
 
 from ndo_pin.errors import GainError
+from ndo_pin.friction import FrictionModel
 from ndo_pin.observers.base import SampledObserver
 from ndo_pin.observers.gains import (
     min_symmetric_eigenvalue,
@@ -80,14 +81,21 @@ class MomentumObserver(SampledObserver):
         model: nominal Pinocchio model; the observer keeps a reference and its own Data.
         gain: K [1/s]: a positive float, (nv,) positive entries, or an (nv, nv) matrix with
             K + Kᵀ ≻ 0. Each joint's estimate settles like 1 − exp(−k t) in every pose.
+        friction: a known joint friction (``JointFriction`` or a callable ``dq -> τ_f``)
+            taken off the torque, so r holds only what it does not explain; ``None``.
 
     Example:
         >>> obs = MomentumObserver(load_model("arm3r"), gain=45.0)  # doctest: +SKIP
         >>> r = obs.update(q, dq, tau, dt)  # doctest: +SKIP
     """
 
-    def __init__(self, model: pin.Model | str, gain: float | ArrayLike = 45.0) -> None:
-        super().__init__(model)
+    def __init__(
+        self,
+        model: pin.Model | str,
+        gain: float | ArrayLike = 45.0,
+        friction: FrictionModel | None = None,
+    ) -> None:
+        super().__init__(model, friction)
         self._gain = momentum_gain(self._nv, gain)
         self._diagonal = bool(np.all(self._gain == np.diag(np.diag(self._gain))))
         self._dt_cached = -1.0

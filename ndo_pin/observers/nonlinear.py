@@ -32,6 +32,7 @@ from numpy.typing import ArrayLike
 from scipy.linalg import lapack
 
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.friction import FrictionModel
 from ndo_pin.observers.base import SampledObserver
 from ndo_pin.observers.gains import gain_matrix
 
@@ -51,6 +52,8 @@ class NonlinearDisturbanceObserver(SampledObserver):
             or an (nv, nv) matrix Y with Y + Yᵀ ≻ 0 [N·m·s/rad].
         method: ``"momentum"`` (default), ``"implicit"`` or ``"explicit"``; see the module
             docstring for when each is right.
+        friction: a known joint friction (``JointFriction`` or a callable ``dq -> τ_f``)
+            taken off the torque, so f̂ holds only what it does not explain; ``None``.
 
     Example:
         >>> obs = NonlinearDisturbanceObserver(load_model("arm3r"), gain=50.0)
@@ -58,11 +61,15 @@ class NonlinearDisturbanceObserver(SampledObserver):
     """
 
     def __init__(
-        self, model: pin.Model | str, gain: float | ArrayLike = 50.0, method: str = "momentum"
+        self,
+        model: pin.Model | str,
+        gain: float | ArrayLike = 50.0,
+        method: str = "momentum",
+        friction: FrictionModel | None = None,
     ):
         if not isinstance(method, str) or method not in METHODS:
             raise InvalidInputError(f"expected method in {METHODS}, got {method!r}")
-        super().__init__(model)
+        super().__init__(model, friction)
         self._gain = gain_matrix(self._nv, gain)
         self._method = method
         self._step = getattr(self, f"_step_{method}")
