@@ -1,4 +1,4 @@
-"""``python -m ndo_pin bench``: microseconds per observer update against Pinocchio's ABA.
+"""Microseconds per observer update against Pinocchio's ABA (``python -m ndo_pin bench``).
 
 Every row is measured in one run on one machine: the ratios are the numbers to quote, the
 absolute times are noisy. Each time is the best of ``--repeat`` batches of ``--number``
@@ -11,7 +11,6 @@ Euler on ψ. It is a yardstick only, not part of the library.
 
 from __future__ import annotations
 
-import argparse
 from typing import NamedTuple
 
 import numpy as np
@@ -22,9 +21,7 @@ from ndo_pin.models.loading import load_model
 from ndo_pin.observers.gains import gain_matrix
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
 
-__all__ = ["BenchRow", "add_arguments", "bench_model", "format_table", "run"]
-
-DEFAULT_MODELS = ("arm3r", "ur5", "panda", "talos")
+__all__ = ["BenchRow", "bench_model", "format_table"]
 
 
 class BenchRow(NamedTuple):
@@ -57,19 +54,26 @@ class _Textbook:
         return self.psi + p
 
 
-def bench_model(name: str, number: int = 2000, repeat: int = 5, gain: float = 50.0) -> BenchRow:
+def bench_model(
+    name: str,
+    number: int = 2000,
+    repeat: int = 5,
+    gain: float = 50.0,
+    model: pin.Model | None = None,
+) -> BenchRow:
     """Time ABA, the default (momentum) update, the implicit-ψ update and the textbook step.
 
     Args:
-        name: anything ``load_model`` takes.
+        name: anything ``load_model`` takes (the row's label).
         number: calls per batch.
         repeat: batches; the best is kept.
         gain: the paper's scalar c.
+        model: the model, already loaded from ``name``; ``None`` loads it.
 
     Returns:
         A :class:`BenchRow`.
     """
-    model = load_model(name)
+    model = load_model(name) if model is None else model
     q, dq, tau = timing.sample(model)
     dt = 1e-3
     calls = {}
@@ -102,17 +106,3 @@ def format_table(rows: list[BenchRow]) -> str:
             f" {r.textbook_us / r.default_us:.1f}× |"
         )
     return "\n".join(lines)
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``python -m ndo_pin bench``."""
-    parser.add_argument("--models", nargs="+", default=list(DEFAULT_MODELS))
-    parser.add_argument("--number", type=int, default=2000, help="calls per batch")
-    parser.add_argument("--repeat", type=int, default=7, help="batches; the best is kept")
-
-
-def run(args: argparse.Namespace) -> int:
-    """Print the benchmark table."""
-    rows = [bench_model(name, args.number, args.repeat) for name in args.models]
-    print(format_table(rows))
-    return 0

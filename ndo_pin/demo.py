@@ -1,4 +1,4 @@
-"""``python -m ndo_pin demo``: the observer on the bundled arm, printing what it estimated.
+"""The run of ``python -m ndo_pin demo``: the observer on the bundled arm with a hidden load.
 
 The arm carries an unknown 1 kg payload at the tip and has Coulomb + viscous joint friction;
 a PD + gravity controller on the NOMINAL model swings it through a slow motion. The NDO sees
@@ -7,7 +7,6 @@ only q, q̇ and τ at 1 kHz and estimates the lumped disturbance f_dis of eq. (3
 
 from __future__ import annotations
 
-import argparse
 from typing import NamedTuple
 
 import numpy as np
@@ -19,7 +18,7 @@ from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
 from ndo_pin.sim.payload import Payload
 from ndo_pin.sim.plant import Plant
 
-__all__ = ["DemoResult", "add_arguments", "run", "run_demo"]
+__all__ = ["DemoResult", "run_demo"]
 
 
 class DemoResult(NamedTuple):
@@ -69,35 +68,3 @@ def run_demo(
         estimates.append(observer.update(plant.q, plant.dq, tau, dt))
         times.append(t + dt)
     return DemoResult(np.array(times), np.array(truth), np.array(estimates))
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``python -m ndo_pin demo``."""
-    parser.add_argument("--duration", type=float, default=2.0, help="simulated time [s]")
-    parser.add_argument("--gain", type=float, default=50.0, help="the paper's c")
-    parser.add_argument("--payload", type=float, default=1.0, help="unknown tip payload [kg]")
-
-
-def run(args: argparse.Namespace) -> int:
-    """Print the estimate next to the truth at a few instants."""
-    result = run_demo(args.duration, gain=args.gain, payload_kg=args.payload)
-    print(
-        f"NDO on the bundled 3R arm, c = {args.gain:g}, {args.payload:g} kg unknown payload"
-        " + joint friction, 1 kHz"
-    )
-    print("   t [s] | f_dis true [N·m]          | f_hat estimated [N·m]")
-    for target in (0.01, 0.1, 0.5, 1.0, args.duration):
-        k = min(int(np.searchsorted(result.t, target - 1e-9)), len(result.t) - 1)
-        true, est = result.f_dis[k], result.f_hat[k]
-        print(
-            f"  {result.t[k]:6.2f} | {true[0]:7.3f} {true[1]:7.3f} {true[2]:7.3f} |"
-            f" {est[0]:7.3f} {est[1]:7.3f} {est[2]:7.3f}"
-        )
-    late = result.t >= 0.5 * result.t[-1]
-    rms_error = np.sqrt(np.mean((result.f_hat - result.f_dis)[late] ** 2, axis=0))
-    rms_dis = np.sqrt(np.mean(result.f_dis[late] ** 2, axis=0))
-    print(
-        f"second half: RMS error {np.array2string(rms_error, precision=3)} N·m"
-        f" vs RMS f_dis {np.array2string(rms_dis, precision=3)} N·m"
-    )
-    return 0

@@ -24,7 +24,7 @@
 # with the observer gain **c = 50** and friction "adopted from [11]" (Chen et al., 2000:
 # Coulomb + viscous). The paper gives no controller gains, trajectory, ripple, friction
 # values or payload mass; `ndo_pin.sim.scenarios` fixes them in one readable place, with
-# their sources. This notebook runs everything with `ndo_pin.sim.reproduce` (the same code
+# their sources. This notebook runs everything with `ndo_pin.reproduction` (the same code
 # as `python -m ndo_pin reproduce`), shows the figures, and says what agrees with the
 # paper and what does not.
 
@@ -36,7 +36,7 @@ from pathlib import Path
 from IPython.display import Image, display
 
 from ndo_pin.sim import scenarios
-from ndo_pin.sim.reproduce import format_table, reproduce, run_case
+from ndo_pin.reproduction import format_table, reproduce, run_case
 from ndo_pin.sim.ripple import SinusoidalRipple
 
 # %% [markdown]

@@ -37,7 +37,8 @@ from IPython.display import Image, display
 import ndo_pin.sim as sim
 from ndo_pin.viz import PALETTE, Scene, load_visual
 from ndo_pin.viz.browser import find_chromium, screenshot
-from ndo_pin.viz.export import write_case_pages
+from ndo_pin.reproduction import run_case
+from ndo_pin.reproduction.pages import write_case_pages
 from ndo_pin.viz.forces import equivalent_tip_force
 
 out = Path(tempfile.mkdtemp(prefix="ndo-viz-"))
@@ -74,7 +75,7 @@ scene.jupyter_cell(height=360, title="arm3r at q = (0, 0.6, −1.4) rad")
 # compensation — the same `run_case` that `python -m ndo_pin reproduce` runs for 10 s.
 
 # %%
-case = sim.run_case(sim.FRICTION_PAYLOAD, duration=4.0)
+case = run_case(sim.FRICTION_PAYLOAD, duration=4.0)
 with_ndo, without = case.with_ndo, case.without
 print(case.scenario.title)
 for label, run in (("with NDO", with_ndo), ("without NDO", without)):

@@ -11,7 +11,7 @@ import pytest
 
 from ndo_pin.comparison import metrics, scenarios
 from ndo_pin.comparison.arms import arm3r
-from ndo_pin.comparison.figure import save_comparison_figure, write_comparison_figure
+from ndo_pin.comparison.figure import save_comparison_figure
 from ndo_pin.comparison.findings import findings, recommendation
 from ndo_pin.comparison.study import (
     NDO_GAIN,
@@ -116,13 +116,6 @@ def test_figure_is_written(result, tmp_path):
     path = save_comparison_figure(tmp_path / "out", result)
     assert path == tmp_path / "out" / "observer_comparison.png"
     assert path.stat().st_size > 20_000
-
-
-def test_reproduce_writer(tmp_path):
-    short = dict(SHORT, paper_duration=1.5, step_duration=0.5, cost_repeat=1)
-    paths = write_comparison_figure({}, [], tmp_path, settings=short)
-    assert paths == [tmp_path / "observer_comparison.png"]
-    assert paths[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_figure_without_sweep_draws_cleanly(tmp_path):

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from ndo_pin.errors import GainError, InvalidInputError
+from ndo_pin.reproduction import run_case
 from ndo_pin.sim.controller import ComputedTorqueController
-from ndo_pin.sim.reproduce import run_case
 from ndo_pin.sim.scenarios import FRICTION_PAYLOAD, RIPPLE, Scenario
 from ndo_pin.sim.simulate import nominal_model, simulate
 

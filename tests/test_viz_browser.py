@@ -14,9 +14,10 @@ import pytest
 from PIL import Image
 
 import ndo_pin.sim as sim
+from ndo_pin.reproduction import run_case
+from ndo_pin.reproduction.pages import write_case_pages
 from ndo_pin.viz import PALETTE, Scene
 from ndo_pin.viz.browser import find_chromium, screenshot
-from ndo_pin.viz.export import write_case_pages
 
 pytestmark = pytest.mark.skipif(
     find_chromium() is None,
@@ -46,7 +47,7 @@ def _arm_pixels(image: np.ndarray) -> int:
 @pytest.fixture(scope="module")
 def frames(tmp_path_factory):
     folder = tmp_path_factory.mktemp("browser")
-    case = sim.run_case(sim.RIPPLE, duration=2.0)
+    case = run_case(sim.RIPPLE, duration=2.0)
     (page,) = write_case_pages({"ripple": case}, [], folder)
     shots = []
     for t in _TIMES:

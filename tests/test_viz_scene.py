@@ -13,10 +13,11 @@ import umsgpack
 
 import ndo_pin.sim as sim
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.reproduction import run_case
+from ndo_pin.reproduction.pages import ESTIMATED_FORCE, TRUE_FORCE, write_case_pages
 from ndo_pin.viz import PALETTE, LegendEntry, Scene, default_color
 from ndo_pin.viz.animation import check_times, frame_indices
 from ndo_pin.viz.camera import fit_camera, to_meshcat_camera
-from ndo_pin.viz.export import ESTIMATED_FORCE, TRUE_FORCE, write_case_pages
 from ndo_pin.viz.forces import equivalent_tip_force
 from ndo_pin.viz.shapes import as_points
 
@@ -32,7 +33,7 @@ def _page_commands(text: str) -> list[dict]:
 
 @pytest.fixture(scope="module")
 def short_case():
-    return sim.run_case(sim.RIPPLE, duration=2.0)
+    return run_case(sim.RIPPLE, duration=2.0)
 
 
 def _scene_with_path() -> Scene:

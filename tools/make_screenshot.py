@@ -14,8 +14,9 @@ import tempfile
 from pathlib import Path
 
 import ndo_pin.sim as sim
+from ndo_pin.reproduction import run_case
+from ndo_pin.reproduction.pages import write_case_pages
 from ndo_pin.viz.browser import screenshot
-from ndo_pin.viz.export import write_case_pages
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -25,7 +26,7 @@ def main() -> None:
     parser.add_argument("--out", default=ROOT / "docs" / "images" / "viewer_friction_payload.png")
     parser.add_argument("--time", type=float, default=6.0, help="animation time [s]")
     args = parser.parse_args()
-    case = sim.run_case(sim.FRICTION_PAYLOAD)
+    case = run_case(sim.FRICTION_PAYLOAD)
     with tempfile.TemporaryDirectory(prefix="ndo-shot-") as folder:
         (page,) = write_case_pages({case.scenario.name: case}, [], folder)
         png = screenshot(page, args.out, time=args.time, size=(1000, 620))

@@ -1,14 +1,11 @@
 """The comparison figure: step response, noise against settling time, paper cases, cost.
 
-``write_comparison_figure`` is the writer ``python -m ndo_pin reproduce`` calls (an
-``ndo_pin.sim.reproduce.OutputWriter``): it runs its own, shortened comparison.
+``python -m ndo_pin reproduce`` draws it with ``ndo_pin.reproduction.writers.comparison_writer``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
 
 # The object API, not pyplot: no global backend or figure registry is touched, so this works
 # headless (CI, ``reproduce``) and in notebooks alike.
@@ -19,16 +16,9 @@ from matplotlib.ticker import NullFormatter
 from ndo_pin.comparison.study import ComparisonResult, run_comparison
 
 __all__ = [
-    "WRITER_SETTINGS",
     "comparison_figure",
     "save_comparison_figure",
-    "write_comparison_figure",
 ]
-
-# Shortened study for ``reproduce`` (whole command < 1 min): 5 s paper cases instead of 10 s
-# and fewer timing batches; about 7 s on this 2-core machine. The step scenarios and sweeps
-# keep their full length, so panels (a), (b) and the settling times are unchanged.
-WRITER_SETTINGS: Mapping[str, Any] = {"paper_duration": 5.0, "cost_number": 500, "cost_repeat": 5}
 
 # Label prefix -> colour, most specific first: "NDO c=250" is not the NDO at its own gain.
 COLORS = {
@@ -149,22 +139,3 @@ def save_comparison_figure(
     fig = comparison_figure(result)
     fig.savefig(path, dpi=dpi)
     return path
-
-
-def write_comparison_figure(
-    cases: object, sweep: object, out_dir: str | Path, *, settings: Mapping[str, Any] | None = None
-) -> list[Path]:
-    """The ``reproduce`` writer: runs the comparison and writes ``observer_comparison.png``.
-
-    Args:
-        cases: the paper cases ``reproduce`` ran; ignored (the comparison runs every observer
-            on its own copies of them, with the controller ignoring the estimates).
-        sweep: ``reproduce``'s payload sweep; ignored.
-        out_dir: directory to write into (created).
-        settings: keyword arguments of :func:`run_comparison`; ``WRITER_SETTINGS`` if omitted.
-
-    Returns:
-        ``[out_dir / "observer_comparison.png"]``.
-    """
-    chosen = WRITER_SETTINGS if settings is None else settings
-    return [save_comparison_figure(out_dir, run_comparison(**chosen))]

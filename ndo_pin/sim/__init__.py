@@ -6,14 +6,15 @@ importing the package does not import matplotlib):
 * ``Plant`` with ``Payload``, ``JointFriction``, ``CoggingRipple``, ``SinusoidalRipple``;
 * ``Scenario``, ``RIPPLE``, ``FRICTION_PAYLOAD``, ``SCENARIOS``;
 * ``simulate`` → ``SimulationResult``; ``run_metrics`` → ``RunMetrics``;
-* ``payload_sweep`` → ``[SweepRow]``; ``reproduce`` → ``ReproductionResult``.
+* ``payload_sweep`` → ``[SweepRow]``.
+
+Running the paper's cases and writing their files is ``ndo_pin.reproduction``, a layer up.
 """
 
 from ndo_pin.friction import JointFriction
 from ndo_pin.sim.metrics import RunMetrics, run_metrics
 from ndo_pin.sim.payload import Payload, with_payload
 from ndo_pin.sim.plant import Plant
-from ndo_pin.sim.reproduce import CaseResult, ReproductionResult, reproduce, run_case
 from ndo_pin.sim.results import SimulationResult
 from ndo_pin.sim.ripple import CoggingRipple, SinusoidalRipple
 from ndo_pin.sim.scenarios import FRICTION_PAYLOAD, RIPPLE, SCENARIOS, Scenario
@@ -24,20 +25,16 @@ __all__ = [
     "FRICTION_PAYLOAD",
     "RIPPLE",
     "SCENARIOS",
-    "CaseResult",
     "CoggingRipple",
     "JointFriction",
     "Payload",
     "Plant",
-    "ReproductionResult",
     "RunMetrics",
     "Scenario",
     "SimulationResult",
     "SinusoidalRipple",
     "SweepRow",
     "payload_sweep",
-    "reproduce",
-    "run_case",
     "run_metrics",
     "simulate",
     "with_payload",

@@ -2,13 +2,12 @@
 
 Line styles follow the paper's captions: desired or actual values thin solid, estimated or
 "with NDO" values thick dashed. Each function returns a matplotlib ``Figure``;
-``save_case_figures`` writes a case's set as PNG files.
+``case_figures`` makes a case's set (``ndo_pin.reproduction`` saves them).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 
 # Figures are built with the object API, not pyplot: no global backend or figure registry is
 # touched, so this works headless (CI) and inside notebooks alike.
@@ -19,10 +18,10 @@ from ndo_pin.sim.results import SimulationResult
 from ndo_pin.sim.sweep import SweepRow
 
 __all__ = [
+    "case_figures",
     "control_input_figure",
     "disturbance_figure",
     "joint_angles_figure",
-    "save_case_figures",
     "sweep_figure",
     "tip_trajectory_figure",
     "tracking_error_figure",
@@ -163,24 +162,15 @@ def sweep_figure(rows: Sequence[SweepRow], title: str = "") -> Figure:
     return fig
 
 
-def save_case_figures(
-    title: str, without: SimulationResult, with_ndo: SimulationResult, out_dir: Path
-) -> list[Path]:
-    """Write a case's figures as ``<scenario>_<kind>.png`` into ``out_dir``; return the paths."""
-    out_dir = Path(out_dir)
-    makers = {
-        "disturbance": lambda: disturbance_figure(with_ndo, f"{title}: disturbance (with NDO)"),
-        "joint_angles": lambda: joint_angles_figure(without, with_ndo, f"{title}: joint angles"),
-        "control_input": lambda: control_input_figure(without, with_ndo, f"{title}: control input"),
-        "tip_trajectory": lambda: tip_trajectory_figure(without, with_ndo, f"{title}: tip path"),
-        "tracking_error": lambda: tracking_error_figure(
-            without, with_ndo, f"{title}: tracking error"
-        ),
+def case_figures(
+    title: str, without: SimulationResult, with_ndo: SimulationResult
+) -> dict[str, Figure]:
+    """A case's figures, keyed ``disturbance``, ``joint_angles``, ``control_input``,
+    ``tip_trajectory``, ``tracking_error`` (the file names' suffixes)."""
+    return {
+        "disturbance": disturbance_figure(with_ndo, f"{title}: disturbance (with NDO)"),
+        "joint_angles": joint_angles_figure(without, with_ndo, f"{title}: joint angles"),
+        "control_input": control_input_figure(without, with_ndo, f"{title}: control input"),
+        "tip_trajectory": tip_trajectory_figure(without, with_ndo, f"{title}: tip path"),
+        "tracking_error": tracking_error_figure(without, with_ndo, f"{title}: tracking error"),
     }
-    paths = []
-    for kind, make in makers.items():
-        fig = make()
-        path = out_dir / f"{with_ndo.scenario}_{kind}.png"
-        fig.savefig(path, dpi=110)
-        paths.append(path)
-    return paths

@@ -2,8 +2,8 @@
 
 The only part of ndo_pin that imports meshcat. ``Scene`` draws into a recorded scene (always)
 and a live meshcat server on 127.0.0.1 (``Scene(live=True)``); ``export_case_html`` writes one
-simulated case as a self-contained HTML page, and ``write_case_pages`` does so for every case
-of ``ndo_pin.sim.reproduce`` (its ``OutputWriter``: ``<case>.html``).
+simulated case, given as arrays, as a self-contained HTML page (``ndo_pin.reproduction.pages``
+writes one per case of ``reproduce``). Nothing here imports the simulation.
 """
 
 import warnings
@@ -17,7 +17,7 @@ except ImportError as exc:  # pragma: no cover - meshcat is a core dependency
         "ndo_pin.viz needs the 'meshcat' package (>= 0.3.2): pip install 'meshcat>=0.3.2'"
     ) from exc
 
-from ndo_pin.viz.export import export_case_html, write_case_pages
+from ndo_pin.viz.export import export_case_html
 from ndo_pin.viz.geometry import VisualRobot, load_visual, stick_figure
 from ndo_pin.viz.page import LegendEntry
 from ndo_pin.viz.scene import PALETTE, Scene, default_color
@@ -35,5 +35,4 @@ __all__ = [
     "export_case_html",
     "load_visual",
     "stick_figure",
-    "write_case_pages",
 ]

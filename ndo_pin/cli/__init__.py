@@ -1,0 +1,73 @@
+"""The command line: ``python -m ndo_pin COMMAND ...`` (the top layer; nothing imports it).
+
+Adding a command takes one line in ``COMMANDS`` and one module ``ndo_pin/cli/<name>.py``
+with a docstring (its first line is the command's help), ``add_arguments(parser)`` and
+``run(args) -> int``. ``main`` imports every module in ``COMMANDS`` to build the parser, so
+a command module imports its library code inside ``run``, where the work starts.
+
+The error contract of every command: bad arguments, and an unusable output folder, are
+refused before any work with one line on stderr (``python -m ndo_pin CMD: error: ...``,
+saying what was wrong and what is expected) and exit status 2; so is any ``NdoError`` a
+command raises. Argument types and ``fail`` are in ``ndo_pin.cli.args``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import NoReturn
+
+from ndo_pin.errors import NdoError
+
+__all__ = ["COMMANDS", "OneLineParser", "build_parser", "main"]
+
+PROG = "python -m ndo_pin"
+DESCRIPTION = "Disturbance observers for robot manipulators: reproduce the paper, demo, bench."
+
+COMMANDS: dict[str, str] = {  # command -> module; keep sorted
+    "bench": "ndo_pin.cli.bench",
+    "demo": "ndo_pin.cli.demo",
+    "reproduce": "ndo_pin.cli.reproduce",
+}
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose errors are one line (no usage block) and exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``PROG CMD: error: message (see --help)`` on stderr and exit with 2."""
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def build_parser() -> OneLineParser:
+    """The parser of every command in ``COMMANDS``."""
+    parser = OneLineParser(prog=PROG, description=DESCRIPTION)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, module_name in COMMANDS.items():
+        module = importlib.import_module(module_name)
+        doc = (module.__doc__ or name).strip()
+        doc = doc.replace("``", "")  # reST literals read badly in a terminal
+        command = sub.add_parser(name, help=doc.splitlines()[0], description=doc)
+        command.set_defaults(run=module.run)
+        module.add_arguments(command)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` (default ``sys.argv[1:]``), run the command, return its exit status.
+
+    Returns:
+        The command's status; 2 for bad input (one line on stderr, no traceback); 130
+        when interrupted with Ctrl-C.
+    """
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except NdoError as exc:
+        message = " ".join(str(exc).split())  # one line, whatever the message holds
+        print(f"{PROG} {args.command}: error: {message}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,48 @@
+"""Microseconds per observer update against Pinocchio's ABA: where timing claims come from.
+
+Every row is measured in one run on one machine; the ratios are the numbers to quote
+(``ndo_pin.bench``).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from ndo_pin.cli.args import fail, int_between
+
+__all__ = ["DEFAULT_MODELS", "add_arguments", "run"]
+
+DEFAULT_MODELS = ("arm3r", "ur5", "panda", "talos")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``python -m ndo_pin bench``."""
+    parser.add_argument(
+        "--models",
+        nargs="+",
+        default=list(DEFAULT_MODELS),
+        help="anything load_model takes: bundled or example-robot-data names, URDF paths",
+    )
+    parser.add_argument(
+        "--number", type=int_between(1, 10**7), default=2000, help="calls per batch"
+    )
+    parser.add_argument(
+        "--repeat", type=int_between(1, 1000), default=7, help="batches; the best is kept"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load every model first (a bad name fails before any timing), then print the table."""
+    from ndo_pin.bench import bench_model, format_table
+    from ndo_pin.errors import NdoError
+    from ndo_pin.models.loading import load_model
+
+    models = {}
+    for name in args.models:
+        try:
+            models[name] = load_model(name)
+        except NdoError as exc:
+            fail(f"--models: {exc}")
+    rows = [bench_model(name, args.number, args.repeat, model=m) for name, m in models.items()]
+    print(format_table(rows))
+    return 0
