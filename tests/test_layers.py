@@ -40,10 +40,12 @@ RANKS = {
     "ndo_pin.observers": 20,
     "ndo_pin.certify": 21,  # uses the observers' gain matrices
     "ndo_pin.wrench": 20,
-    # models and rigid-body dynamics
+    # robot logs (may use a model for the joint order); models and rigid-body dynamics
+    "ndo_pin.logs": 12,
     "ndo_pin.models": 10,
     "ndo_pin.dynamics": 10,
     # leaves: they import only errors (and checks)
+    "ndo_pin.friction": 3,
     "ndo_pin.checks": 2,
     "ndo_pin.timing": 2,
     "ndo_pin.errors": 0,
@@ -59,9 +61,12 @@ MODULES = {module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
 
 
 def unit_of(name: str) -> str | None:
-    """The longest prefix of ``name`` in ``RANKS`` (whole dotted parts), if any."""
+    """The longest prefix of ``name`` in ``RANKS`` (whole dotted parts), if any; ``ndo_pin``
+    (the facade) covers only ``ndo_pin/__init__.py``, not every module below it."""
+    if name == "ndo_pin":
+        return name
     parts = name.split(".")
-    for n in range(len(parts), 0, -1):
+    for n in range(len(parts), 1, -1):
         prefix = ".".join(parts[:n])
         if prefix in RANKS:
             return prefix
