@@ -38,15 +38,18 @@ RANKS = {
     "ndo_pin": 25,
     # algorithms on a model
     "ndo_pin.observers": 20,
-    "ndo_pin.certify": 21,  # uses the observers' gain matrices
+    "ndo_pin.certify": 21,  # uses the observers' gain matrices and certificate
+    "ndo_pin.certificate": 20,  # the certificate's search
+    "ndo_pin.identification": 20,  # parameters from joint logs
     "ndo_pin.wrench": 20,
     # robot logs (may use a model for the joint order); models and rigid-body dynamics
     "ndo_pin.logs": 12,
     "ndo_pin.models": 10,
-    "ndo_pin.dynamics": 10,
+    "ndo_pin.dynamics": 11,  # takes what models.source accepts
     # leaves: they import only errors (and checks)
     "ndo_pin.friction": 3,
     "ndo_pin.checks": 2,
+    "ndo_pin.folders": 2,
     "ndo_pin.timing": 2,
     "ndo_pin.errors": 0,
 }

@@ -14,8 +14,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NoReturn
 
-from ndo_pin.folders import output_folder
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.folders import output_folder
 
 __all__ = [
     "fail",

@@ -25,8 +25,8 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ndo_pin.folders import output_folder
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.folders import output_folder
 from ndo_pin.reproduction.cases import CaseResult, run_case
 from ndo_pin.reproduction.report import metrics_document
 from ndo_pin.reproduction.writers import PNG, FigureFormat, OutputWriter, write_paper_figures
