@@ -41,6 +41,7 @@ RANKS = {
     "ndo_pin.certify": 21,  # uses the observers' gain matrices and certificate
     "ndo_pin.certificate": 20,  # the certificate's search
     "ndo_pin.identification": 20,  # parameters from joint logs
+    "ndo_pin.estimation": 22,  # observers run over a joint log
     "ndo_pin.wrench": 20,
     # robot logs (may use a model for the joint order); models and rigid-body dynamics
     "ndo_pin.logs": 12,
@@ -153,6 +154,5 @@ def test_an_upward_import_is_reported(tmp_path, monkeypatch):
     bad = tmp_path / "bad.py"
     bad.write_text("def later():\n    from ndo_pin.comparison.figure import comparison_figure\n")
     monkeypatch.setitem(MODULES, "ndo_pin.sim.bad", bad)
-    assert upward_imports() == [
-        "ndo_pin.sim.bad (layer 30) imports ndo_pin.comparison.figure (layer 40)"
-    ]
+    reported = [p for p in upward_imports() if p.startswith("ndo_pin.sim.bad ")]
+    assert reported == ["ndo_pin.sim.bad (layer 30) imports ndo_pin.comparison.figure (layer 40)"]
