@@ -24,6 +24,13 @@ from ndo_pin.observers.base import DisturbanceObserver
 from ndo_pin.observers.linear_dob import LinearDisturbanceObserver
 from ndo_pin.observers.momentum import MomentumObserver
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
+from ndo_pin.residual import (
+    Contact,
+    PayloadEstimate,
+    PoorExcitationWarning,
+    detect_contacts,
+    estimate_payload,
+)
 from ndo_pin.wrench import WrenchEstimate, estimate_wrench
 
 __version__ = "0.1.0"
@@ -31,6 +38,7 @@ __version__ = "0.1.0"
 __all__ = [
     "Arm3RParameters",
     "Certificate",
+    "Contact",
     "DisturbanceObserver",
     "Estimate",
     "GainError",
@@ -48,13 +56,17 @@ __all__ = [
     "MomentumObserver",
     "NdoError",
     "NonlinearDisturbanceObserver",
+    "PayloadEstimate",
+    "PoorExcitationWarning",
     "UnknownRobotError",
     "UrdfError",
     "WrenchEstimate",
     "arm3r_urdf",
     "certify",
+    "detect_contacts",
     "dynamics",
     "estimate",
+    "estimate_payload",
     "estimate_wrench",
     "identify",
     "load_model",

@@ -64,3 +64,42 @@ def record(
         joint_names=list(true.names)[1:] if names is None else names,
         f_ext=f_ext,
     )
+
+
+def observe(model, log, friction=None, gain=100.0):
+    """The momentum observer's f̂ (N, nv) on a log, f̂[0] = 0; the known friction is taken
+    out of the torque it is fed (what the observers' friction= argument does)."""
+    observer = ndo_pin.MomentumObserver(model, gain=gain)
+    tau = log.tau if friction is None else log.tau - friction.torque(log.dq)
+    observer.reset(log.q[0], log.dq[0])
+    f_hat = np.zeros_like(tau)
+    dt = np.diff(log.t)
+    for k in range(1, len(log.t)):
+        f_hat[k] = observer.update(log.q[k], log.dq[k], tau[k - 1], dt[k - 1])
+    return f_hat
+
+
+def push(model, link, start, end, force=30.0, offset=(0.08, 0.08, 0.0)):
+    """tau_ext(t, q): a push of ``force`` [N] on panda_link<link> during [start, end) at a
+    point ``offset`` from the link frame, normal to joint <link>'s axis and its lever
+    (so joint <link> feels it), J_pᵀ f [N·m]."""
+    data = model.createData()
+    frame = model.getFrameId(f"panda_link{link}")
+    joint = model.frames[frame].parentJoint
+
+    def tau_ext(t, q):
+        if not (start <= t < end):
+            return np.zeros(model.nv)
+        pin.forwardKinematics(model, data, q)
+        pin.updateFramePlacements(model, data)
+        where = data.oMf[frame].act(np.array(offset))
+        axis = data.oMi[joint].rotation[:, 2]
+        lever = where - data.oMi[joint].translation
+        direction = np.cross(axis, lever)
+        force_vec = force * direction / np.linalg.norm(direction)
+        jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+        # the wrench at the frame origin of a force applied at `where`
+        torque = np.cross(where - data.oMf[frame].translation, force_vec)
+        return jacobian.T @ np.concatenate([force_vec, torque])
+
+    return tau_ext

@@ -1,0 +1,17 @@
+"""What the residual means: the load a robot carries, and where it was touched.
+
+``payload`` (``estimate_payload``: mass, centre of mass, inertia of a rigid load from f̂) and
+``contacts`` (``detect_contacts``: events, isolation to a link, the wrench at a frame).
+"""
+
+from ndo_pin.residual.contacts import Contact, contact_thresholds, detect_contacts
+from ndo_pin.residual.payload import PayloadEstimate, PoorExcitationWarning, estimate_payload
+
+__all__ = [
+    "Contact",
+    "PayloadEstimate",
+    "PoorExcitationWarning",
+    "contact_thresholds",
+    "detect_contacts",
+    "estimate_payload",
+]

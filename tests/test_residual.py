@@ -1,0 +1,176 @@
+"""Payload and contacts from the residual, on seeded logs of the true Panda (tests/_robots.py).
+
+Measured here (the README quotes these): payloads of 0.5 and 5 kg within 3 % in mass and 1 cm
+in COM at 1 kHz, from one loaded log with an identified model and from loaded minus
+unloaded runs; no false alarm over 60 s of quiet motion; pushes on each of the 7 links
+detected within 20 ms and isolated to their link.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from _logs import observe, push, record
+from _robots import VELOCITY_SCALE, panda, true_panda
+
+import ndo_pin
+from ndo_pin.identification import identify
+from ndo_pin.residual import PoorExcitationWarning, detect_contacts, estimate_payload
+from ndo_pin.sim.payload import Payload, with_payload
+
+GAIN = 100.0  # momentum observer gain [1/s]: f̂ lags f_dis by about 1/GAIN
+FRAME = "panda_hand_tcp"
+COM = np.array([0.02, -0.01, 0.06])  # [m] in the TCP frame
+
+
+@pytest.fixture(scope="module")
+def truth():
+    return true_panda()
+
+
+@pytest.fixture(scope="module")
+def identified(truth):
+    true, friction = truth
+    return identify(panda(), record(true, friction, 20.0, seed=1), velocity_scale=VELOCITY_SCALE)
+
+
+def _carrying(true, mass):
+    side = 0.1  # a 10 cm cube
+    moment = mass * side**2 / 6.0
+    return with_payload(true, Payload(mass, FRAME, tuple(COM), (moment,) * 3))
+
+
+@pytest.mark.parametrize("mass", [0.5, 5.0])
+def test_payload_from_one_log_with_the_identified_model(truth, identified, mass):
+    true, friction = truth
+    log = record(_carrying(true, mass), friction, 15.0, seed=11)
+    f_hat = observe(identified.model, log, identified.friction, GAIN)
+    found = estimate_payload(identified.model, log, f_hat, FRAME, delay=1.0 / GAIN)
+    print(
+        f"{mass} kg: mass error {100 * (found.mass / mass - 1):.2f} %, COM error"
+        f" {100 * np.linalg.norm(found.com - COM):.2f} cm, ±{found.mass_std:.4f} kg"
+    )
+    assert abs(found.mass / mass - 1.0) < 0.03
+    assert np.linalg.norm(found.com - COM) < 0.01
+    assert found.samples > 2000 and found.unexcited == ()
+    assert 0 < found.mass_std < 0.03 * mass
+
+
+@pytest.mark.parametrize("mass", [0.5, 5.0])
+def test_payload_from_loaded_minus_unloaded_runs(truth, mass):
+    true, friction = truth
+    nominal = panda()  # no identification: what both runs share cancels
+    loaded = record(_carrying(true, mass), friction, 15.0, seed=12)
+    unloaded = record(true, friction, 15.0, seed=12)
+    f_loaded, f_unloaded = (
+        observe(nominal, loaded, None, GAIN),
+        observe(nominal, unloaded, None, GAIN),
+    )
+    found = estimate_payload(
+        nominal, loaded, f_loaded, FRAME, baseline=(unloaded, f_unloaded), delay=1.0 / GAIN
+    )
+    print(
+        f"{mass} kg (difference): mass error {100 * (found.mass / mass - 1):.2f} %,"
+        f" COM error {100 * np.linalg.norm(found.com - COM):.2f} cm"
+    )
+    assert abs(found.mass / mass - 1.0) < 0.03
+    assert np.linalg.norm(found.com - COM) < 0.01
+
+
+def test_payload_with_inertia_on_exact_residuals():
+    model = panda()
+    payload = Payload(2.0, FRAME, (0.01, -0.02, 0.05), (0.01, 0.012, 0.008))
+    zero = ndo_pin.JointFriction([0.0] * 7, [0.0] * 7)
+    log = record(with_payload(model, payload), zero, 10.0, seed=3, tau_noise=0.0, dq_noise=0.0)
+    unloaded = record(model, zero, 10.0, seed=3, tau_noise=0.0, dq_noise=0.0)
+    f_dis = unloaded.tau - log.tau  # = −(the payload's joint torque)
+    found = estimate_payload(model, log, f_dis, FRAME, inertia=True)
+    np.testing.assert_allclose(found.mass, 2.0, rtol=1e-3)
+    np.testing.assert_allclose(found.com, payload.com, atol=2e-4)
+    np.testing.assert_allclose(found.inertia, np.diag(payload.inertia), atol=5e-4)
+
+
+def test_payload_warns_when_the_poses_do_not_excite():
+    model = panda()
+    zero = ndo_pin.JointFriction([0.0] * 7, [0.0] * 7)
+    log = record(model, zero, 2.0, seed=3)
+    still = ndo_pin.JointLog.from_arrays(
+        log.t,
+        np.tile(log.q[0], (len(log.t), 1)),
+        log.tau,
+        dq=np.zeros_like(log.dq),
+        joint_names=log.joint_names,
+    )
+    with pytest.warns(PoorExcitationWarning, match="do not excite the payload's .*mc"):
+        found = estimate_payload(model, still, np.zeros_like(log.tau), FRAME)
+    assert found.unexcited and np.isinf(found.standard_errors).any()
+
+
+def test_payload_refuses_bad_inputs(truth):
+    model = panda()
+    log = record(model, truth[1], 1.0, seed=3)
+    with pytest.raises(
+        ndo_pin.InvalidInputError, match="expected a frame of the model, got 'nope'"
+    ):
+        estimate_payload(model, log, np.zeros_like(log.tau), "nope")
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"expected f_hat .* \(1000, 7\)"):
+        estimate_payload(model, log, np.zeros((5, 7)), FRAME)
+
+
+@pytest.fixture(scope="module")
+def pushed(truth, identified):
+    """25 s: 5 s quiet, then one 0.3 s push of 60 N on each link 1..7, 2 s apart."""
+    true, friction = truth
+    starts = {link: 6.0 + 2.0 * (link - 1) for link in range(1, 8)}
+    pushes = [push(true, link, s, s + 0.3, force=60.0) for link, s in starts.items()]
+    log = record(true, friction, 21.0, seed=5, tau_ext=lambda t, q: sum(p(t, q) for p in pushes))
+    f_hat = observe(identified.model, log, identified.friction, GAIN)
+    return log, SimpleNamespace(t=log.t, f_hat=f_hat), starts
+
+
+def test_pushes_detected_within_20_ms_and_isolated_to_their_link(pushed, identified):
+    log, estimate, starts = pushed
+    events = detect_contacts(
+        estimate, quiet=(0.5, 5.5), model=identified.model, log=log, frame="panda_link7"
+    )
+    assert len(events) == 7
+    thresholds = ndo_pin.residual.contact_thresholds(estimate, (0.5, 5.5))
+    for (link, start), event in zip(starts.items(), events, strict=True):
+        during = (log.t >= start + 0.05) & (log.t < start + 0.3)
+        # the stated condition: the push's own joint torque exceeds twice its threshold
+        assert np.abs(log.f_ext[during, link - 1]).min() > 2 * thresholds[link - 1]
+        delay = event.start - start
+        print(f"link {link}: delay {1e3 * delay:.0f} ms, isolated to {event.joint_name}")
+        assert 0.0 <= delay <= 0.020
+        assert event.joint_name == f"panda_joint{link}"
+        assert event.wrench is not None and event.wrench.rank == 6
+
+
+def test_no_false_alarm_over_60_s_of_quiet_motion(truth, identified):
+    true, friction = truth
+    log = record(true, friction, 65.0, seed=6)
+    estimate = SimpleNamespace(
+        t=log.t, f_hat=observe(identified.model, log, identified.friction, GAIN)
+    )
+    events = detect_contacts(estimate, quiet=(0.5, 5.0))
+    late = [e for e in events if e.start > 5.0]
+    thresholds = ndo_pin.residual.contact_thresholds(estimate, (0.5, 5.0))
+    worst = np.max(np.abs(estimate.f_hat[log.t > 5.0]) / thresholds)
+    print(f"60 s quiet: {len(late)} events, largest |f̂|/T = {worst:.2f}")
+    assert late == []
+
+
+def test_detect_contacts_on_a_synthetic_residual():
+    t = np.arange(3000) * 1e-3
+    f_hat = np.zeros((3000, 3))
+    f_hat[1000:1200, :2] = [2.0, -3.0]  # touches joints 1-2: the link of joint 2 or beyond
+    f_hat[2000:2002, 0] = 5.0  # 2 ms: shorter than min_duration
+    events = detect_contacts(SimpleNamespace(t=t, f_hat=f_hat), threshold=1.0)
+    assert len(events) == 1
+    event = events[0]
+    assert (event.start, event.end, event.joint, event.joint_name) == (1.0, 1.199, 1, "joint_2")
+    np.testing.assert_allclose(event.peak, [2.0, -3.0, 0.0])
+    with pytest.raises(ndo_pin.InvalidInputError, match="exactly one of threshold"):
+        detect_contacts(SimpleNamespace(t=t, f_hat=f_hat))
