@@ -42,6 +42,7 @@ RANKS = {
     "ndo_pin.certificate": 20,  # the certificate's search
     "ndo_pin.identification": 20,  # parameters from joint logs
     "ndo_pin.estimation": 22,  # observers run over a joint log
+    "ndo_pin.residual": 21,  # payload and contacts from a residual (uses filtering, wrench)
     "ndo_pin.wrench": 20,
     # robot logs (may use a model for the joint order); models and rigid-body dynamics
     "ndo_pin.logs": 12,
