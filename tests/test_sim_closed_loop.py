@@ -13,14 +13,14 @@ import pytest
 from ndo_pin.errors import GainError, InvalidInputError
 from ndo_pin.reproduction import run_case
 from ndo_pin.sim.controller import ComputedTorqueController
-from ndo_pin.sim.scenarios import FRICTION_PAYLOAD, RIPPLE, Scenario
+from ndo_pin.sim.scenarios import FRICTION_PAYLOAD, RIPPLE
 from ndo_pin.sim.simulate import nominal_model, simulate
 
 
 class ZeroObserver:
     """A do-nothing observer following the DisturbanceObserver protocol."""
 
-    def __init__(self, model, scenario=None):
+    def __init__(self, model, gain=None):
         self._model = model
 
     @property
@@ -46,7 +46,7 @@ def cases():
 def test_exact_model_tracks_up_to_the_zero_order_hold_lag():
     # No unknowns: the only error left is the torque held for dt while G(q), C q̇ and q̈_d
     # move on, a half-sample lag (≈ dt/2 · dτ/dt), so the error is small and ∝ dt.
-    exact = Scenario(name="exact", title="no disturbance")
+    exact = dataclasses.replace(RIPPLE, name="exact", ripples=())
     errors = []
     for dt in (1e-3, 5e-4):
         result = simulate(dataclasses.replace(exact, dt=dt), compensate=False, duration=3.0)
@@ -112,8 +112,8 @@ def test_estimation_converges_in_case_two(cases):
 
 
 def test_halving_the_plant_substep_leaves_the_metrics_unchanged():
-    coarse = dataclasses.replace(FRICTION_PAYLOAD, max_substep=1e-3)
-    fine = dataclasses.replace(FRICTION_PAYLOAD, max_substep=5e-4)
+    coarse = dataclasses.replace(FRICTION_PAYLOAD, substeps=1)
+    fine = dataclasses.replace(FRICTION_PAYLOAD, substeps=2)
     a, b = (simulate(s, compensate=True, duration=2.0) for s in (coarse, fine))
     # The tracking error is ~1e-2 rad; the integration changes it by < 1e-7 rad.
     np.testing.assert_allclose(a.q, b.q, atol=1e-7)

@@ -7,8 +7,9 @@ import pinocchio as pin
 import pytest
 
 from ndo_pin.errors import InvalidInputError, ModelError
-from ndo_pin.friction import JointFriction
 from ndo_pin.models.loading import load_model
+from ndo_pin.sim.contacts import ContactForce
+from ndo_pin.friction import JointFriction
 from ndo_pin.sim.payload import Payload, with_payload
 from ndo_pin.sim.plant import Plant
 from ndo_pin.sim.ripple import CoggingRipple, SinusoidalRipple
@@ -64,7 +65,7 @@ def test_ripples_have_their_period():
 
 
 def test_unforced_frictionless_plant_conserves_energy(model):
-    plant = Plant(model, payload=Payload(mass=2.0), max_substep=1e-3)
+    plant = Plant(model, payload=Payload(mass=2.0))
     plant.reset(Q0, DQ0)
     data = plant.model.createData()
     e0 = _energy(plant.model, data, Q0, DQ0)
@@ -88,13 +89,13 @@ def test_friction_dissipates_energy(model):
 
 
 def test_halving_the_substep_changes_the_result_negligibly(model):
-    def run(substep):
+    def run(substeps):
         plant = Plant(
             model,
             payload=Payload(mass=1.0),
             friction=JointFriction((2.0, 2.0, 1.0), (1.0, 1.0, 0.5)),
             ripples=(CoggingRipple((1.0, 2.0, 1.0), (4.0, 4.0, 4.0), (0.0, 1.0, 2.0)),),
-            max_substep=substep,
+            substeps=substeps,
         )
         plant.reset(Q0, DQ0)
         tau = np.array([5.0, 40.0, 10.0])
@@ -102,8 +103,8 @@ def test_halving_the_substep_changes_the_result_negligibly(model):
             plant.step(tau, 2e-3)
         return plant.q, plant.dq
 
-    q1, dq1 = run(1e-3)
-    q2, dq2 = run(5e-4)
+    q1, dq1 = run(2)  # h = 1 ms
+    q2, dq2 = run(4)
     # The stiff tanh friction near q̇ = 0 dominates the error; still, halving h moves the
     # state by < 1e-6 rad, three decades below the 1e-3 rad tracking errors studied.
     np.testing.assert_allclose(q1, q2, atol=1e-6)
@@ -111,21 +112,80 @@ def test_halving_the_substep_changes_the_result_negligibly(model):
     assert np.abs(q1 - q2).max() > 0.0  # the two runs really differ in sub-step
 
 
-def test_wrench_through_fext_equals_jacobian_transpose_torque(model):
+def test_contact_torque_equals_the_wrench_through_fext(model):
     wrench = np.array([3.0, -2.0, 5.0, 0.4, -0.7, 0.2])
-    plant = Plant(model, wrench=lambda t: wrench, wrench_frame="tip")
-    bare = Plant(model)
-    for plant_ in (plant, bare):
-        plant_.reset(Q0, DQ0)
+    plant = Plant(model, contacts=(ContactForce("tip", tuple(wrench)),))
+    plant.reset(Q0, DQ0)
+    tau = np.array([1.0, 30.0, 8.0])
+    # The other way: ABA with the wrench as an external force on the tip's parent joint,
+    # moved to the world origin (n + p × f) and into the joint frame.
+    data = model.createData()
+    frame = model.frames[model.getFrameId("tip")]
+    pin.framesForwardKinematics(model, data, Q0)
+    origin = data.oMf[model.getFrameId("tip")].translation
+    fext = [pin.Force.Zero() for _ in range(model.njoints)]
+    at_world = pin.Force(wrench[:3], wrench[3:] + np.cross(origin, wrench[:3]))
+    fext[frame.parentJoint] = data.oMi[frame.parentJoint].actInv(at_world)
+    expected = pin.aba(model, data, Q0, DQ0, tau, fext)
+    np.testing.assert_allclose(plant.acceleration(tau), expected, atol=1e-10)
+    jac = pin.computeFrameJacobian(
+        model, data, Q0, model.getFrameId("tip"), pin.LOCAL_WORLD_ALIGNED
+    )
+    np.testing.assert_allclose(plant.external_torque(), jac.T @ wrench, atol=1e-12)
+
+
+def test_contact_acts_over_its_window_only(model):
+    wrench = (0.0, 0.0, 4.0, 0.0, 0.0, 0.0)
+    plant = Plant(model, contacts=(ContactForce("tip", wrench, start=1.0, end=2.0),))
     data = model.createData()
     jac = pin.computeFrameJacobian(
         model, data, Q0, model.getFrameId("tip"), pin.LOCAL_WORLD_ALIGNED
     )
+    for t, scale in ((0.999, 0.0), (1.0, 1.0), (1.999, 1.0), (2.0, 0.0)):
+        plant.reset(Q0, DQ0, t=t)
+        np.testing.assert_allclose(plant.external_torque(), scale * 4.0 * jac[2], atol=1e-12)
+    plant.reset(Q0, DQ0, t=2.0)
+    plant.step(np.zeros(3), 1e-3)
+    assert plant.t == pytest.approx(2.001, abs=1e-12)
+    with pytest.raises(InvalidInputError, match="6 finite numbers"):
+        ContactForce("tip", (1.0, 2.0))
+    with pytest.raises(InvalidInputError, match="start < end"):
+        ContactForce("tip", wrench, start=2.0, end=1.0)
+    with pytest.raises(ModelError, match="frame named 'hand'"):
+        Plant(model, contacts=(ContactForce("hand", wrench),))
+
+
+def test_payload_is_picked_up_at_its_attach_time(model):
+    late = Plant(model, payload=Payload(mass=2.0, attach_time=0.5))
+    held = Plant(model, payload=Payload(mass=2.0))
+    bare = Plant(model)
     tau = np.array([1.0, 30.0, 8.0])
-    np.testing.assert_allclose(plant.external_torque(), jac.T @ wrench, atol=1e-12)
+    for t, same_as in ((0.0, bare), (0.499, bare), (0.5, held), (1.0, held)):
+        for plant in (late, same_as):
+            plant.reset(Q0, DQ0, t=t)
+        np.testing.assert_allclose(late.acceleration(tau), same_as.acceleration(tau), atol=1e-12)
+    assert np.abs(held.acceleration(tau) - bare.acceleration(tau)).max() > 1.0
+    with pytest.raises(InvalidInputError, match="attach_time >= 0"):
+        Payload(mass=1.0, attach_time=-1.0)
+
+
+def test_plant_model_with_armature_is_the_true_robot(model):
+    actual = pin.Model(model)
+    actual.armature[:] = (0.1, 0.2, 0.05)
+    plant = Plant(model, actual=actual)
+    plant.reset(Q0, DQ0)
+    tau = np.array([1.0, 30.0, 8.0])
+    ddq = plant.acceleration(tau)
+    data = model.createData()
+    # Armature adds diag(I_a) q̈ to the torque the nominal model needs: f_dis = −I_a q̈.
+    np.testing.assert_allclose(plant.disturbance(tau), -actual.armature * ddq, atol=1e-10)
+    m_actual = pin.crba(model, data, Q0) + np.diag(actual.armature)
     np.testing.assert_allclose(
-        plant.acceleration(tau), bare.acceleration(tau + jac.T @ wrench), atol=1e-10
+        m_actual @ ddq, tau - pin.rnea(model, data, Q0, DQ0, 0 * DQ0), atol=1e-10
     )
+    assert np.all(model.armature == 0.0)  # the nominal model is untouched
+    with pytest.raises(ModelError, match="nv = 3 like the nominal"):
+        Plant(model, actual=load_model("ur5"))
 
 
 def test_disturbance_is_what_the_nominal_model_cannot_explain(model):
@@ -159,15 +219,9 @@ def test_plant_rejects_bad_input(model):
         plant.step(np.zeros(3), 0.0)
     with pytest.raises(InvalidInputError, match="for 3 joints, got 2"):
         Plant(model, friction=JointFriction((1.0, 1.0), (1.0, 1.0)))
-
-
-def test_wrench_callable_sees_the_plant_time(model):
-    plant = Plant(model, wrench=lambda t: np.array([0.0, 0.0, 4.0 * t, 0.0, 0.0, 0.0]))
-    plant.reset(Q0, DQ0, t=2.0)
-    data = model.createData()
-    jac = pin.computeFrameJacobian(
-        model, data, Q0, model.getFrameId("tip"), pin.LOCAL_WORLD_ALIGNED
-    )
-    np.testing.assert_allclose(plant.external_torque(), jac[2] * 8.0, atol=1e-12)
-    plant.step(np.zeros(3), 1e-3)
-    assert plant.t == pytest.approx(2.001, abs=1e-12)
+    with pytest.raises(InvalidInputError, match="substeps as an integer"):
+        Plant(model, substeps=0)
+    plant.reset(Q0, DQ0)
+    with pytest.raises(InvalidInputError, match="became non-finite"):
+        plant.step(np.full(3, 1e300), 1e-3)
+    np.testing.assert_array_equal(plant.q, Q0)  # the state is unchanged

@@ -13,7 +13,8 @@ Differences from KDL, stated: the arm is the Panda (``arms.panda_arm``), not the
 the wrench is constant in world-aligned axes (KDL holds it constant in the tool frame,
 which turns with the 2 cm motion); poses are seeded random configurations with a
 well-conditioned Jacobian instead of KDL's hand-picked LWR poses; the plant is
-``ndo_pin.sim.Plant`` (RK4, torque held) instead of explicit Euler on Vereshchagin's solver.
+``ndo_pin.sim.Plant`` on the engine (RK4, torque held) instead of explicit Euler on
+Vereshchagin's solver.
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ import pinocchio as pin
 
 from ndo_pin.comparison.arms import Arm
 from ndo_pin.observers.base import DisturbanceObserver
+from ndo_pin.sim.contacts import ContactForce
+from ndo_pin.sim.engine import run_loop
 from ndo_pin.sim.plant import Plant
 from ndo_pin.wrench import estimate_wrench
 
@@ -132,25 +135,19 @@ def run_kdl_protocol(
     outcomes = []
     for index, case in enumerate(kdl_cases(arm, seed)):
         wrench = case.wrench
-
-        def applied(t: float, wrench=wrench) -> np.ndarray:
-            # Sample instants are k·dt up to rounding: switch a little before, not on, them.
-            return wrench if t > T_ON - 0.1 * dt else np.zeros(6)
-
-        plant = Plant(model, wrench=applied, wrench_frame=arm.frame, max_substep=dt / 2)
+        contact = ContactForce(arm.frame, tuple(wrench.tolist()), start=T_ON)
+        plant = Plant(model, contacts=(contact,), substeps=2)
         plant.reset(case.q0, case.dq0)
         pin.framesForwardKinematics(model, data, case.q0)
         target = data.oMf[frame_id].translation + 0.02
         running = {name: make(model) for name, make in observers.items()}
-        for observer in running.values():
-            observer.reset(case.q0, case.dq0)
-        for _ in range(steps):
-            tau = _pd_torque(model, data, frame_id, plant.q, plant.dq, target)
-            plant.step(tau, dt)
-            q, dq = plant.q, plant.dq
-            for observer in running.values():
-                observer.update(q, dq, tau, dt)
-        q = plant.q
+
+        def control(k, q, dq, target=target):
+            return _pd_torque(model, data, frame_id, q, dq, target)
+
+        # steps + 1 samples: the observers' last update is at T_CHECK.
+        record = run_loop(plant, control, list(running.values()), steps + 1, dt)
+        q = record.q[-1]
         jac = pin.computeFrameJacobian(model, data, q, frame_id, pin.LOCAL_WORLD_ALIGNED)
         torque = jac.T.dot(wrench)
         for name, observer in running.items():

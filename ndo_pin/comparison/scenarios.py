@@ -1,10 +1,9 @@
 """Closed-loop runs in which several observers read the same samples (estimation only).
 
 The controller ignores the estimates, so every observer sees the same trajectory and the
-same true f_dis: differences in the error come from the observers alone. Timing per control
-period k (as ``ndo_pin.sim.simulate``): sample (q_k, q̇_k) and add the velocity noise;
-every observer gets update(q_k, q̇_k + n_k, τ_k−1, dt); the controller picks τ_k from the
-same noisy sample; f_dis(t_k) is recorded under τ_k; the plant integrates with τ_k held.
+same true f_dis: differences in the error come from the observers alone. The runs are
+``ndo_pin.sim.simulate`` with ``compensate=False`` (the engine's timing: every observer gets
+update(q_k, q̇_k + n_k, τ_k−1, dt), the controller picks τ_k from the same noisy sample).
 
 Scenarios: the paper's two cases (``paper_case``, plant and controller from
 ``ndo_pin.sim.scenarios``) and a step wrench at the tip of a robot holding a pose
@@ -13,7 +12,8 @@ Scenarios: the paper's two cases (``paper_case``, plant and controller from
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,15 +21,14 @@ import pinocchio as pin
 
 from ndo_pin.comparison.arms import Arm
 from ndo_pin.errors import InvalidInputError
-from ndo_pin.observers.base import DisturbanceObserver
-from ndo_pin.sim.controller import ComputedTorqueController
-from ndo_pin.sim.plant import Plant
-from ndo_pin.sim.scenarios import SCENARIOS, build_plant
+from ndo_pin.observers.base import ObserverFactory
+from ndo_pin.sim.contacts import ContactForce
+from ndo_pin.sim.reference import SinusoidalReference
+from ndo_pin.sim.results import SimulationResult
+from ndo_pin.sim.scenarios import SCENARIOS, Scenario
+from ndo_pin.sim.simulate import simulate
 
-__all__ = ["HOLD_POSES", "EstimationRun", "ObserverFactory", "paper_case", "run", "step_wrench"]
-
-ObserverFactory = Callable[[pin.Model], DisturbanceObserver]
-"""Builds an observer on the nominal model."""
+__all__ = ["HOLD_POSES", "EstimationRun", "paper_case", "step_wrench"]
 
 # Poses held in the step-wrench scenario: away from singularities, arm raised.
 HOLD_POSES = {
@@ -67,57 +66,18 @@ class EstimationRun:
         return self.estimates[label] - self.f_dis
 
 
-def run(
-    name: str,
-    plant: Plant,
-    controller: Callable[[float, np.ndarray, np.ndarray], np.ndarray],
-    observers: Mapping[str, ObserverFactory],
-    duration: float,
-    dt: float = 1e-3,
-    velocity_noise: float = 0.0,
-    seed: int = 0,
-    event: float = 0.0,
+def _estimation_run(
+    name: str, result: SimulationResult, event: float, velocity_noise: float
 ) -> EstimationRun:
-    """Run the plant from its current state; every observer starts from the first sample.
-
-    Args:
-        name: label of the run.
-        plant: the plant, already reset to the initial state.
-        controller: (t [s], q, q̇ measured) -> τ [N·m], (nv,).
-        observers: label -> factory on the plant's nominal model.
-        duration: simulated time [s], ≥ dt.
-        dt: control and sampling period [s].
-        velocity_noise: σ of zero-mean white noise on the measured q̇ [rad/s], ≥ 0.
-        seed: seed of the noise.
-        event: time of the scenario's step, recorded for metrics [s].
-    """
-    if not (velocity_noise >= 0.0 and duration >= dt > 0.0):
-        raise InvalidInputError(
-            f"expected velocity_noise >= 0 and duration >= dt > 0, got {velocity_noise!r},"
-            f" {duration!r}, {dt!r}"
-        )
-    rng = np.random.default_rng(seed)
-    model = plant.nominal
-    count = round(duration / dt) + 1
-    running = {label: make(model) for label, make in observers.items()}
-    estimates = {label: np.empty((count, model.nv)) for label in running}
-    f_dis = np.empty((count, model.nv))
-    qs = np.empty((count, model.nq))
-    tau = None
-    for k in range(count):
-        q = qs[k] = plant.q
-        dq = plant.dq + (rng.normal(0.0, velocity_noise, model.nv) if velocity_noise else 0.0)
-        for label, observer in running.items():
-            if k == 0:
-                observer.reset(q, dq)
-                estimates[label][k] = observer.estimate
-            else:
-                estimates[label][k] = observer.update(q, dq, tau, dt)
-        tau = controller(k * dt, q, dq)
-        f_dis[k] = plant.disturbance(tau)
-        plant.step(tau, dt)
     return EstimationRun(
-        name, dt, np.arange(count) * dt, qs, f_dis, estimates, event, float(velocity_noise)
+        name,
+        result.dt,
+        result.time,
+        result.q,
+        result.f_dis,
+        dict(result.estimates),
+        event,
+        float(velocity_noise),
     )
 
 
@@ -141,21 +101,11 @@ def paper_case(
     """
     if case not in SCENARIOS:
         raise InvalidInputError(f"expected a case in {sorted(SCENARIOS)}, got {case!r}")
-    scenario = SCENARIOS[case]
-    duration = scenario.duration if duration is None else float(duration)
-    plant = build_plant(scenario, model)
-    reference = scenario.reference
-    controller = ComputedTorqueController(model, scenario.kp, scenario.kd)
-    q0, dq0, _ = reference.sample(0.0)
-    plant.reset(q0, dq0)
-
-    def torque(t, q, dq):
-        q_des, dq_des, ddq_des = reference.sample(t)
-        return controller.torque(q, dq, q_des, dq_des, ddq_des)
-
-    return run(
-        scenario.title, plant, torque, observers, duration, scenario.dt, velocity_noise, seed
-    )
+    if not velocity_noise >= 0.0:
+        raise InvalidInputError(f"expected velocity_noise >= 0, got {velocity_noise!r}")
+    scenario = dataclasses.replace(SCENARIOS[case], velocity_noise=velocity_noise, seed=seed)
+    result = simulate(scenario, False, duration=duration, model=model, observers=observers)
+    return _estimation_run(scenario.title, result, 0.0, velocity_noise)
 
 
 def step_wrench(
@@ -189,19 +139,23 @@ def step_wrench(
         raise InvalidInputError(f"expected a finite wrench of shape (6,), got {wrench!r}")
     if not 0.0 <= t_step < duration:
         raise InvalidInputError(f"expected 0 <= t_step < duration, got {t_step!r}, {duration!r}")
-    dt = 1e-3
-
-    def applied(t: float) -> np.ndarray:
-        # Sample instants are k·dt up to rounding: switch a little before, not on, them.
-        return wrench if t > t_step - 0.1 * dt else np.zeros(6)
-
-    plant = Plant(arm.model, wrench=applied, wrench_frame=arm.frame, max_substep=dt / 2)
-    plant.reset(q_hold, np.zeros(arm.model.nv))
-    controller = ComputedTorqueController(arm.model, 400.0, 40.0)
-    zero = np.zeros(arm.model.nv)
-
-    def torque(t, q, dq):
-        return controller.torque(q, dq, q_hold, zero, zero)
-
+    if not velocity_noise >= 0.0:
+        raise InvalidInputError(f"expected velocity_noise >= 0, got {velocity_noise!r}")
+    zero = (0.0,) * arm.model.nv
     name = f"step wrench at the tip of {arm.name}"
-    return run(name, plant, torque, observers, duration, dt, velocity_noise, seed, t_step)
+    scenario = Scenario(
+        name=name,
+        robot=arm.model,
+        reference=SinusoidalReference(tuple(q_hold.tolist()), zero, zero, zero),
+        contacts=(ContactForce(arm.frame, tuple(wrench.tolist()), start=t_step),),
+        kp=400.0,
+        kd=40.0,
+        duration=duration,
+        transient=0.0,
+        substeps=2,
+        velocity_noise=velocity_noise,
+        seed=seed,
+        tip_frame=arm.frame,
+    )
+    result = simulate(scenario, False, observers=observers)
+    return _estimation_run(name, result, t_step, velocity_noise)

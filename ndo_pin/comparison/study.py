@@ -28,8 +28,8 @@ import numpy as np
 
 from ndo_pin.comparison import metrics, scenarios
 from ndo_pin.comparison.arms import Arm, arm3r, panda_arm
-from ndo_pin.comparison.scenarios import ObserverFactory
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.observers.base import ObserverFactory
 from ndo_pin.observers.linear_dob import LinearDisturbanceObserver
 from ndo_pin.observers.momentum import MomentumObserver
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver

@@ -16,6 +16,7 @@ f_dis + τ_f: the disturbance the model with its friction does not explain.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -27,7 +28,7 @@ from ndo_pin.errors import InvalidInputError
 from ndo_pin.friction import FrictionModel, JointFriction, friction_torque
 from ndo_pin.models.source import as_model
 
-__all__ = ["DisturbanceObserver", "SampledObserver"]
+__all__ = ["DisturbanceObserver", "ObserverFactory", "SampledObserver"]
 
 
 @runtime_checkable
@@ -51,6 +52,11 @@ class DisturbanceObserver(Protocol):
     def reset(self, q: ArrayLike | None = None, dq: ArrayLike | None = None, estimate=None) -> None:
         """Forget the past: optionally start from a sample and an initial estimate."""
         ...
+
+
+ObserverFactory = Callable[[pin.Model], DisturbanceObserver]
+"""Builds an observer on the nominal model it is given (module level, to be picklable for
+process pools and clusters): ``factory(model) -> observer``."""
 
 
 def _vector(name: str, value: ArrayLike, size: int, copy: bool = True) -> np.ndarray:

@@ -8,7 +8,7 @@ the closed loop is ë + K_d ė + K_p e = 0 exactly (sign of eq. 3: M q̈ + C q̇
 
 from __future__ import annotations
 
-import math
+from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
@@ -16,7 +16,24 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.errors import GainError
 
-__all__ = ["ComputedTorqueController"]
+__all__ = ["ComputedTorqueController", "joint_gains"]
+
+
+def joint_gains(name: str, value: float | ArrayLike, nv: int) -> float | np.ndarray:
+    """A positive gain as given: a float, or an (nv,) array for per-joint gains.
+
+    Raises:
+        GainError: not positive and finite, or not one value per joint.
+    """
+    try:
+        array = None if isinstance(value, str) else np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        array = None
+    if array is None or array.shape not in ((), (nv,)):
+        raise GainError(f"expected {name} as a positive number or {nv} of them, got {value!r}")
+    if not (np.all(np.isfinite(array)) and np.all(array > 0.0)):
+        raise GainError(f"expected a positive finite {name}, got {value!r}")
+    return float(array) if array.shape == () else array
 
 
 class ComputedTorqueController:
@@ -25,16 +42,16 @@ class ComputedTorqueController:
     Args:
         model: the nominal model (kept by reference; the controller owns its Data). Needs
             nq == nv (the error e = q_d − q is a plain difference).
-        kp: proportional gain K_p [1/s²], a positive scalar (the same for every joint).
-        kd: derivative gain K_d [1/s], a positive scalar.
+        kp: proportional gain K_p [1/s²]: a positive scalar (every joint) or one per joint
+            (nv,).
+        kd: derivative gain K_d [1/s]: a positive scalar or (nv,).
     """
 
-    def __init__(self, model: pin.Model, kp: float, kd: float) -> None:
-        for name, value in (("kp", kp), ("kd", kd)):
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
-                raise GainError(f"expected a positive finite {name}, got {value!r}")
+    def __init__(self, model: pin.Model, kp: float | ArrayLike, kd: float | ArrayLike) -> None:
         self._model, self._data = model, model.createData()
-        self._kp, self._kd = float(kp), float(kd)
+        self._kp, self._kd = (
+            joint_gains(name, value, model.nv) for name, value in (("kp", kp), ("kd", kd))
+        )
 
     @property
     def model(self) -> pin.Model:
@@ -61,3 +78,23 @@ class ComputedTorqueController:
         command = ddq_des + self._kd * (dq_des - dq) + self._kp * (q_des - q)
         tau = pin.rnea(self._model, self._data, q, dq, command)
         return tau if f_hat is None else tau - f_hat
+
+    def tracking(
+        self, q_des: np.ndarray, dq_des: np.ndarray, ddq_des: np.ndarray
+    ) -> Callable[[int, np.ndarray, np.ndarray], np.ndarray]:
+        """The engine's control law for a sampled reference: ``(k, q, q̇) -> τ_k``.
+
+        Args:
+            q_des, dq_des, ddq_des: the reference at t_k, each (N, nv) [rad, rad/s, rad/s²].
+
+        Returns:
+            τ_k = RNEA(q, q̇, q̈_d,k + K_d (q̇_d,k − q̇) + K_p (q_d,k − q)) [N·m], (nv,), with
+            no estimate subtracted (the engine does that).
+        """
+        model, data, kp, kd, rnea = self._model, self._data, self._kp, self._kd, pin.rnea
+
+        def torque(k: int, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+            command = ddq_des[k] + kd * (dq_des[k] - dq) + kp * (q_des[k] - q)
+            return rnea(model, data, q, dq, command)
+
+        return torque

@@ -28,12 +28,16 @@ class Payload:
         com: payload mass centre in that frame's axes, relative to its origin [m], (3,).
         inertia: principal moments about the mass centre, along the frame's axes [kg·m²],
             (3,); zeros make a point mass.
+        attach_time: when the plant picks the payload up [s], ≥ 0; 0 for "held from the
+            start". The plant switches models at the first control instant at or after it,
+            keeping q and q̇ (the payload takes the frame's velocity at once).
     """
 
     mass: float = 0.0
     frame: str = "tip"
     com: tuple[float, float, float] = (0.0, 0.0, 0.0)
     inertia: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    attach_time: float = 0.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.mass) and self.mass >= 0.0):
@@ -41,6 +45,10 @@ class Payload:
         if len(self.com) != 3 or len(self.inertia) != 3:
             raise InvalidInputError(
                 f"expected com and inertia of 3 numbers each, got {self.com!r}, {self.inertia!r}"
+            )
+        if not (math.isfinite(self.attach_time) and self.attach_time >= 0.0):
+            raise InvalidInputError(
+                f"expected a payload attach_time >= 0 [s], got {self.attach_time!r}"
             )
         if min(self.inertia) < 0.0:
             raise InvalidInputError(f"expected principal moments >= 0, got {self.inertia!r}")

@@ -1,30 +1,26 @@
-"""The "actual" robot of a simulation: the nominal model plus what the controller does not know.
+"""The TRUE robot of a simulation: what the controller's nominal model does not know.
 
-    M_a(q) q̈ + C_a(q, q̇) q̇ + G_a(q) = τ + Σ τ_ripple(q, t) − τ_friction(q̇) + J_fᵀ(q) w(t)
+    M_a(q) q̈ + C_a(q, q̇) q̇ + G_a(q) = τ + Σ τ_ripple(q, t) − τ_friction(q̇) + Σ J_fᵀ(q) w_f(t)
 
-where the subscript a marks the actual model (the nominal one carrying an unknown
-``Payload``), τ is the motor torque, held constant over each control period (zero-order
-hold), and w(t) an optional external wrench at a frame. Forward dynamics is Pinocchio's ABA
-on the actual model, integrated by classical Runge–Kutta 4 with equal sub-steps no longer
-than ``max_substep`` inside each control period.
+where the subscript a marks the actual model: ``actual`` (a different robot, e.g. perturbed
+inertias or motor ``armature``; the nominal one if omitted), carrying an unknown ``Payload``
+from its ``attach_time`` on. τ is the motor torque, held constant over each control period
+(zero-order hold); w_f are the ``ContactForce`` wrenches. Forward dynamics is Pinocchio's
+ABA on the actual model (armature included), integrated by classical Runge–Kutta 4 with
+``substeps`` equal sub-steps per control period.
 
 API:
-    ``Plant(nominal, payload=None, friction=None, ripples=(), wrench=None, wrench_frame="tip",
-    max_substep=1e-3)``
-    ``reset(q, dq, t=0.0)``              set the state.
-    ``step(tau, dt)``                    integrate over [t, t + dt] with τ held.
-    ``q``, ``dq``, ``t``                 the state (copies) [rad], [rad/s], [s].
-    ``acceleration(tau)``               the plant's q̈ at the current state under τ [rad/s²].
-    ``disturbance(tau)``                f_dis of eq. (3) as the NOMINAL model sees it,
-                                        M q̈ + C q̇ + G − τ with the plant's actual q̈ [N·m].
-    ``external_torque(t)``              J_fᵀ w(t) at the current configuration [N·m].
-    ``model``, ``nominal``              the actual model (a copy) and the nominal one.
-
-The external wrench is a callable ``t -> (6,)`` giving [f_x, f_y, f_z, n_x, n_y, n_z]
-[N, N·m] in WORLD-ALIGNED axes applied at the frame's origin (Pinocchio's
-LOCAL_WORLD_ALIGNED convention): its joint torque is J_fᵀ w with J_f the frame Jacobian in
-that convention. ABA takes external forces per joint in the joint's LOCAL frame, so the
-wrench is moved to the world origin (n + p_f × f) and then into the parent joint's frame.
+    ``Plant(nominal, actual=None, payload=None, friction=None, ripples=(), contacts=(),
+    substeps=1)``
+    ``reset(q, dq, t=0.0)``     set the state.
+    ``step(tau, dt)``           integrate over [t, t + dt] with τ held (inputs checked).
+    ``advance(tau, dt)``        the same without checks, returning the first RK4 stage's q̈
+                                (the engine's inner loop).
+    ``q``, ``dq``, ``t``        the state (copies) [rad], [rad/s], [s]; ``state`` without copies.
+    ``acceleration(tau)``      the plant's q̈ at the current state under τ [rad/s²].
+    ``disturbance(tau)``       f_dis of eq. (3) as the NOMINAL model sees it [N·m].
+    ``external_torque()``      Σ J_fᵀ w_f of the active contacts at the current state [N·m].
+    ``model``, ``nominal``     the actual model at the current time and the nominal one.
 
 Cogging ripple reads q as joint angles, so it needs nq == nv (revolute/prismatic joints).
 """
@@ -32,7 +28,7 @@ Cogging ripple reads q as joint angles, so it needs nq == nv (revolute/prismatic
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -40,42 +36,50 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.checks import finite_vector
 from ndo_pin.errors import InvalidInputError, ModelError
+from ndo_pin.sim.contacts import TIME_TOLERANCE, ContactForce
 from ndo_pin.friction import JointFriction
 from ndo_pin.sim.payload import Payload, with_payload
 from ndo_pin.sim.ripple import CoggingRipple, SinusoidalRipple
 
-__all__ = ["Plant", "Wrench"]
+__all__ = ["Plant"]
 
-Wrench = Callable[[float], ArrayLike]
+
+def _check_actual(nominal: pin.Model, actual: pin.Model) -> None:
+    if (actual.nq, actual.nv) != (nominal.nq, nominal.nv):
+        raise ModelError(
+            f"expected a plant model with nq = {nominal.nq}, nv = {nominal.nv} like the nominal"
+            f" one, got nq = {actual.nq}, nv = {actual.nv}"
+        )
 
 
 class Plant:
-    """The simulated robot: nominal model + payload + friction + ripple + external wrench.
+    """The simulated robot: actual model + payload + friction + ripple + contacts.
 
     Args:
         nominal: the nominal model the controller and observer use; it is not modified.
-        payload: unknown payload added to a copy of the model; ``None`` for none.
+        actual: the true robot (same joints as ``nominal``), copied; ``None`` for a copy of
+            the nominal model.
+        payload: unknown payload added to a copy of the actual model from its
+            ``attach_time`` on; ``None`` for none.
         friction: joint friction; ``None`` for a frictionless plant.
         ripples: torque ripples (``CoggingRipple`` / ``SinusoidalRipple``), summed.
-        wrench: optional external wrench, ``t -> (6,)`` [N, N·m], world-aligned axes at the
-            origin of ``wrench_frame``.
-        wrench_frame: frame the wrench acts at.
-        max_substep: longest integration sub-step [s], > 0.
+        contacts: external wrenches (``ContactForce``), summed.
+        substeps: RK4 sub-steps per ``step``, ≥ 1.
     """
 
     def __init__(
         self,
         nominal: pin.Model,
+        actual: pin.Model | None = None,
         payload: Payload | None = None,
         friction: JointFriction | None = None,
         ripples: Sequence[CoggingRipple | SinusoidalRipple] = (),
-        wrench: Wrench | None = None,
-        wrench_frame: str = "tip",
-        max_substep: float = 1e-3,
+        contacts: Sequence[ContactForce] = (),
+        substeps: int = 1,
     ) -> None:
         nv = nominal.nv
-        if not (math.isfinite(max_substep) and max_substep > 0.0):
-            raise InvalidInputError(f"expected max_substep > 0 [s], got {max_substep!r}")
+        if not (isinstance(substeps, int) and substeps >= 1):
+            raise InvalidInputError(f"expected substeps as an integer >= 1, got {substeps!r}")
         for part in ([friction] if friction is not None else []) + list(ripples):
             if part.nv != nv:
                 raise InvalidInputError(
@@ -85,20 +89,23 @@ class Plant:
             raise InvalidInputError(
                 f"expected nq == nv for cogging ripple, got nq={nominal.nq}, nv={nv}"
             )
-        if wrench is not None and not nominal.existFrame(wrench_frame):
-            raise ModelError(f"expected a frame named {wrench_frame!r} for the wrench")
+        for contact in contacts:
+            if not nominal.existFrame(contact.frame):
+                raise ModelError(f"expected a frame named {contact.frame!r} for the contact")
+        if actual is not None:
+            _check_actual(nominal, actual)
         self._nominal = nominal
         self._nominal_data = nominal.createData()
-        self._model = with_payload(nominal, payload) if payload is not None else pin.Model(nominal)
-        self._data = self._model.createData()
+        bare = pin.Model(nominal if actual is None else actual)
+        loaded = with_payload(bare, payload) if payload is not None else bare
+        self._bare, self._bare_data = bare, bare.createData()
+        self._loaded, self._loaded_data = loaded, loaded.createData()
+        self._attach = 0.0 if payload is None else payload.attach_time
         self._payload, self._friction, self._ripples = payload, friction, tuple(ripples)
-        self._wrench = wrench
-        self._wrench_frame = wrench_frame
-        if wrench is not None:
-            self._frame_id = self._model.getFrameId(wrench_frame)
-            self._wrench_joint = self._model.frames[self._frame_id].parentJoint
-            self._fext = [pin.Force.Zero() for _ in range(self._model.njoints)]
-        self._max_substep = float(max_substep)
+        self._contacts = tuple(contacts)
+        self._contact_ids = tuple(bare.getFrameId(c.frame) for c in self._contacts)
+        self._wrenches = tuple(np.array(c.wrench) for c in self._contacts)
+        self._substeps = substeps
         self._euclidean = nominal.nq == nv
         self.reset(pin.neutral(nominal), np.zeros(nv))
 
@@ -120,14 +127,19 @@ class Plant:
         return self._dq.copy()
 
     @property
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q, q̇) without copies: new arrays after every step, never to be modified."""
+        return self._q, self._dq
+
+    @property
     def t(self) -> float:
         """Time [s]."""
         return self._t
 
     @property
     def model(self) -> pin.Model:
-        """The actual model (nominal copy plus payload)."""
-        return self._model
+        """The actual model at the current time (with the payload once it is attached)."""
+        return self._dynamics(self._t)[0]
 
     @property
     def nominal(self) -> pin.Model:
@@ -149,93 +161,119 @@ class Plant:
         """The torque ripples."""
         return self._ripples
 
-    # -- dynamics ----------------------------------------------------------------------
-    def _wrench_forces(self, q: np.ndarray, t: float) -> list[pin.Force]:
-        model, data = self._model, self._data
-        wrench = np.asarray(self._wrench(t), dtype=float)
-        if wrench.shape != (6,):
-            raise InvalidInputError(
-                f"expected the wrench callable to return (6,), got {wrench.shape}"
-            )
-        pin.forwardKinematics(model, data, q)
-        origin = pin.updateFramePlacement(model, data, self._frame_id).translation
-        # Move the wrench from the frame origin to the world origin, then into the joint frame.
-        at_world = pin.Force(wrench[:3], wrench[3:] + np.cross(origin, wrench[:3]))
-        self._fext[self._wrench_joint] = data.oMi[self._wrench_joint].actInv(at_world)
-        return self._fext
+    @property
+    def contacts(self) -> tuple[ContactForce, ...]:
+        """The contact wrenches."""
+        return self._contacts
 
-    def _drive(self, q: np.ndarray, dq: np.ndarray, t: float, tau: np.ndarray) -> np.ndarray:
-        """τ + ripple − friction [N·m], (nv,)."""
+    # -- dynamics ----------------------------------------------------------------------
+    def _dynamics(self, t: float) -> tuple[pin.Model, pin.Data]:
+        if t + TIME_TOLERANCE >= self._attach:
+            return self._loaded, self._loaded_data
+        return self._bare, self._bare_data
+
+    def _contact_torque(self, model: pin.Model, data: pin.Data, q: np.ndarray, t: float):
+        torque = None
+        for contact, frame_id, wrench in zip(
+            self._contacts, self._contact_ids, self._wrenches, strict=True
+        ):
+            if contact.active(t):
+                jacobian = pin.computeFrameJacobian(
+                    model, data, q, frame_id, pin.LOCAL_WORLD_ALIGNED
+                )
+                part = jacobian.T @ wrench
+                torque = part if torque is None else torque + part
+        return torque
+
+    def _accel(
+        self, model: pin.Model, data: pin.Data, q: np.ndarray, dq: np.ndarray, t: float, tau
+    ) -> np.ndarray:
+        """ABA under τ + ripple − friction + contacts [rad/s²], (nv,)."""
         for ripple in self._ripples:
             tau = tau + ripple.torque(q, t)
         if self._friction is not None:
             tau = tau - self._friction.torque(dq)
-        return tau
-
-    def _accel(self, q: np.ndarray, dq: np.ndarray, t: float, tau: np.ndarray) -> np.ndarray:
-        drive = self._drive(q, dq, t, tau)
-        if self._wrench is None:
-            return pin.aba(self._model, self._data, q, dq, drive)
-        return pin.aba(self._model, self._data, q, dq, drive, self._wrench_forces(q, t))
-
-    def _advance(self, q: np.ndarray, v: np.ndarray, h: float) -> np.ndarray:
-        return q + v * h if self._euclidean else pin.integrate(self._model, q, v * h)
+        if self._contacts:
+            external = self._contact_torque(model, data, q, t)
+            if external is not None:
+                tau = tau + external
+        return pin.aba(model, data, q, dq, tau)
 
     def acceleration(self, tau: ArrayLike) -> np.ndarray:
         """The plant's acceleration q̈ at the current state under motor torque τ [rad/s²], (nv,)."""
         tau = finite_vector("tau", tau, self._nominal.nv)
-        return self._accel(self._q, self._dq, self._t, tau).copy()
+        model, data = self._dynamics(self._t)
+        return self._accel(model, data, self._q, self._dq, self._t, tau).copy()
 
     def disturbance(self, tau: ArrayLike) -> np.ndarray:
         """f_dis of eq. (3) as the nominal model sees it at the current state [N·m], (nv,).
 
         f_dis = M(q) q̈ + C(q, q̇) q̇ + G(q) − τ with the nominal M, C, G and the plant's
-        actual q̈ under τ: everything the nominal model does not explain (payload, friction,
-        ripple, external wrench).
+        actual q̈ under τ: everything the nominal model does not explain (model error,
+        payload, friction, ripple, contacts).
         """
-        tau = finite_vector("tau", tau, self._nominal.nv)
-        ddq = self._accel(self._q, self._dq, self._t, tau)
+        ddq = self.acceleration(tau)
+        tau = np.asarray(tau, dtype=float)
         return pin.rnea(self._nominal, self._nominal_data, self._q, self._dq, ddq) - tau
 
-    def external_torque(self, t: float | None = None) -> np.ndarray:
-        """J_fᵀ w(t) at the current configuration [N·m], (nv,); zeros without a wrench."""
-        if self._wrench is None:
-            return np.zeros(self._nominal.nv)
-        t = self._t if t is None else float(t)
-        model, data = self._model, self._data
-        jacobian = pin.computeFrameJacobian(
-            model, data, self._q, self._frame_id, pin.LOCAL_WORLD_ALIGNED
-        )
-        return jacobian.T @ np.asarray(self._wrench(t), dtype=float)
+    def external_torque(self) -> np.ndarray:
+        """Σ J_fᵀ w_f of the contacts active now, at the current configuration [N·m], (nv,)."""
+        model, data = self._dynamics(self._t)
+        torque = self._contact_torque(model, data, self._q, self._t)
+        return np.zeros(self._nominal.nv) if torque is None else torque
 
     def step(self, tau: ArrayLike, dt: float) -> None:
         """Integrate over [t, t + dt] with τ held (zero-order hold), by RK4 sub-steps.
 
         Args:
             tau: motor torque [N·m], (nv,), constant over the interval.
-            dt: interval length [s], > 0; split into ceil(dt / max_substep) equal sub-steps.
+            dt: interval length [s], > 0; split into ``substeps`` equal sub-steps.
+
+        Raises:
+            InvalidInputError: bad τ or dt, or the state became non-finite (unchanged then).
         """
         tau = finite_vector("tau", tau, self._nominal.nv)
         if not (math.isfinite(dt) and dt > 0.0):
             raise InvalidInputError(f"expected a finite dt > 0 [s], got {dt!r}")
-        count = max(1, math.ceil(dt / self._max_substep - 1e-9))
-        h = dt / count
-        q, dq = self._q, self._dq
-        accel, advance = self._accel, self._advance
-        for i in range(count):
-            t0 = self._t + i * h
-            a1 = accel(q, dq, t0, tau)
-            v2 = dq + (0.5 * h) * a1
-            a2 = accel(advance(q, dq, 0.5 * h), v2, t0 + 0.5 * h, tau)
-            v3 = dq + (0.5 * h) * a2
-            a3 = accel(advance(q, v2, 0.5 * h), v3, t0 + 0.5 * h, tau)
-            v4 = dq + h * a3
-            a4 = accel(advance(q, v3, h), v4, t0 + h, tau)
-            q = advance(q, dq + 2.0 * v2 + 2.0 * v3 + v4, h / 6.0)
-            dq = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
+        q, dq, t = self._q, self._dq, self._t
+        self.advance(tau, dt)
+        if not (np.all(np.isfinite(self._q)) and np.all(np.isfinite(self._dq))):
+            bad_q, bad_dq = self._q, self._dq
+            self._q, self._dq, self._t = q, dq, t
             raise InvalidInputError(
-                f"the plant state became non-finite at t = {self._t + dt:.6g} s (q {q.tolist()},"
-                f" dq {dq.tolist()}); the torque or the step is too large"
+                f"the plant state became non-finite at t = {t + dt:.6g} s (q {bad_q.tolist()},"
+                f" dq {bad_dq.tolist()}); the torque or the step is too large"
             )
-        self._q, self._dq, self._t = q, dq, self._t + dt
+
+    def advance(self, tau: np.ndarray, dt: float) -> np.ndarray:
+        """``step`` without any checks: τ a float array (nv,), dt > 0 [s].
+
+        Returns:
+            q̈ of the first RK4 stage, at the state and time before the step [rad/s²], (nv,):
+            the plant's acceleration just after t under τ (what ``disturbance`` needs).
+        """
+        q, dq, t = self._q, self._dq, self._t
+        model, data = self._dynamics(t)
+        accel, euclidean = self._accel, self._euclidean
+        h = dt / self._substeps
+        half, sixth = 0.5 * h, h / 6.0
+        first = None
+        for i in range(self._substeps):
+            t0 = t + i * h
+            a1 = accel(model, data, q, dq, t0, tau)
+            if first is None:
+                first = a1
+            v2 = dq + half * a1
+            q2 = q + dq * half if euclidean else pin.integrate(model, q, dq * half)
+            a2 = accel(model, data, q2, v2, t0 + half, tau)
+            v3 = dq + half * a2
+            q3 = q + v2 * half if euclidean else pin.integrate(model, q, v2 * half)
+            a3 = accel(model, data, q3, v3, t0 + half, tau)
+            v4 = dq + h * a3
+            q4 = q + v3 * h if euclidean else pin.integrate(model, q, v3 * h)
+            a4 = accel(model, data, q4, v4, t0 + h, tau)
+            mean = dq + 2.0 * v2 + 2.0 * v3 + v4
+            q = q + mean * sixth if euclidean else pin.integrate(model, q, mean * sixth)
+            dq = dq + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        self._q, self._dq, self._t = q, dq, t + dt
+        return first

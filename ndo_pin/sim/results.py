@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -15,21 +16,28 @@ class SimulationResult:
 
     Attributes:
         scenario: the scenario's name.
-        compensated: whether the controller subtracted f̂ (the "with NDO" run).
-        observer: the observer's class name ("" if none ran).
+        compensated: whether the controller subtracted an estimate (the "with NDO" run).
+        observer: label of the observer in ``f_hat`` (the compensating one, else the first;
+            "" if none ran).
         dt: control period [s].
         time: t_k [s], (N,).
-        q: measured configuration [rad], (N, nq).
-        dq: measured velocity [rad/s], (N, nv).
+        q: configuration [rad], (N, nq).
+        dq: true velocity [rad/s], (N, nv).
         q_desired: desired configuration [rad], (N, nq).
         dq_desired: desired velocity [rad/s], (N, nv).
         tau: motor torque held over [t_k, t_k+1] [N·m], (N, nv).
-        f_dis: true disturbance at t_k as the nominal model sees it (eq. 3, with the plant's
-            acceleration just after t_k under tau[k]) [N·m], (N, nv).
-        f_hat: the observer's estimate at t_k, read before tau[k] was chosen [N·m], (N, nv);
-            NaN where no observer ran.
+        f_dis: true total disturbance at t_k as the nominal model sees it,
+            τ + f_dis = M q̈ + C q̇ + G (nominal M, C, G; the plant's q̈ just after t_k under
+            tau[k]) [N·m], (N, nv).
+        f_hat: the ``observer``'s estimate at t_k, read before tau[k] was chosen [N·m],
+            (N, nv); NaN where no observer ran.
         tip: actual tip position in the world [m], (N, 3).
         tip_desired: tip position at q_desired [m], (N, 3).
+        f_ext: the contacts' part of f_dis, Σ J_fᵀ w_f at (q_k, t_k) [N·m], (N, nv); zeros
+            without contacts.
+        dq_measured: q̇ as the controller and observers read it (with the velocity noise)
+            [rad/s], (N, nv).
+        estimates: every observer's f̂_k by label, in the order given [N·m], each (N, nv).
     """
 
     scenario: str
@@ -46,8 +54,15 @@ class SimulationResult:
     f_hat: np.ndarray
     tip: np.ndarray
     tip_desired: np.ndarray
+    f_ext: np.ndarray | None = None
+    dq_measured: np.ndarray | None = None
+    estimates: Mapping[str, np.ndarray] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        if self.f_ext is None:
+            object.__setattr__(self, "f_ext", np.zeros_like(self.f_dis))
+        if self.dq_measured is None:
+            object.__setattr__(self, "dq_measured", self.dq)
         for array in (
             self.time,
             self.q,
@@ -59,6 +74,9 @@ class SimulationResult:
             self.f_hat,
             self.tip,
             self.tip_desired,
+            self.f_ext,
+            self.dq_measured,
+            *self.estimates.values(),
         ):
             array.flags.writeable = False
 

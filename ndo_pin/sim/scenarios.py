@@ -37,23 +37,40 @@ Why the ripple is slow: at c = 50 the slow eigenvalues of L = c·X·M⁻¹ on th
 ripple at 0.5 Hz is still rejected ≈ 5×, at 1 Hz only ≈ 2.5–5× (notebook
 ``01_paper_reproduction``); faster ripple needs a larger c.
 
-Change any of these with ``dataclasses.replace`` (or ``Scenario.with_payload_mass``).
+Change any of these with ``dataclasses.replace`` (or ``Scenario.with_payload_mass``). A
+``Scenario`` works for any robot: ``Scenario(robot="panda")`` tracks one sinusoid per joint
+inside the joint limits (``sim.excitation``), and every field sized per joint is checked
+against the model when the run is built.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import pinocchio as pin
 
+from ndo_pin.errors import InvalidInputError
+from ndo_pin.sim.contacts import ContactForce
+from ndo_pin.sim.excitation import sinusoids_within_limits
 from ndo_pin.friction import JointFriction
 from ndo_pin.sim.payload import Payload
 from ndo_pin.sim.plant import Plant
-from ndo_pin.sim.reference import SinusoidalReference
+from ndo_pin.sim.reference import Reference, SinusoidalReference
 from ndo_pin.sim.ripple import CoggingRipple, SinusoidalRipple
 
-__all__ = ["FRICTION_PAYLOAD", "RIPPLE", "SCENARIOS", "Scenario", "build_plant"]
+__all__ = [
+    "FRICTION_PAYLOAD",
+    "PLANTS",
+    "REFERENCE",
+    "RIPPLE",
+    "SCENARIOS",
+    "Scenario",
+    "build_plant",
+]
+
+PLANTS = ("pinocchio", "mujoco")
 
 REFERENCE = SinusoidalReference(
     offset=(0.0, 0.6, -1.4),
@@ -61,49 +78,99 @@ REFERENCE = SinusoidalReference(
     frequency=(0.1, 0.2, 0.2),
     phase=(0.0, 0.0, 1.5707963267948966),
 )
+"""The paper cases' reference on the 3R arm (see the table above)."""
 
 
 @dataclass(frozen=True)
 class Scenario:
-    """One simulation case: the plant's unknowns, the controller, the observer gain, timing.
+    """One simulation case: the true plant's differences, the controller, the timing.
 
     Attributes:
         name: short key (``"ripple"``, ``"friction_payload"``).
         title: one-line description for tables and figures.
-        robot: model name for ``load_model``.
-        reference: the desired joint trajectory.
-        payload: unknown tip payload, or ``None``.
+        robot: the NOMINAL model: a name or path for ``load_model``, or a ``pin.Model``.
+        reference: the desired joint trajectory (a ``sim.reference.Reference``); ``None``
+            for one sinusoid per joint inside the joint limits (``sinusoids_within_limits``).
+        plant_model: the TRUE robot when it differs from the nominal one (perturbed
+            inertias, ``armature`` set; same joints); ``None`` for the nominal model.
+        payload: unknown payload (from its ``attach_time`` on), or ``None``.
         friction: joint friction, or ``None``.
         ripples: torque ripples (may be empty).
-        gain: observer gain c of Y = c·X [N·m·s/rad].
-        kp: computed-torque K_p [1/s²].
-        kd: computed-torque K_d [1/s].
+        contacts: external wrenches on the plant, J_fᵀ w each (may be empty).
+        gain: observer gain c of Y = c·X [N·m·s/rad] (for observers given as a class).
+        kp: computed-torque K_p [1/s²], a scalar or one per joint.
+        kd: computed-torque K_d [1/s], a scalar or one per joint.
         dt: control (and observer sampling) period [s].
         duration: simulated time [s].
         transient: initial time left out of the metrics [s].
-        max_substep: longest RK4 sub-step of the plant [s].
+        substeps: RK4 sub-steps of the plant per control period, ≥ 1.
+        velocity_noise: σ of white noise on the measured q̇ [rad/s], ≥ 0 (0: none).
+        seed: seed of the noise.
+        tip_frame: frame whose path is recorded; ``None`` for ``"tip"`` or else the last
+            frame of the model.
+        plant: ``"pinocchio"`` (RK4 on ABA) or ``"mujoco"`` (``sim.mujoco_plant``).
     """
 
-    name: str
-    title: str
-    robot: str = "arm3r"
-    reference: SinusoidalReference = REFERENCE
+    name: str = "custom"
+    title: str = ""
+    robot: str | pin.Model = "arm3r"
+    reference: Reference | None = None
+    plant_model: pin.Model | None = None
     payload: Payload | None = None
     friction: JointFriction | None = None
     ripples: tuple[CoggingRipple | SinusoidalRipple, ...] = ()
+    contacts: tuple[ContactForce, ...] = ()
     gain: float = 50.0
-    kp: float = 25.0
-    kd: float = 10.0
+    kp: float | tuple[float, ...] = 25.0
+    kd: float | tuple[float, ...] = 10.0
     dt: float = 1e-3
     duration: float = 10.0
     transient: float = 1.0
-    max_substep: float = 1e-3
+    substeps: int = 1
+    velocity_noise: float = 0.0
+    seed: int = 0
+    tip_frame: str | None = None
+    plant: str = "pinocchio"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "ripples", tuple(self.ripples))
+        object.__setattr__(self, "contacts", tuple(self.contacts))
+        if not all(isinstance(c, ContactForce) for c in self.contacts):
+            raise InvalidInputError(
+                f"expected contacts as ContactForce objects, got {self.contacts!r}"
+            )
+        if not (math.isfinite(self.dt) and self.dt > 0.0 and self.duration >= self.dt):
+            raise InvalidInputError(
+                f"expected dt > 0 and duration >= dt [s], got {self.dt!r}, {self.duration!r}"
+            )
+        if not (isinstance(self.substeps, int) and self.substeps >= 1):
+            raise InvalidInputError(f"expected substeps as an integer >= 1, got {self.substeps!r}")
+        if not (math.isfinite(self.velocity_noise) and self.velocity_noise >= 0.0):
+            raise InvalidInputError(
+                f"expected velocity_noise >= 0 [rad/s], got {self.velocity_noise!r}"
+            )
+        if self.plant not in PLANTS:
+            raise InvalidInputError(f"expected plant in {PLANTS}, got {self.plant!r}")
+
+    def reference_for(self, model: pin.Model) -> Reference:
+        """The reference on ``model``, checked for its joint count.
+
+        Raises:
+            InvalidInputError: a reference for another number of joints.
+        """
+        reference = self.reference if self.reference is not None else sinusoids_within_limits(model)
+        if reference.nv != model.nv:
+            raise InvalidInputError(
+                f"expected a reference for {model.nv} joints, got one for {reference.nv}"
+                " (reference=None gives sinusoids inside the joint limits of any robot)"
+            )
+        return reference
 
     def with_payload_mass(self, mass: float) -> Scenario:
         """This scenario with the payload's mass replaced [kg].
 
-        Frame, mass centre and shape are kept: the principal moments scale with the mass
-        (same body, different density).
+        Frame, mass centre, attach time and shape are kept: the principal moments scale with
+        the mass (same body, different density).
         """
         payload = self.payload or Payload(mass=0.0)
         scale = float(mass) / payload.mass if payload.mass > 0.0 else 0.0
@@ -114,19 +181,26 @@ class Scenario:
 
 
 def build_plant(scenario: Scenario, nominal: pin.Model) -> Plant:
-    """The scenario's plant around the nominal model (which is not modified)."""
+    """The scenario's true robot around the nominal model (which is not modified)."""
+    if scenario.plant == "mujoco":
+        from ndo_pin.sim.mujoco_plant import MujocoPlant
+
+        return MujocoPlant(scenario, nominal)
     return Plant(
         nominal,
+        actual=scenario.plant_model,
         payload=scenario.payload,
         friction=scenario.friction,
         ripples=scenario.ripples,
-        max_substep=scenario.max_substep,
+        contacts=scenario.contacts,
+        substeps=scenario.substeps,
     )
 
 
 RIPPLE = Scenario(
     name="ripple",
     title="Case 1: torque ripple only",
+    reference=REFERENCE,
     ripples=(
         SinusoidalRipple(
             amplitude=(3.0, 5.0, 2.0), frequency=(0.25, 0.25, 0.25), phase=(0.0, 1.0, 2.0)
@@ -138,6 +212,7 @@ RIPPLE = Scenario(
 FRICTION_PAYLOAD = Scenario(
     name="friction_payload",
     title="Case 2: friction in all joints + unknown 2 kg payload",
+    reference=REFERENCE,
     # A solid sphere of radius 5 cm: I = 2/5 m r² about its centre.
     payload=Payload(mass=2.0, frame="tip", inertia=(0.002, 0.002, 0.002)),
     friction=JointFriction(coulomb=(5.0, 5.0, 3.0), viscous=(3.0, 3.0, 2.0), form="tanh"),

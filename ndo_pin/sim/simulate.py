@@ -1,38 +1,34 @@
-"""Run one scenario in closed loop: plant, computed-torque controller, any disturbance observer.
+"""Run one ``Scenario`` in closed loop on the engine: computed torque, any observers.
 
-Per control period k (t_k = k·dt), in this order, so there is no one-step circularity:
-
-1. sample (q_k, q̇_k) from the plant;
-2. observer.update(q_k, q̇_k, τ_k−1, dt) → f̂_k (at k = 0 the observer is reset from the
-   sample and returns its initial estimate, zeros);
-3. τ_k = computed torque (− f̂_k if compensating);
-4. record f_dis(t_k) under τ_k; the plant integrates [t_k, t_k+1] with τ_k held.
-
-The observer may be any object following ``ndo_pin.observers.base.DisturbanceObserver``
-built on the NOMINAL model; the default is the paper's NDO with the scenario's gain c.
+Observers are given as an instance (reset first), a class (built as ``cls(model,
+gain=scenario.gain)``), or an ``ObserverFactory`` ``factory(model) -> observer``, always on
+the NOMINAL model; ``observer=`` takes one, ``observers=`` a sequence or a label -> spec
+mapping, all fed the same samples (``sim.engine``). The default is the paper's NDO with the
+scenario's gain c. ``compensate`` picks the one whose estimate the controller subtracts.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable
+from collections.abc import Mapping, Sequence
 from functools import lru_cache
+from typing import Union
 
 import numpy as np
 import pinocchio as pin
 
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.models.loading import load_model
-from ndo_pin.observers.base import DisturbanceObserver
+from ndo_pin.observers.base import DisturbanceObserver, ObserverFactory
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
 from ndo_pin.sim.controller import ComputedTorqueController
+from ndo_pin.sim.engine import run_loop, sample_count
 from ndo_pin.sim.results import SimulationResult
 from ndo_pin.sim.scenarios import Scenario, build_plant
 
-__all__ = ["ObserverFactory", "default_observer", "nominal_model", "simulate"]
+__all__ = ["ObserverSpec", "build_observers", "nominal_model", "scenario_model", "simulate"]
 
-ObserverFactory = Callable[[pin.Model, Scenario], DisturbanceObserver]
-"""Builds an observer on the nominal model for a scenario (must be picklable for pools)."""
+ObserverSpec = Union[DisturbanceObserver, type, ObserverFactory]  # noqa: UP007
+"""An observer instance, an observer class ``cls(model, gain=...)``, or an ObserverFactory."""
 
 
 @lru_cache(maxsize=8)
@@ -41,12 +37,60 @@ def nominal_model(robot: str) -> pin.Model:
     return load_model(robot)
 
 
-def default_observer(model: pin.Model, scenario: Scenario) -> DisturbanceObserver:
-    """The paper's NDO, Y = c·X with the scenario's c, momentum discretization."""
-    return NonlinearDisturbanceObserver(model, gain=scenario.gain)
+def scenario_model(scenario: Scenario) -> pin.Model:
+    """The scenario's nominal model (loaded once per process for a name)."""
+    return (
+        scenario.robot if isinstance(scenario.robot, pin.Model) else nominal_model(scenario.robot)
+    )
 
 
-def _tip_positions(model: pin.Model, q: np.ndarray, frame: str = "tip") -> np.ndarray:
+def _build(spec: ObserverSpec, model: pin.Model, gain: float) -> DisturbanceObserver:
+    if isinstance(spec, type):  # a class passes the protocol check on its attributes
+        observer = spec(model, gain=gain)
+    elif isinstance(spec, DisturbanceObserver):
+        observer = spec
+    elif callable(spec):
+        observer = spec(model)
+    else:
+        observer = spec
+    if not isinstance(observer, DisturbanceObserver) or isinstance(observer, type):
+        raise InvalidInputError(
+            f"expected an observer with model, estimate, update and reset, got {observer!r}"
+        )
+    if observer.model.nv != model.nv:
+        raise InvalidInputError(
+            f"expected an observer for nv = {model.nv}, got nv = {observer.model.nv}"
+        )
+    return observer
+
+
+def build_observers(
+    specs: Sequence[ObserverSpec] | Mapping[str, ObserverSpec], model: pin.Model, gain: float
+) -> dict[str, DisturbanceObserver]:
+    """Label -> observer on ``model``; labels are the mapping's keys, else class names
+    (numbered from the second of a kind: ``"MomentumObserver 2"``)."""
+    if isinstance(specs, Mapping):
+        return {str(label): _build(spec, model, gain) for label, spec in specs.items()}
+    built: dict[str, DisturbanceObserver] = {}
+    for spec in specs:
+        observer = _build(spec, model, gain)
+        label, n = type(observer).__name__, 1
+        while label in built:
+            n += 1
+            label = f"{type(observer).__name__} {n}"
+        built[label] = observer
+    return built
+
+
+def _tip_frame(model: pin.Model, frame: str | None) -> str:
+    if frame is None:
+        return "tip" if model.existFrame("tip") else model.frames[len(model.frames) - 1].name
+    if not model.existFrame(frame):
+        raise InvalidInputError(f"expected a frame named {frame!r} for the tip, not in the model")
+    return frame
+
+
+def _tip_positions(model: pin.Model, q: np.ndarray, frame: str) -> np.ndarray:
     data, frame_id = model.createData(), model.getFrameId(frame)
     tips = np.empty((len(q), 3))
     for k, qk in enumerate(q):
@@ -57,89 +101,90 @@ def _tip_positions(model: pin.Model, q: np.ndarray, frame: str = "tip") -> np.nd
 
 def simulate(
     scenario: Scenario,
-    compensate: bool = True,
-    observer: DisturbanceObserver | ObserverFactory | None = None,
+    compensate: bool | str = True,
+    observer: ObserverSpec | None = None,
     duration: float | None = None,
     model: pin.Model | None = None,
+    observers: Sequence[ObserverSpec] | Mapping[str, ObserverSpec] | None = None,
 ) -> SimulationResult:
     """Simulate ``scenario`` in closed loop.
 
     Args:
         scenario: what to simulate.
-        compensate: subtract the estimate from the torque ("with NDO"); if False the observer
-            still runs and its estimate is recorded, but the controller ignores it.
-        observer: an observer on the nominal model, or a factory ``(model, scenario) ->
-            observer``; ``None`` for ``default_observer``. An instance is reset first.
+        compensate: ``True`` subtracts the first observer's estimate from the torque ("with
+            NDO"), a label subtracts that observer's, ``False`` none (the observers still
+            run and are recorded).
+        observer: one observer spec (``ObserverSpec``); ``None`` for the paper's NDO.
         duration: simulated time [s]; ``None`` for ``scenario.duration``.
-        model: the nominal model; ``None`` to load ``scenario.robot``.
+        model: the nominal model; ``None`` for ``scenario.robot``.
+        observers: several specs (a sequence, or a label -> spec mapping) instead of
+            ``observer``; an empty sequence runs none.
 
     Returns:
         The run's samples (see ``SimulationResult``).
 
     Raises:
-        InvalidInputError: the observer does not follow the protocol or fits another model.
+        InvalidInputError: an observer that does not follow the protocol or fits another
+            model, an unknown ``compensate`` label, a reference for other joints.
     """
-    model = nominal_model(scenario.robot) if model is None else model
-    if observer is None:
-        observer = default_observer(model, scenario)
-    elif isinstance(observer, type) or (
-        callable(observer) and not isinstance(observer, DisturbanceObserver)
-    ):  # a class passes the protocol check on its attributes, but it is a factory
-        observer = observer(model, scenario)
-    if not isinstance(observer, DisturbanceObserver):
+    model = scenario_model(scenario) if model is None else model
+    if observers is not None and observer is not None:
+        raise InvalidInputError("expected observer= or observers=, got both")
+    if observers is None:
+        observers = [NonlinearDisturbanceObserver if observer is None else observer]
+    running = build_observers(observers, model, scenario.gain)
+    labels = list(running)
+    if compensate is True:
+        if not labels:
+            raise InvalidInputError("expected an observer to compensate with, got none")
+        chosen = 0
+    elif compensate is False:
+        chosen = None
+    elif compensate in running:
+        chosen = labels.index(compensate)
+    else:
         raise InvalidInputError(
-            f"expected an observer with model, estimate, update and reset, got {observer!r}"
-        )
-    if observer.model.nv != model.nv:
-        raise InvalidInputError(
-            f"expected an observer for nv = {model.nv}, got nv = {observer.model.nv}"
+            f"expected compensate as True, False or one of {labels}, got {compensate!r}"
         )
     duration = scenario.duration if duration is None else float(duration)
     dt = scenario.dt
-    count = math.floor(duration / dt + 1e-9) + 1
-    if count < 2:
-        raise InvalidInputError(f"expected a duration of at least one period {dt}, got {duration}")
+    count = sample_count(duration, dt)
     time = np.arange(count) * dt
-    q_des, dq_des, ddq_des = scenario.reference.sample(time)
-
+    q_des, dq_des, ddq_des = scenario.reference_for(model).sample(time)
     plant = build_plant(scenario, model)
-    controller = ComputedTorqueController(model, scenario.kp, scenario.kd)
-    nv = model.nv
-    q_log, dq_log = np.empty((count, model.nq)), np.empty((count, nv))
-    tau_log, f_dis_log, f_hat_log = (
-        np.empty((count, nv)),
-        np.empty((count, nv)),
-        np.empty((count, nv)),
-    )
-
     plant.reset(q_des[0], dq_des[0])
-    observer.reset(plant.q, plant.dq)
-    f_hat = observer.estimate
-    tau = None
-    for k in range(count):
-        q, dq = plant.q, plant.dq
-        if k > 0:
-            f_hat = observer.update(q, dq, tau, dt)
-        tau = controller.torque(
-            q, dq, q_des[k], dq_des[k], ddq_des[k], f_hat if compensate else None
-        )
-        q_log[k], dq_log[k], tau_log[k], f_hat_log[k] = q, dq, tau, f_hat
-        f_dis_log[k] = plant.disturbance(tau)
-        plant.step(tau, dt)
-
+    control = ComputedTorqueController(model, scenario.kp, scenario.kd).tracking(
+        q_des, dq_des, ddq_des
+    )
+    record = run_loop(
+        plant,
+        control,
+        list(running.values()),
+        count,
+        dt,
+        chosen,
+        scenario.velocity_noise,
+        scenario.seed,
+    )
+    estimates = dict(zip(labels, record.estimates, strict=True))
+    shown = labels[chosen or 0] if labels else ""
+    tip = _tip_frame(model, scenario.tip_frame)
     return SimulationResult(
         scenario=scenario.name,
-        compensated=bool(compensate),
-        observer=type(observer).__name__,
+        compensated=chosen is not None,
+        observer=shown,
         dt=dt,
-        time=time,
-        q=q_log,
-        dq=dq_log,
+        time=record.time,
+        q=record.q,
+        dq=record.dq,
         q_desired=q_des,
         dq_desired=dq_des,
-        tau=tau_log,
-        f_dis=f_dis_log,
-        f_hat=f_hat_log,
-        tip=_tip_positions(model, q_log),
-        tip_desired=_tip_positions(model, q_des),
+        tau=record.tau,
+        f_dis=record.f_dis,
+        f_hat=estimates[shown] if labels else np.full_like(record.f_dis, np.nan),
+        tip=_tip_positions(model, record.q, tip),
+        tip_desired=_tip_positions(model, q_des, tip),
+        f_ext=record.f_ext,
+        dq_measured=record.dq_measured,
+        estimates=estimates,
     )

@@ -17,7 +17,7 @@ import numpy as np
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.sim.metrics import RunMetrics, run_metrics
 from ndo_pin.sim.scenarios import FRICTION_PAYLOAD, Scenario
-from ndo_pin.sim.simulate import ObserverFactory, simulate
+from ndo_pin.sim.simulate import ObserverSpec, simulate
 
 __all__ = ["DEFAULT_PAYLOADS", "SweepRow", "payload_sweep"]
 
@@ -69,7 +69,7 @@ class SweepRow:
 def _sweep_task(
     mass: float,
     scenario: Scenario,
-    observer: ObserverFactory | None,
+    observer: ObserverSpec | None,
     duration: float | None,
 ) -> SweepRow:
     """Both runs for one payload (module level so that process pools can pickle it)."""
@@ -85,7 +85,7 @@ def payload_sweep(
     payloads: Iterable[float] = DEFAULT_PAYLOADS,
     scenario: Scenario = FRICTION_PAYLOAD,
     executor: Executor | None = None,
-    observer: ObserverFactory | None = None,
+    observer: ObserverSpec | None = None,
     duration: float | None = None,
     progress: bool = False,
 ) -> list[SweepRow]:
@@ -95,7 +95,7 @@ def payload_sweep(
         payloads: payload masses [kg], each ≥ 0.
         scenario: the case to vary (default case 2); its payload's frame and shape are kept.
         executor: any ``concurrent.futures.Executor``; ``None`` runs serially in-process.
-        observer: a picklable observer factory ``(model, scenario) -> observer``; ``None``
+        observer: a picklable observer spec (class or ``factory(model)``); ``None``
             for the paper's NDO.
         duration: simulated time per run [s]; ``None`` for the scenario's.
         progress: show a tqdm bar on the terminal.
