@@ -7,9 +7,9 @@ import pinocchio as pin
 import pytest
 
 from ndo_pin.errors import InvalidInputError, ModelError
+from ndo_pin.friction import JointFriction
 from ndo_pin.models.loading import load_model
 from ndo_pin.sim.contacts import ContactForce
-from ndo_pin.friction import JointFriction
 from ndo_pin.sim.payload import Payload, with_payload
 from ndo_pin.sim.plant import Plant
 from ndo_pin.sim.ripple import CoggingRipple, SinusoidalRipple

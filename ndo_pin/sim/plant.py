@@ -36,8 +36,8 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.checks import finite_vector
 from ndo_pin.errors import InvalidInputError, ModelError
-from ndo_pin.sim.contacts import TIME_TOLERANCE, ContactForce
 from ndo_pin.friction import JointFriction
+from ndo_pin.sim.contacts import TIME_TOLERANCE, ContactForce
 from ndo_pin.sim.payload import Payload, with_payload
 from ndo_pin.sim.ripple import CoggingRipple, SinusoidalRipple
 

@@ -52,9 +52,9 @@ from dataclasses import dataclass
 import pinocchio as pin
 
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.friction import JointFriction
 from ndo_pin.sim.contacts import ContactForce
 from ndo_pin.sim.excitation import sinusoids_within_limits
-from ndo_pin.friction import JointFriction
 from ndo_pin.sim.payload import Payload
 from ndo_pin.sim.plant import Plant
 from ndo_pin.sim.reference import Reference, SinusoidalReference
