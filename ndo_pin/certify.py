@@ -33,9 +33,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
-from scipy.stats import qmc
 
 from ndo_pin.certificate import VelocityBox, maximize, norm_bound
+from ndo_pin.certificate.sampling import joint_bounds, sobol_configurations
 from ndo_pin.checks import finite_number, real_array
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.models.source import as_model
@@ -95,12 +95,6 @@ def _shape_and_scale(nv: int, gain: float | ArrayLike) -> tuple[np.ndarray, floa
     return gain_matrix(nv, gain), 1.0
 
 
-def _bounds(model):
-    lower = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -np.pi)
-    upper = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, np.pi)
-    return np.maximum(lower, -np.pi), np.maximum(np.minimum(upper, np.pi), lower)
-
-
 def certify(
     model: pin.Model | str,
     gain: float | ArrayLike = 50.0,
@@ -155,12 +149,8 @@ def certify(
             raise InvalidInputError(f"expected {name} as an integer >= {low}, got {value!r:.80}")
     shape, scale = _shape_and_scale(nv, gain)
     box = VelocityBox(model, dq_max, seed=seed)
-    lower, upper = _bounds(model)
-    sampler = qmc.Sobol(d=model.nq, scramble=True, seed=seed)
-    points = lower + sampler.random_base2(int(np.ceil(np.log2(max(n_samples, 2))))) * (
-        upper - lower
-    )
-    configurations = [pin.normalize(model, p) for p in points]
+    lower, upper = joint_bounds(model)
+    configurations = sobol_configurations(model, n_samples, seed)
     masses = np.array([pin.crba(model, box.data, q) for q in configurations])
     terms = np.array([box.terms(q) for q in configurations])
     exact = nv <= max_vertex_dof

@@ -12,6 +12,6 @@ fixed right-hand side is convex in its left-hand side, so the maximum is at a ve
 """
 
 from ndo_pin.certificate.box import VelocityBox
-from ndo_pin.certificate.search import SearchResult, maximize, norm_bound
+from ndo_pin.certificate.search import SearchResult, maximize, norm_bound, whitened
 
-__all__ = ["SearchResult", "VelocityBox", "maximize", "norm_bound"]
+__all__ = ["SearchResult", "VelocityBox", "maximize", "norm_bound", "whitened"]

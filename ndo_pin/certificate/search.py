@@ -19,7 +19,7 @@ import pinocchio as pin
 
 from ndo_pin.certificate.box import VelocityBox
 
-__all__ = ["SearchResult", "maximize", "norm_bound"]
+__all__ = ["SearchResult", "maximize", "norm_bound", "whitened"]
 
 
 class SearchResult(NamedTuple):
@@ -42,8 +42,18 @@ class SearchResult(NamedTuple):
     sample_vertices: np.ndarray
 
 
-def _whitened(terms, masses, offset, metric):
-    """(terms, offset) in the basis where N = I; metric None means N = M(q) per configuration."""
+def whitened(terms, masses, offset, metric):
+    """(terms, offset) in the basis where N = I: L⁻¹ T L⁻ᵀ with N = L Lᵀ.
+
+    Args:
+        terms: Ṁ(q, eᵢ) per configuration, (Q, nv, nv, nv).
+        masses: M(q) per configuration [kg·m²], (Q, nv, nv).
+        offset: A, (nv, nv), or None.
+        metric: a constant N, (nv, nv), or None for N = M(q) per configuration.
+
+    Returns:
+        (whitened terms (Q, nv, nv, nv), whitened offset (Q, nv, nv) or None).
+    """
     if metric is None:
         inverse = np.linalg.inv(np.linalg.cholesky(masses))
         white = inverse[:, None] @ terms @ np.swapaxes(inverse, 1, 2)[:, None]
@@ -126,7 +136,7 @@ def maximize(
         A :class:`SearchResult`.
     """
     model = box.model
-    white, off = _whitened(terms, masses, offset, metric)
+    white, off = whitened(terms, masses, offset, metric)
     n_vertices = box.n_vertices // (2 if offset is None else 1)
     exact_screen = len(configurations) * n_vertices <= exact_budget
     if exact_screen:
@@ -146,7 +156,7 @@ def maximize(
 
     def exact_at(q):
         mass = pin.crba(model, box.data, q)[None]
-        w, o = _whitened(box.terms(q)[None], mass, offset, metric)
+        w, o = whitened(box.terms(q)[None], mass, offset, metric)
         value, vertex = box.exact(w, o)
         return float(value[0]), vertex[0]
 
@@ -199,7 +209,7 @@ def norm_bound(
     supremum over the sample of this bound is sound up to what the sample misses, and more
     conservative than the exact vertex maximum.
     """
-    white, off = _whitened(terms, masses, offset, metric)
+    white, off = whitened(terms, masses, offset, metric)
     values = np.linalg.norm(white, ord=2, axis=(2, 3)) @ box.dq_max
     if off is not None:
         values = values - np.linalg.eigvalsh(off)[:, 0]
