@@ -16,6 +16,7 @@ from ndo_pin.errors import (
 )
 from ndo_pin.estimation import Estimate, estimate
 from ndo_pin.friction import JointFriction
+from ndo_pin.gain import Bandwidth, GainDesign, bandwidth, design_gain
 from ndo_pin.identification import Identification, IdentificationReport, identify
 from ndo_pin.logs import JointLog
 from ndo_pin.models.arm3r import Arm3RParameters, arm3r_urdf
@@ -37,10 +38,12 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Arm3RParameters",
+    "Bandwidth",
     "Certificate",
     "Contact",
     "DisturbanceObserver",
     "Estimate",
+    "GainDesign",
     "GainError",
     "Identification",
     "IdentificationError",
@@ -62,7 +65,9 @@ __all__ = [
     "UrdfError",
     "WrenchEstimate",
     "arm3r_urdf",
+    "bandwidth",
     "certify",
+    "design_gain",
     "detect_contacts",
     "dynamics",
     "estimate",
