@@ -2,12 +2,18 @@
 
 * ``JointLog``: t, q, dq, tau, joint names, optional ground truth, what cleaning dropped;
 * ``CleaningReport`` and ``LogCleaningWarning``: the rows dropped on the way in, and why;
-* ``configuration(model, q)``: one position per joint as Pinocchio's configuration.
+* ``record(run, model, ...)``: a simulated run logged the way a real driver logs it;
+* ``configuration(model, q)`` / ``positions(model, q)``: one position per joint to
+  Pinocchio's configuration and back (continuous joints are (cos, sin) there).
+
+Readers and writers are ``JointLog`` methods (``read_csv``, ``read_parquet``, ``read_bag``,
+``write_*``), implemented in ``csv_io``, ``parquet_io`` and ``bag_io``.
 """
 
 from ndo_pin.logs.cleaning import CleaningReport, LogCleaningWarning
 from ndo_pin.logs.joint_log import JointLog
-from ndo_pin.logs.model_order import configuration, model_joint_names
+from ndo_pin.logs.model_order import configuration, model_joint_names, positions
+from ndo_pin.logs.recorder import record
 
 __all__ = [
     "CleaningReport",
@@ -15,4 +21,6 @@ __all__ = [
     "LogCleaningWarning",
     "configuration",
     "model_joint_names",
+    "positions",
+    "record",
 ]

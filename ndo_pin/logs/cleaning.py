@@ -70,6 +70,14 @@ class CleaningReport:
         counts = (self.malformed, self.non_finite, self.absurd_stamp)
         return self.rows_read - sum(counts) - self.non_increasing - self.repeated
 
+    def after(self, earlier: CleaningReport) -> CleaningReport:
+        """This report on rows that an ``earlier`` cleaning already kept: the counts add up."""
+        if not earlier.rows_read:
+            return self
+        counts = {f.name: getattr(self, f.name) + getattr(earlier, f.name) for f in fields(self)}
+        counts["rows_read"] = earlier.rows_read
+        return CleaningReport(**counts)
+
     def summary(self) -> str:
         """One line: the counts that are not zero."""
         parts = [
@@ -111,6 +119,7 @@ def clean_rows(
     t: np.ndarray,
     values: list[np.ndarray],
     *,
+    measured: int | None = None,
     source: str = "arrays",
     malformed: int = 0,
     strict: bool = False,
@@ -121,6 +130,8 @@ def clean_rows(
     Args:
         t: stamps, (N,), in any unit (float or integer).
         values: the per-row arrays (N, k) (or (N,)) to check for NaN and repeats.
+        measured: how many of ``values`` (the first ones) are measurements, compared for
+            repeats; the rest (ground truth) only checked for NaN. All if omitted.
         source: the file or "arrays", for the messages.
         malformed: rows the reader already dropped, added to the report.
         strict: raise on the first row that would be dropped instead of dropping it.
@@ -143,7 +154,7 @@ def clean_rows(
         ("non_finite", lambda idx: ~finite[idx]),
         ("absurd_stamp", lambda idx: _absurd(t[idx])),
         ("non_increasing", lambda idx: ~_increasing(t[idx])),
-        ("repeated", lambda idx: _repeats(blocks, idx)),
+        ("repeated", lambda idx: _repeats(blocks[:measured], idx)),
     )
     for name, rule in rules:
         index = np.flatnonzero(keep)

@@ -170,8 +170,16 @@ class JointLog:
         label_array = None if labels is None else np.array(labels, dtype=str).reshape(-1)
         if label_array is not None and label_array.shape != t.shape:
             raise LogError(f"expected labels of shape ({n},), got {label_array.shape}")
-        values = [a for a in per_joint.values() if a is not None]
-        keep, report = clean_rows(t, values, source=source, malformed=malformed, strict=not clean)
+        measured = [per_joint[k] for k in ("q", "dq", "tau") if per_joint[k] is not None]
+        truth = [per_joint[k] for k in ("f_ext", "f_dis") if per_joint[k] is not None]
+        keep, report = clean_rows(
+            t,
+            measured + truth,
+            measured=len(measured),
+            source=source,
+            malformed=malformed,
+            strict=not clean,
+        )
         kept = {k: None if a is None else a[keep] for k, a in per_joint.items()}
         return cls(
             t=t[keep],
@@ -182,6 +190,74 @@ class JointLog:
             cleaning=report,
             **kept,
         )
+
+    @classmethod
+    def from_stamps(cls, stamps_ns: ArrayLike, q: ArrayLike, tau: ArrayLike, **kwargs) -> JointLog:
+        """As :meth:`from_arrays`, from integer time stamps [ns] (ROS, bags).
+
+        The stamps stay integers until the first kept one is subtracted: t = (t_ns − t0_ns)/1e9
+        and ``start_ns`` = t0_ns. (A stamp near 1.7e9 s held as float64 seconds has a
+        resolution of only 0.24 µs.)
+
+        Args:
+            stamps_ns: integer stamps [ns], (N,).
+            q, tau, **kwargs: as :meth:`from_arrays` (not ``t`` nor ``start_ns``).
+        """
+        try:
+            ns = np.asarray(stamps_ns, dtype=np.int64).reshape(-1)
+        except (TypeError, ValueError, OverflowError):
+            source = kwargs.get("source", "arrays")
+            raise LogError(f"{source}: expected integer time stamps [ns]") from None
+        middle = np.int64(np.median(ns)) if len(ns) else np.int64(0)
+        log = cls.from_arrays((ns - middle) / 1e9, q, tau, **kwargs)
+        kept = middle + np.rint(log.t * 1e9).astype(np.int64)
+        return replace(log, t=(kept - kept[0]) / 1e9, start_ns=int(kept[0]))
+
+    @classmethod
+    def read_csv(cls, path, columns=None, **kwargs) -> JointLog:
+        """A log from a CSV file: ``ndo_pin.logs.csv_io.read_csv`` (default column names
+        ``t``, ``q_<joint>``, ``dq_<joint>``, ``tau_<joint>``; ``columns`` maps others)."""
+        from ndo_pin.logs.csv_io import read_csv
+
+        return read_csv(path, columns, **kwargs)
+
+    @classmethod
+    def read_parquet(cls, path, columns=None, **kwargs) -> JointLog:
+        """A log from a Parquet file: ``ndo_pin.logs.parquet_io.read_parquet``."""
+        from ndo_pin.logs.parquet_io import read_parquet
+
+        return read_parquet(path, columns, **kwargs)
+
+    @classmethod
+    def read_bag(cls, path, topic: str | None = None, **kwargs) -> JointLog:
+        """A log from a ROS 2 (sqlite3, MCAP) or ROS 1 bag of JointState messages:
+        ``ndo_pin.logs.bag_io.read_bag``."""
+        from ndo_pin.logs.bag_io import read_bag
+
+        return read_bag(path, topic, **kwargs)
+
+    def write_csv(self, path) -> None:
+        """Write a CSV file that ``read_csv`` reads back bit for bit."""
+        from ndo_pin.logs.csv_io import write_csv
+
+        write_csv(self, path)
+
+    def write_parquet(self, path) -> None:
+        """Write a Parquet file that ``read_parquet`` reads back bit for bit."""
+        from ndo_pin.logs.parquet_io import write_parquet
+
+        write_parquet(self, path)
+
+    def write_bag(self, path, topic: str = "/joint_states", format: str = "sqlite3") -> None:
+        """Write a bag (``"sqlite3"``, ``"mcap"`` or ``"ros1"``) of JointState messages."""
+        from ndo_pin.logs.bag_io import write_bag
+
+        write_bag(self, path, topic, format)
+
+    @property
+    def stamps_ns(self) -> np.ndarray:
+        """The absolute stamps start_ns + round(t·1e9) [ns], (N,) int64."""
+        return np.int64(self.start_ns) + np.rint(self.t * 1e9).astype(np.int64)
 
     # -- views -------------------------------------------------------------------------
     def __len__(self) -> int:
@@ -211,6 +287,23 @@ class JointLog:
             if getattr(self, name) is not None
         }
         return replace(self, **changes)
+
+    def cleaned(self) -> JointLog:
+        """The log with repeated samples dropped (and counted, with a warning), as a reader
+        would drop them; the report adds to the one the log already has."""
+        log = JointLog.from_arrays(
+            self.t,
+            self.q,
+            self.tau,
+            self.dq,
+            self.joint_names,
+            f_ext=self.f_ext,
+            f_dis=self.f_dis,
+            labels=self.labels,
+            start_ns=self.start_ns,
+            source=self.source,
+        )
+        return replace(log, cleaning=log.cleaning.after(self.cleaning))
 
     def for_model(self, model: pin.Model, drop_extra: bool = False) -> JointLog:
         """The log with its joints in the model's velocity order and names.

@@ -7,7 +7,7 @@ import pinocchio as pin
 
 from ndo_pin.errors import LogError
 
-__all__ = ["column_order", "configuration", "model_joint_names"]
+__all__ = ["column_order", "configuration", "model_joint_names", "positions"]
 
 
 def model_joint_names(model: pin.Model) -> tuple[str, ...]:
@@ -71,3 +71,20 @@ def configuration(model: pin.Model, positions: np.ndarray) -> np.ndarray:
             angle = positions[:, iv]
             q[:, iq], q[:, iq + 1] = np.cos(angle), np.sin(angle)
     return q
+
+
+def positions(model: pin.Model, q: np.ndarray) -> np.ndarray:
+    """One position per joint (N, nv) from Pinocchio configurations (N, nq): the inverse of
+    :func:`configuration` (a continuous joint's angle is atan2(sin, cos))."""
+    q = np.asarray(q, dtype=float)
+    if model.nq == model.nv:
+        return q
+    out = np.empty((len(q), model.nv))
+    for index in range(1, model.njoints):
+        joint = model.joints[index]
+        iq, iv = joint.idx_q, joint.idx_v
+        if joint.nq == joint.nv:
+            out[:, iv : iv + joint.nv] = q[:, iq : iq + joint.nq]
+        else:
+            out[:, iv] = np.arctan2(q[:, iq + 1], q[:, iq])
+    return out

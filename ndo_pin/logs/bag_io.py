@@ -1,0 +1,178 @@
+"""ROS bags of ``sensor_msgs/JointState``: ROS 2 (sqlite3, MCAP) and ROS 1, via ``rosbags``.
+
+``rosbags`` (pure Python, no ROS install) reads and writes the bags. Each message gives a
+sample: ``header.stamp`` (the bag's receive time where the stamp is zero), and position,
+velocity and effort in the order of its ``name`` list, which may change from message to
+message. Stamps stay integer nanoseconds until the first kept one is subtracted
+(``JointLog.from_stamps``). A message whose arrays do not match its names, or that lacks a
+joint of the first message, is ``malformed``: dropped and counted with the other cleaning
+rules. A bag without velocities gives ``dq = None``; without efforts it is refused.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ndo_pin.errors import LogError, LogNotFoundError
+from ndo_pin.logs.joint_log import JointLog
+
+__all__ = ["BAG_FORMATS", "JOINT_STATE", "read_bag", "write_bag"]
+
+BAG_FORMATS = ("sqlite3", "mcap", "ros1")
+JOINT_STATE = "sensor_msgs/msg/JointState"
+
+
+def _typestore(ros1: bool):
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
+
+
+def write_bag(
+    log: JointLog, path: str | os.PathLike, topic: str = "/joint_states", format: str = "sqlite3"
+) -> None:
+    """Write the log as JointState messages stamped ``log.stamps_ns``.
+
+    Args:
+        log: the log (ground truth and labels are not written: JointState has no place).
+        path: a new ROS 2 bag directory, or a ROS 1 ``.bag`` file; must not exist.
+        topic: the topic name.
+        format: ``"sqlite3"`` or ``"mcap"`` (ROS 2) or ``"ros1"``.
+
+    Raises:
+        LogError: an unknown format, or a path that exists.
+    """
+    if format not in BAG_FORMATS:
+        raise LogError(f"expected a bag format in {BAG_FORMATS}, got {format!r}")
+    if os.path.exists(path):
+        raise LogError(f"{path}: exists already; a bag is written to a new path")
+    ros1 = format == "ros1"
+    store = _typestore(ros1)
+    types = store.types
+    names = list(log.joint_names)
+    empty = np.zeros(0)
+    if ros1:
+        from rosbags.rosbag1 import Writer
+
+        writer, serialize = Writer(Path(path)), store.serialize_ros1
+    else:
+        from rosbags.rosbag2 import StoragePlugin, Writer
+
+        plugin = StoragePlugin.MCAP if format == "mcap" else StoragePlugin.SQLITE3
+        writer = Writer(Path(path), version=9, storage_plugin=plugin)
+        serialize = store.serialize_cdr
+    with writer:
+        connection = writer.add_connection(topic, JOINT_STATE, typestore=store)
+        for k, stamp in enumerate(log.stamps_ns.tolist()):
+            sec, nanosec = divmod(int(stamp), 1_000_000_000)
+            header = dict(stamp=types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec))
+            if ros1:
+                header["seq"] = k
+            message = types[JOINT_STATE](
+                header=types["std_msgs/msg/Header"](frame_id="", **header),
+                name=names,
+                position=np.ascontiguousarray(log.q[k]),
+                velocity=empty if log.dq is None else np.ascontiguousarray(log.dq[k]),
+                effort=np.ascontiguousarray(log.tau[k]),
+            )
+            writer.write(connection, int(stamp), serialize(message, JOINT_STATE))
+
+
+def _pick_topic(reader, topic: str | None, path) -> list:
+    states = [c for c in reader.connections if c.msgtype == JOINT_STATE]
+    topics = sorted({c.topic for c in states})
+    if topic is None:
+        if len(topics) != 1:
+            raise LogError(
+                f"{path}: expected one JointState topic or topic=..., found {topics}"
+                f" (all topics: {sorted({c.topic for c in reader.connections})})"
+            )
+        topic = topics[0]
+    chosen = [c for c in states if c.topic == topic]
+    if not chosen:
+        raise LogError(f"{path}: no JointState messages on {topic!r}; JointState topics {topics}")
+    return chosen
+
+
+def read_bag(
+    path: str | os.PathLike,
+    topic: str | None = None,
+    *,
+    joint_names: Sequence[str] | None = None,
+    clean: bool = True,
+) -> JointLog:
+    """A log from the JointState messages of a ROS 2 (sqlite3 or MCAP) or ROS 1 bag.
+
+    Args:
+        path: a ROS 2 bag directory (or its ``.db3``/``.mcap`` file) or a ROS 1 ``.bag``.
+        topic: the JointState topic; the only one if omitted.
+        joint_names: the joints to read, in this order; the first message's if omitted.
+        clean: drop malformed and bad messages with a count and a warning, or refuse them.
+
+    Raises:
+        LogNotFoundError: no such bag.
+        LogError: not a bag, no or several JointState topics, no efforts, no usable message.
+    """
+    from rosbags.highlevel import AnyReader, AnyReaderError
+
+    path = Path(path)
+    if not path.exists():
+        raise LogNotFoundError(f"{path}: no such bag")
+    bag = path.parent if path.is_file() and path.suffix in (".db3", ".mcap") else path
+    try:
+        reader = AnyReader([bag], default_typestore=_typestore(bag.suffix == ".bag"))
+        reader.open()
+    except (AnyReaderError, OSError) as error:
+        raise LogError(f"{path}: not a readable ROS bag ({error})") from None
+    try:
+        stamps, rows, malformed, names = [], [], 0, joint_names
+        for connection, received, raw in reader.messages(_pick_topic(reader, topic, path)):
+            message = reader.deserialize(raw, connection.msgtype)
+            stamp = message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
+            names = list(message.name) if names is None else names
+            row = _row(message, names)
+            if row is None:
+                malformed += 1
+                continue
+            stamps.append(stamp or received)
+            rows.append(row)
+    finally:
+        reader.close()
+    if not rows:
+        raise LogError(f"{path}: no usable JointState messages ({malformed} malformed)")
+    q, dq, tau = (np.array([row[i] for row in rows]) for i in range(3))
+    if np.isnan(tau).all():
+        raise LogError(f"{path}: the JointState messages carry no effort (torque)")
+    velocity = None if np.isnan(dq).all() else dq
+    return JointLog.from_stamps(
+        np.array(stamps, dtype=np.int64),
+        q,
+        tau,
+        dq=velocity,
+        joint_names=names,
+        clean=clean,
+        source=str(path),
+        malformed=malformed,
+    )
+
+
+def _row(message, names: Sequence[str]):
+    """(q, dq, tau) in ``names`` order; NaN where a whole field is empty; None if malformed."""
+    order = {name: i for i, name in enumerate(message.name)}
+    if len(order) != len(message.name) or any(name not in order for name in names):
+        return None
+    index = [order[name] for name in names]
+    out = []
+    for field in (message.position, message.velocity, message.effort):
+        values = np.asarray(field, dtype=float)
+        if len(values) == 0 and field is not message.position:
+            out.append(np.full(len(names), np.nan))
+        elif len(values) != len(order):
+            return None
+        else:
+            out.append(values[index])
+    return out
