@@ -105,3 +105,67 @@ def test_a_meshed_robot_renders(tmp_path):
     # UR5's Collada links are dark grey and black (measured: ~25 000 such pixels here, ~90
     # on the arm3r page, whose links are blue).
     assert (image.max(axis=2) < 110).sum() > 5000
+
+
+def _project(points, camera, size, fov_deg=75.0):
+    """Pixel (column, row) of world points seen by meshcat's perspective camera (z up)."""
+    position, target = (np.asarray(v, dtype=float) for v in camera)
+    forward = (target - position) / np.linalg.norm(target - position)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    d = np.atleast_2d(points) - position
+    depth = d @ forward
+    half = np.tan(np.radians(fov_deg) / 2.0)
+    x = (d @ right) / (depth * half * size[0] / size[1])
+    y = (d @ up) / (depth * half)
+    return np.column_stack([(x + 1.0) / 2.0 * size[0], (1.0 - y) / 2.0 * size[1]])
+
+
+def _darkness(image, pixel, radius=2, around=12):
+    """How much darker the darkest pixel within ``radius`` is than the median background
+    within ``around`` (the background is a vertical gradient) [0–255]."""
+    col, row = (round(float(v)) for v in pixel)
+    grey = image.mean(axis=2)
+    patch = grey[row - radius : row + radius + 1, col - radius : col + radius + 1]
+    local = grey[row - around : row + around + 1, col - around : col + around + 1]
+    return float(np.median(local) - patch.min())
+
+
+@pytest.mark.parametrize("live", [False, True], ids=["page", "live"])
+def test_the_floor_grid_lies_at_z_zero(tmp_path, live):
+    """A 1 m red square drawn at z = 0 and the 0.5 m floor grid coincide on screen: the grid
+    line x = 0.5 m crosses the square's middle, the cells' centres stay clear. (meshcat's own
+    line grid drew nothing there: it floated above the base, see ``ndo_pin.viz.floor``.)"""
+    s = np.linspace(0.0, 1.0, 60)
+    zero, one = np.zeros_like(s), np.ones_like(s)
+    square = np.concatenate(
+        [
+            np.c_[s, zero, zero],
+            np.c_[one, s, zero],
+            np.c_[1 - s, one, zero],
+            np.c_[zero, 1 - s, zero],
+        ]
+    )
+    # An oblique view, as of the case pages; the live viewer orbits the origin.
+    camera = ([2.0, -2.2, 1.5], [0.0, 0.0, 0.0])
+    with Scene(live=live) as scene:
+        scene.add_path("square", square, "#ff0000", radius=0.006)
+        scene.set_camera(*camera)
+        page = scene.url if live else scene.save_html(tmp_path / "floor.html")
+        png = screenshot(page, tmp_path / "floor.png", legend=False, size=_SIZE)
+    image = np.asarray(Image.open(png).convert("RGB"), dtype=float)
+    # The projection is right: the square's edges are red where it says.
+    for corner in _project([[0.5, 0.0, 0.0], [1.0, 0.5, 0.0], [0.5, 1.0, 0.0]], camera, _SIZE):
+        col, row = (round(float(v)) for v in corner)
+        patch = image[row - 3 : row + 4, col - 3 : col + 4]
+        assert _pixels_near(patch, "#ff0000") > 0, corner
+    along = np.linspace(0.15, 0.85, 8)
+    on_lines = np.concatenate(
+        [np.c_[0.5 + 0 * along, along, 0 * along], np.c_[along, 0.5 + 0 * along, 0 * along]]
+    )
+    for pixel in _project(on_lines, camera, _SIZE):
+        assert _darkness(image, pixel) > 25, pixel  # a grid line is there
+    for pixel in _project([[0.25, 0.25, 0], [0.75, 0.25, 0], [0.25, 0.75, 0], [0.75, 0.75, 0]],
+                          camera, _SIZE):  # fmt: skip
+        assert _darkness(image, pixel) < 10, pixel  # the cells are empty

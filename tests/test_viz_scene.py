@@ -236,3 +236,27 @@ def test_write_case_pages_writes_one_page_per_case(short_case, tmp_path):
 def test_write_case_pages_refuses_names_that_are_not_file_names(short_case, tmp_path):
     with pytest.raises(InvalidInputError, match="usable as a file name, got '../x'"):
         write_case_pages({"../x": short_case}, [], tmp_path)
+
+
+# -- the floor ------------------------------------------------------------------------------
+def test_floor_mesh_is_a_grid_of_flat_quads_at_z_zero():
+    from ndo_pin.viz.floor import floor_mesh
+
+    vertices, faces = floor_mesh(half_size=1.0, spacing=0.5, half_width=0.01)
+    assert vertices.shape == (4 * 2 * 5, 3) and faces.shape == (2 * 2 * 5, 3)
+    np.testing.assert_allclose(vertices[:, 2], -1e-3, atol=0)
+    centres = vertices.reshape(-1, 4, 3).mean(axis=1)  # one quad per line
+    np.testing.assert_allclose(np.sort(centres[0::2, 1]), [-1.0, -0.5, 0.0, 0.5, 1.0], atol=1e-12)
+    np.testing.assert_allclose(np.sort(centres[1::2, 0]), [-1.0, -0.5, 0.0, 0.5, 1.0], atol=1e-12)
+    widths = np.ptp(vertices.reshape(-1, 4, 3)[0::2, :, 1], axis=1)
+    np.testing.assert_allclose(widths, 0.02, atol=1e-12)
+    assert faces.max() == len(vertices) - 1
+    with pytest.raises(InvalidInputError, match="half_width < spacing / 2"):
+        floor_mesh(spacing=0.5, half_width=0.3)
+
+
+def test_the_scene_replaces_meshcats_grid_with_the_floor():
+    scene = Scene()
+    grid = [c for c in scene._window.record.commands() if b"/Grid" in c]
+    assert grid and all(b"GridHelper" not in c for c in grid)
+    assert any(b"_meshfile_geometry" in c or b"BufferGeometry" in c for c in grid)

@@ -25,6 +25,7 @@ from ndo_pin.viz import animation as frames
 from ndo_pin.viz import shapes
 from ndo_pin.viz.arrows import draw_arrows
 from ndo_pin.viz.camera import fit_camera, to_meshcat_camera
+from ndo_pin.viz.floor import floor_object
 from ndo_pin.viz.geometry import VisualRobot, check_configurations, load_visual, main_color
 from ndo_pin.viz.inline import live_iframe, static_iframe
 from ndo_pin.viz.page import LegendEntry, page_html
@@ -70,6 +71,8 @@ class Scene:
         # a transparent canvas over the page's own (CSS) background looks the same everywhere.
         self._background = (shapes.color_hex(background[0]), shapes.color_hex(background[1]))
         self.viewer["/Background"].set_property("visible", False)
+        # meshcat's 20 m line grid is drawn off the floor in oblique views (``floor``).
+        self.viewer["/Grid"].set_object(*floor_object())
 
     # -- lifetime -------------------------------------------------------------------------
     def __enter__(self) -> Scene:
