@@ -328,6 +328,22 @@ class JointLog:
         }
         return replace(self, joint_names=wanted, **changes)
 
+    def with_velocity_from_positions(self, window: int = 11, order: int = 2) -> JointLog:
+        """The log with q̇ from its positions by a centred Savitzky–Golay differentiator.
+
+        Zero delay (centred window; one-sided only at the first and last window//2
+        samples); noise gain g = σ_q̇/σ_q = 1/(h·√(Σ i²)) for order ≤ 2 on a grid of step h,
+        95.3 1/s for the defaults at 1 kHz; see ``ndo_pin.logs.velocity``. Uses each
+        sample's own stamp (no resampling).
+
+        Args:
+            window: odd number of samples per fit, ≥ 3.
+            order: polynomial degree, 1 ≤ order < window.
+        """
+        from ndo_pin.logs.velocity import velocity_from_positions
+
+        return replace(self, dq=velocity_from_positions(self.t, self.q, window, order))
+
     def with_torque_from_current(self, current: ArrayLike, gains: ArrayLike) -> JointLog:
         """The log with τ = K·i per joint, for arms that log motor currents.
 
