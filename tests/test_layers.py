@@ -40,6 +40,7 @@ RANKS = {
     "ndo_pin.observers": 20,
     "ndo_pin.certify": 21,  # uses the observers' gain matrices and certificate
     "ndo_pin.certificate": 20,  # the certificate's search
+    "ndo_pin.gain": 23,  # gain design: uses certify
     "ndo_pin.identification": 20,  # parameters from joint logs
     "ndo_pin.estimation": 22,  # observers run over a joint log
     "ndo_pin.residual": 21,  # payload and contacts from a residual (uses filtering, wrench)
