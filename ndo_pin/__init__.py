@@ -11,6 +11,7 @@ from ndo_pin.errors import (
     ModelError,
     ModelNotFoundError,
     NdoError,
+    NdoWarning,
     UnknownRobotError,
     UrdfError,
 )
@@ -58,6 +59,7 @@ __all__ = [
     "ModelNotFoundError",
     "MomentumObserver",
     "NdoError",
+    "NdoWarning",
     "NonlinearDisturbanceObserver",
     "PayloadEstimate",
     "PoorExcitationWarning",

@@ -15,6 +15,7 @@ __all__ = [
     "ModelError",
     "ModelNotFoundError",
     "NdoError",
+    "NdoWarning",
     "UnknownRobotError",
     "UrdfError",
 ]
@@ -61,3 +62,9 @@ class UnknownRobotError(NdoError, KeyError):
 
     def __str__(self) -> str:  # KeyError would quote the message
         return str(self.args[0]) if self.args else ""
+
+
+class NdoWarning(UserWarning):
+    """A model that real published or identified robots have but physics frowns on (a zero
+    principal moment, the triangle inequality violated): loaded, with the link and the
+    amount named. ``load_model(..., strict=True)`` raises instead."""

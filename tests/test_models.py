@@ -149,13 +149,17 @@ def test_inertia_violating_triangle_inequality(tmp_path):
         'ixx="0.166" ixy="0.0" ixz="0.0" iyy="0.166" iyz="0.0" izz="0.166"',
         'ixx="0.01" ixy="0.0" ixz="0.0" iyy="0.01" iyz="0.0" izz="0.166"',
     )
-    with pytest.raises(ndo_pin.UrdfError, match="link 'link1'.*triangle inequality"):
-        ndo_pin.load_model(_write(tmp_path, text))
+    path = _write(tmp_path, text)
+    with pytest.warns(ndo_pin.NdoWarning, match="link 'link1'.*triangle inequality.* by 88 % of c"):
+        model = ndo_pin.load_model(path)
+    np.testing.assert_allclose(np.diag(model.inertias[1].inertia), [0.01, 0.01, 0.166], atol=0)
+    with pytest.raises(ndo_pin.UrdfError, match="link 'link1'.*triangle inequality.*strict=True"):
+        ndo_pin.load_model(path, strict=True)
 
 
-def test_thin_rod_zero_moment_rejected(tmp_path):
+def test_thin_rod_zero_moment_warns(tmp_path):
     text = _edited('ixx="0.0025"', 'ixx="0.0"')
-    with pytest.raises(ndo_pin.UrdfError, match="link 'link2'.*positive definite.*thin rod"):
+    with pytest.warns(ndo_pin.NdoWarning, match=r"link 'link2'.*zero principal moment.*\[0, 0.166"):
         ndo_pin.load_model(_write(tmp_path, text))
 
 

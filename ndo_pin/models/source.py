@@ -6,8 +6,9 @@ import os
 
 import pinocchio as pin
 
-from ndo_pin.errors import InvalidInputError
+from ndo_pin.errors import InvalidInputError, ModelError
 from ndo_pin.models.loading import load_model
+from ndo_pin.models.validation import MAX_DOF
 
 __all__ = ["as_model"]
 
@@ -16,7 +17,7 @@ def as_model(source: str | os.PathLike | pin.Model) -> pin.Model:
     """A ``pinocchio.Model`` from anything :func:`ndo_pin.load_model` accepts.
 
     Args:
-        source: a ``pinocchio.Model`` (returned as it is: the caller built or validated it), a
+        source: a ``pinocchio.Model`` (returned as it is, if nv <= ``MAX_DOF``), a
             bundled or example-robot-data name such as ``"arm3r"`` or ``"panda"``, or a URDF
             path (loaded and validated by ``load_model`` with its defaults).
 
@@ -25,9 +26,15 @@ def as_model(source: str | os.PathLike | pin.Model) -> pin.Model:
 
     Raises:
         InvalidInputError: ``source`` is of another type (the message names the type).
-        ModelError, UrdfError, ModelNotFoundError, UnknownRobotError: as ``load_model``.
+        ModelError: a model larger than ``MAX_DOF``; or as ``load_model``.
+        UrdfError, ModelNotFoundError, UnknownRobotError: as ``load_model``.
     """
     if isinstance(source, pin.Model):
+        if source.nv > MAX_DOF:  # before anyone calls createData (memory grows like nv³)
+            raise ModelError(
+                f"{source.name or 'model'}: expected at most {MAX_DOF} degrees of freedom, got"
+                f" nv={source.nv}"
+            )
         return source
     if isinstance(source, str | os.PathLike):
         return load_model(source)

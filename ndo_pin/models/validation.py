@@ -1,133 +1,197 @@
-"""Physical checks that Pinocchio's URDF parser does not make.
+"""Physical checks that Pinocchio does not make, on a URDF's links and on a built model.
 
-Pinocchio accepts a negative mass or an inertia that violates the triangle inequality and
-then returns a mass matrix that is not positive definite. These functions check the URDF's
-own elements (so the message can name the link) and the built model (so any source is
-covered).
+Pinocchio accepts a negative mass or an inertia that is not positive semidefinite and then
+returns a mass matrix that is not positive definite. Errors (impossible values) raise
+:class:`~ndo_pin.errors.ModelError` (:class:`~ndo_pin.errors.UrdfError` when the file's
+element is named); what real published and identified models have (a zero principal moment,
+the triangle inequality violated) is an :class:`~ndo_pin.errors.NdoWarning`, an error with
+``strict=True``, and repaired by ``balance_inertia`` (see :mod:`ndo_pin.models.inertia`).
 """
 
 from __future__ import annotations
 
+import sys
+import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from ndo_pin.errors import ModelError, UrdfError
+from ndo_pin.errors import ModelError, NdoWarning, UrdfError
+from ndo_pin.models.inertia import balanced_inertia, judge_inertia
+from ndo_pin.models.urdf_inertials import LinkInertial
 
-__all__ = ["check_model", "check_urdf_tree"]
+__all__ = ["MAX_DOF", "balance_links", "balance_model", "check_links", "check_model"]
 
-# Relative slack on the triangle inequality and on positivity: URDFs print 4-6 digits.
-_REL_TOL = 1e-6
-
-
-def _inertia_problem(inertia: np.ndarray, mass: float) -> str | None:
-    """Return why (mass, inertia about the mass centre) is unphysical, or None."""
-    if not np.isfinite(mass) or mass < 0.0:
-        return f"mass must be a finite number >= 0, got {mass!r}"
-    if not np.all(np.isfinite(inertia)):
-        return "inertia has non-finite entries"
-    if not np.allclose(inertia, inertia.T, rtol=0.0, atol=1e-12 + _REL_TOL * np.abs(inertia).max()):
-        return "inertia tensor is not symmetric"
-    if mass == 0.0:
-        if np.abs(inertia).max() > 0.0:
-            return "a massless link has a non-zero inertia"
-        return None
-    moments = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
-    scale = max(float(moments.max()), 1e-300)
-    if moments.min() <= _REL_TOL * scale:
-        return (
-            f"inertia must be positive definite, principal moments are {np.round(moments, 9)}"
-            " (a thin rod's zero axial moment is rejected by most engines: give it m*r^2/2)"
-        )
-    a, b, c = moments
-    if a + b < c * (1.0 - _REL_TOL):
-        return f"principal moments {np.round(moments, 9)} violate the triangle inequality"
-    return None
+MAX_DOF = 128  # nv; createData needs memory growing like nv³ (4 GB at nv = 400)
 
 
-def check_urdf_tree(tree: ET.ElementTree, path: str | Path) -> None:
-    """Check a parsed URDF's links and joints before Pinocchio sees them.
+_PACKAGE = str(Path(__file__).resolve().parents[1])
 
-    Args:
-        tree: the parsed document.
-        path: where it came from, for the messages.
+
+def _report(message: str, strict: bool, error: type[ModelError]) -> None:
+    if strict:
+        raise error(f"{message} (strict=True refuses what would be a warning)")
+    # Point the warning at the first caller outside ndo_pin, whatever the call depth.
+    frame, level = sys._getframe(1), 2
+    while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE):
+        frame, level = frame.f_back, level + 1
+    warnings.warn(message, NdoWarning, stacklevel=level)
+
+
+def check_links(inertials: dict[str, LinkInertial], path, strict: bool = False) -> None:
+    """Judge every link's inertial in the file.
 
     Raises:
-        UrdfError: a joint names a link that does not exist, or a link's mass or inertia is
-            unphysical; the message names the file and the element.
+        UrdfError: a link's mass or inertia is impossible, or (``strict``) suspicious.
+
+    Warns:
+        NdoWarning: a zero principal moment or the triangle inequality violated, naming the
+            link and the amount.
     """
-    root = tree.getroot()
-    if root.tag != "robot":
-        raise UrdfError(f"{path}: expected a <robot> root element, got <{root.tag}>")
-    links = {link.get("name") for link in root.iter("link")}
-    for joint in root.iter("joint"):
-        for role in ("parent", "child"):
-            element = joint.find(role)
-            name = element.get("link") if element is not None else None
-            if name not in links:
-                raise UrdfError(
-                    f"{path}: joint '{joint.get('name')}' has {role} link '{name}',"
-                    f" which does not exist (links: {sorted(n for n in links if n)})"
-                )
-    for link in root.iter("link"):
-        inertial = link.find("inertial")
-        if inertial is None:
+    for name, link in inertials.items():
+        verdict = judge_inertia(link.mass, link.inertia)
+        where = f"{path}: link '{name}' <inertial>"
+        if verdict.error:
+            raise UrdfError(f"{where}: {verdict.error}")
+        if verdict.warning:
+            _report(f"{where}: {verdict.warning}", strict, UrdfError)
+
+
+def balance_links(root: ET.Element, inertials: dict[str, LinkInertial]) -> list[str]:
+    """Replace, in the document, the inertia of every suspicious link by the balanced one.
+
+    Returns:
+        The names of the links changed (their mass, centre of mass and trace are kept).
+    """
+    changed = []
+    for link in root.findall("link"):
+        value = inertials.get(link.get("name"))
+        if value is None or judge_inertia(value.mass, value.inertia).warning is None:
             continue
-        where = f"{path}: link '{link.get('name')}' <inertial>"
-        try:
-            mass_el, inertia_el = inertial.find("mass"), inertial.find("inertia")
-            mass = float(mass_el.get("value")) if mass_el is not None else 0.0
-            keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-            vals = dict.fromkeys(keys, 0.0)
-            if inertia_el is not None:
-                vals.update({k: float(inertia_el.get(k, 0.0)) for k in keys})
-        except (TypeError, ValueError) as exc:
-            raise UrdfError(f"{where}: expected numbers in <mass>/<inertia>: {exc}") from None
-        inertia = np.array(
-            [
-                [vals["ixx"], vals["ixy"], vals["ixz"]],
-                [vals["ixy"], vals["iyy"], vals["iyz"]],
-                [vals["ixz"], vals["iyz"], vals["izz"]],
-            ]
+        moment = repr(float(np.trace(value.inertia)) / 3.0)
+        element = link.find("inertial/inertia")
+        element.attrib.update(ixx=moment, iyy=moment, izz=moment, ixy="0", ixz="0", iyz="0")
+        changed.append(link.get("name"))
+    return changed
+
+
+def balance_model(model: pin.Model) -> tuple[pin.Model, list[str]]:
+    """A copy of ``model`` whose suspicious body inertias are balanced.
+
+    Returns:
+        (the copy, the names of the joints whose bodies changed).
+    """
+    model = model.copy()
+    changed = []
+    for j in range(1, model.njoints):
+        body = model.inertias[j]
+        if judge_inertia(body.mass, np.array(body.inertia)).warning:
+            model.inertias[j] = pin.Inertia(body.mass, body.lever, balanced_inertia(body.inertia))
+            changed.append(model.names[j])
+    return model, changed
+
+
+def _check_limits(model: pin.Model, source: str) -> None:
+    lower, upper = model.lowerPositionLimit, model.upperPositionLimit
+    bad = np.flatnonzero(lower > upper)
+    if bad.size:
+        index = int(bad[0])
+        joint = next(
+            model.names[j]
+            for j in range(1, model.njoints)
+            if model.idx_qs[j] <= index < model.idx_qs[j] + model.nqs[j]
         )
-        problem = _inertia_problem(inertia, mass)
-        if problem:
-            raise UrdfError(f"{where}: {problem}")
+        raise ModelError(
+            f"{source}: joint '{joint}' has lower limit {float(lower[index])!r} above its upper"
+            f" limit {float(upper[index])!r}; expected lower <= upper"
+        )
 
 
-def check_model(model: pin.Model, source: str = "model", n_poses: int = 16, seed: int = 0) -> None:
-    """Check a built model's body inertias and that M(q) ≻ 0 at sample poses.
+def _massless_joints(model: pin.Model, mass_matrix: np.ndarray) -> list[str]:
+    diagonal = np.diag(mass_matrix)
+    names = []
+    for j in range(1, model.njoints):
+        span = diagonal[model.idx_vs[j] : model.idx_vs[j] + model.nvs[j]]
+        if np.any(span <= 1e-12 * max(float(np.abs(diagonal).max()), 1e-300)):
+            names.append(model.names[j])
+    return names
+
+
+def check_model(
+    model: pin.Model,
+    source: str = "model",
+    n_poses: int = 16,
+    seed: int = 0,
+    *,
+    strict: bool = False,
+    bodies: bool = True,
+) -> None:
+    """Check a built model's size, limits, body inertias and that M(q) ≻ 0 at sample poses.
 
     Args:
         model: the Pinocchio model.
         source: name used in messages.
         n_poses: random configurations tried besides the neutral one.
         seed: seed of those configurations, so the check is deterministic.
+        strict: turn the warnings about body inertias into errors.
+        bodies: judge the body inertias (off when the file's links were judged already).
 
     Raises:
-        ModelError: a body's mass or inertia is unphysical, or M is not positive definite.
+        ModelError: nv = 0 or nv > :data:`MAX_DOF`, a joint's lower limit above its upper
+            one, a body's mass or inertia is impossible, or M is not positive definite.
+
+    Warns:
+        NdoWarning: a body with a zero principal moment or violating the triangle
+            inequality (naming the body's joint and the amount).
     """
     if model.nv == 0:
         raise ModelError(f"{source}: expected a model with at least one degree of freedom, nv=0")
+    if model.nv > MAX_DOF:
+        raise ModelError(
+            f"{source}: expected at most {MAX_DOF} degrees of freedom, got nv={model.nv}"
+            f" (Pinocchio's Data would need memory growing like nv³); lock joints with"
+            " load_model(..., lock_joints=[...])"
+        )
+    _check_limits(model, source)
     for j in range(1, model.njoints):
         inertia = model.inertias[j]
-        problem = _inertia_problem(np.array(inertia.inertia), float(inertia.mass))
-        if problem:
-            raise ModelError(f"{source}: body of joint '{model.names[j]}': {problem}")
+        verdict = judge_inertia(float(inertia.mass), np.array(inertia.inertia))
+        where = f"{source}: body of joint '{model.names[j]}'"
+        if verdict.error:
+            raise ModelError(f"{where}: {verdict.error}")
+        if bodies and verdict.warning:
+            _report(f"{where}: {verdict.warning}", strict, ModelError)
+    _check_mass_matrix(model, source, n_poses, seed)
+
+
+def _check_mass_matrix(model: pin.Model, source: str, n_poses: int, seed: int) -> None:
     data = model.createData()
     rng = np.random.default_rng(seed)
     poses = [pin.neutral(model)] + [_random_configuration(model, rng) for _ in range(n_poses)]
     for q in poses:
-        mass_matrix = pin.crba(model, data, q)
-        eigenvalues = np.linalg.eigvalsh(mass_matrix)
-        if not np.all(np.isfinite(eigenvalues)) or eigenvalues[0] <= 1e-12 * max(
-            abs(eigenvalues[-1]), 1e-300
-        ):
+        with np.errstate(all="ignore"):
+            mass_matrix = pin.crba(model, data, q)
+        where = f"at q = {np.round(q, 4).tolist()}"
+        if not np.all(np.isfinite(mass_matrix)):
+            raise ModelError(
+                f"{source}: expected a finite mass matrix M(q), got non-finite entries {where}"
+                " (masses, inertias or joint origins too large for double precision)"
+            )
+        scale = float(np.abs(mass_matrix).max())
+        eigenvalues = np.linalg.eigvalsh(mass_matrix / scale) * scale if scale else np.zeros(1)
+        if eigenvalues[0] <= 1e-12 * max(abs(eigenvalues[-1]), 1e-300):
+            massless = _massless_joints(model, mass_matrix)
+            hint = (
+                f"; joints {massless} move no mass: lock them with"
+                f" load_model(..., lock_joints={massless})"
+                if massless
+                else ""
+            )
             raise ModelError(
                 f"{source}: expected a positive definite mass matrix M(q), got smallest"
-                f" eigenvalue {eigenvalues[0]:.3g} at q = {np.round(q, 4).tolist()}"
+                f" eigenvalue {eigenvalues[0]:.3g} {where}{hint}"
             )
 
 
