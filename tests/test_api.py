@@ -32,7 +32,10 @@ def test_brief_api_names():
 def test_errors_share_one_base():
     errors = importlib.import_module("ndo_pin.errors")
     for name in errors.__all__:
-        assert issubclass(getattr(errors, name), ndo_pin.NdoError)
+        cls = getattr(errors, name)
+        # The one warning class is a UserWarning (so warnings filters apply), not an error.
+        base = UserWarning if issubclass(cls, Warning) else ndo_pin.NdoError
+        assert issubclass(cls, base)
 
 
 def test_py_typed_is_shipped():

@@ -28,6 +28,7 @@ __all__ = ["InertiaVerdict", "balanced_inertia", "judge_inertia"]
 # Relative rounding allowed on positivity and on the triangle inequality: URDFs print 4–9
 # digits and eigvalsh is accurate to ~1e-15 of the largest moment.
 ROUNDING = 1e-9
+ABSOLUTE = 1e-18  # [kg·m²] a billionth of a gram times a micrometre squared
 
 
 class InertiaVerdict(NamedTuple):
@@ -70,7 +71,9 @@ def judge_inertia(mass: float, inertia: np.ndarray) -> InertiaVerdict:
     moments = np.linalg.eigvalsh(0.5 * (unit + unit.T))
     shown = moments * scale
     a, b, c = moments
-    if a < -ROUNDING * c:
+    # Below ABSOLUTE kg·m², a moment is zero whatever its sign (files print noise like 1e-35).
+    slack = ROUNDING * c + ABSOLUTE / scale
+    if a < -slack:
         return InertiaVerdict(
             f"inertia must be positive semidefinite, principal moments are {_fmt(shown)} kg·m²",
             None,
@@ -80,7 +83,7 @@ def judge_inertia(mass: float, inertia: np.ndarray) -> InertiaVerdict:
         return InertiaVerdict(
             None, f"a massless body with principal moments {_fmt(shown)} kg·m² (kept)", shown
         )
-    if a <= ROUNDING * c:
+    if a <= slack:
         return InertiaVerdict(
             None,
             f"a zero principal moment: principal moments {_fmt(shown)} kg·m² (a rod or point"

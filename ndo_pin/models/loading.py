@@ -28,7 +28,7 @@ from ndo_pin.errors import ModelError, ModelNotFoundError, UnknownRobotError, Ur
 from ndo_pin.models.reduce import PANDA_FINGER_JOINTS
 from ndo_pin.models.reduce import lock_joints as _lock
 from ndo_pin.models.urdf_inertials import check_against_file, read_inertials
-from ndo_pin.models.urdf_tree import check_urdf_tree, pinocchio_xml, read_urdf
+from ndo_pin.models.urdf_tree import check_urdf_tree, pinocchio_xml, read_urdf, welded_to_root
 from ndo_pin.models.validation import balance_links, balance_model, check_links, check_model
 
 __all__ = ["BUNDLED_MODELS", "REDUCED_MODELS", "bundled_urdf_path", "load_model"]
@@ -100,11 +100,12 @@ def _load_urdf(
     if not path.is_file():
         raise ModelNotFoundError(f"expected a URDF file, but {str(path)!r} does not exist")
     root = read_urdf(path)
-    check_urdf_tree(root, path)
+    root_link, _ = check_urdf_tree(root, path)
     inertials = read_inertials(root, path)
     if balance_inertia and balance_links(root, inertials):
         inertials = read_inertials(root, path)
-    check_links(inertials, path, strict)
+    static = frozenset(welded_to_root(root, root_link)) if root_joint is None else frozenset()
+    check_links(inertials, path, strict, static)
     if package_dirs is not None:
         from ndo_pin.models.meshes import resolve_meshes
 

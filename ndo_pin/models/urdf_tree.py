@@ -27,6 +27,7 @@ __all__ = [
     "check_urdf_tree",
     "pinocchio_xml",
     "read_urdf",
+    "welded_to_root",
 ]
 
 MAX_URDF_BYTES = 10_000_000  # [bytes] 100x a xacro-expanded UR10e URDF (~100 kB)
@@ -151,6 +152,23 @@ def check_urdf_tree(root: ET.Element, path: str | Path) -> tuple[str, dict[str, 
             f" (joint '{joint_of[unreachable[0]]}' closes it); a URDF is a tree"
         )
     return roots[0], joint_of
+
+
+def welded_to_root(root: ET.Element, root_link: str) -> set[str]:
+    """The links joined to ``root_link`` by fixed joints only: on a fixed base they never
+    move, so their inertia never enters the dynamics."""
+    children: dict[str, list[str]] = {}
+    for joint in root.findall("joint"):
+        if joint.get("type") == "fixed":
+            parent, child = joint.find("parent"), joint.find("child")
+            children.setdefault(parent.get("link"), []).append(child.get("link"))
+    welded, stack = {root_link}, [root_link]
+    while stack:
+        for child in children.get(stack.pop(), []):
+            if child not in welded:
+                welded.add(child)
+                stack.append(child)
+    return welded
 
 
 def pinocchio_xml(root: ET.Element) -> str:

@@ -40,8 +40,17 @@ def _report(message: str, strict: bool, error: type[ModelError]) -> None:
     warnings.warn(message, NdoWarning, stacklevel=level)
 
 
-def check_links(inertials: dict[str, LinkInertial], path, strict: bool = False) -> None:
+def check_links(
+    inertials: dict[str, LinkInertial], path, strict: bool = False, static: frozenset = frozenset()
+) -> None:
     """Judge every link's inertial in the file.
+
+    Args:
+        inertials: the file's inertials by link name.
+        path: the file, for the messages.
+        strict: raise instead of warning.
+        static: links that never move (welded to a fixed base): their impossible inertias
+            are warnings, because they never enter the dynamics.
 
     Raises:
         UrdfError: a link's mass or inertia is impossible, or (``strict``) suspicious.
@@ -53,9 +62,12 @@ def check_links(inertials: dict[str, LinkInertial], path, strict: bool = False) 
     for name, link in inertials.items():
         verdict = judge_inertia(link.mass, link.inertia)
         where = f"{path}: link '{name}' <inertial>"
-        if verdict.error:
+        if verdict.error and name in static:
+            message = f"{verdict.error}; ignored: welded to the fixed base, the link never moves"
+            _report(f"{where}: {message}", strict, UrdfError)
+        elif verdict.error:
             raise UrdfError(f"{where}: {verdict.error}")
-        if verdict.warning:
+        elif verdict.warning:
             _report(f"{where}: {verdict.warning}", strict, UrdfError)
 
 
