@@ -167,3 +167,21 @@ def test_per_joint_gains_act_per_joint():
     plain = simulate(SHORT, compensate=True)
     error = np.abs(stiff.tracking_error).max(axis=0) / np.abs(plain.tracking_error).max(axis=0)
     assert error[1] < 0.5 < error[0] and 0.5 < error[2]
+
+
+def test_unchecked_update_is_update_without_the_checks():
+    model = nominal_model("arm3r")
+    rng = np.random.default_rng(0)
+    checked, lean = (MomentumObserver(model, 45.0) for _ in range(2))
+    q, dq = rng.normal(size=3), rng.normal(size=3)
+    for observer in (checked, lean):
+        observer.reset(q, dq)
+    for _ in range(50):
+        q, dq, tau = q + 1e-3 * dq, dq + 1e-2 * rng.normal(size=3), rng.normal(size=3)
+        np.testing.assert_array_equal(
+            lean.update_unchecked(q, dq, tau, 1e-3), checked.update(q, dq, tau, 1e-3)
+        )
+    before = lean.estimate
+    with pytest.raises(InvalidInputError, match="finite values in tau"):
+        lean.update_unchecked(q, dq, np.array([np.nan, 0.0, 0.0]), 1e-3)
+    np.testing.assert_array_equal(lean.estimate, before)

@@ -1,7 +1,8 @@
 """Microseconds per observer update against Pinocchio's ABA: where timing claims come from.
 
 Every row is measured in one run on one machine; the ratios are the numbers to quote
-(``ndo_pin.bench``).
+(``ndo_pin.bench``). Then one 10 s closed-loop case, the engine against the loop before it
+(``ndo_pin.bench_engine``).
 """
 
 from __future__ import annotations
@@ -29,6 +30,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--repeat", type=int_between(1, 1000), default=7, help="batches; the best is kept"
     )
+    parser.add_argument(
+        "--engine-runs",
+        type=int_between(0, 100),
+        default=3,
+        help="timed 10 s closed-loop runs of the engine and of the loop before it (0: skip)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -45,4 +52,9 @@ def run(args: argparse.Namespace) -> int:
             fail(f"--models: {exc}")
     rows = [bench_model(name, args.number, args.repeat, model=m) for name, m in models.items()]
     print(format_table(rows))
+    if args.engine_runs:
+        from ndo_pin.bench_engine import bench_engine, format_engine
+
+        print()
+        print(format_engine(bench_engine(10.0, args.engine_runs)))
     return 0

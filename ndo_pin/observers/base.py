@@ -229,6 +229,28 @@ class SampledObserver:
         self._q, self._dq = q, dq
         return new.copy()
 
+    def update_unchecked(
+        self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray, dt: float
+    ) -> np.ndarray:
+        """``update`` for a caller that guarantees its samples: float arrays of shapes (nq,),
+        (nv,), (nv,), finite, dt > 0, never modified afterwards (they are kept, not copied).
+
+        The simulation engine's inner loop: the same arithmetic as ``update`` without the
+        input checks; a non-finite estimate still goes through ``update``, which rejects
+        it with its message and leaves the state unchanged.
+
+        Returns:
+            The estimate at t_k+1 [N·m], (nv,): the observer's own array, not to be modified.
+        """
+        if self._q is None:
+            return self.update(q, dq, tau, dt)
+        held = tau if self._friction is None else tau - friction_torque(self._friction, self._dq)
+        new = self._step(self._q, self._dq, q, dq, held, dt)
+        if not math.isfinite(new.dot(self._ones_v)):
+            return self.update(q, dq, tau, dt)
+        self._f_hat, self._q, self._dq = new, q, dq
+        return new
+
     def _step(
         self,
         q0: np.ndarray,

@@ -139,7 +139,11 @@ def run_loop(
     dqm_log = dq_log if noise is None else np.empty((count, nv))
     tau_log, f_dis, f_ext = np.empty((count, nv)), np.empty((count, nv)), np.zeros((count, nv))
     estimates = tuple(np.empty((count, nv)) for _ in observers)
-    pairs = tuple(zip(observers, estimates, strict=True))
+    # SampledObserver's update_unchecked skips the input checks the engine has made.
+    pairs = tuple(
+        (observer, getattr(observer, "update_unchecked", observer.update), log)
+        for observer, log in zip(observers, estimates, strict=True)
+    )
     data, rnea, advance = nominal.createData(), pin.rnea, plant.advance
     contacts = bool(plant.contacts)
     ones_q, ones_v = np.ones(nq), np.ones(nv)
@@ -148,12 +152,12 @@ def run_loop(
         q, dq = plant.state
         measured = dq if noise is None else dq + noise[k]
         if k == 0:
-            for observer, log in pairs:
+            for observer, _, log in pairs:
                 observer.reset(q, measured)
                 log[0] = observer.estimate
         else:
-            for observer, log in pairs:
-                log[k] = observer.update(q, measured, tau, dt)
+            for _, update, log in pairs:
+                log[k] = update(q, measured, tau, dt)
         tau = controller(k, q, measured)
         if compensate is not None:
             tau = tau - estimates[compensate][k]

@@ -107,6 +107,8 @@ class Plant:
         self._wrenches = tuple(np.array(c.wrench) for c in self._contacts)
         self._substeps = substeps
         self._euclidean = nominal.nq == nv
+        self._accel_bare = self._accel_for(bare, self._bare_data)
+        self._accel_loaded = self._accel_for(loaded, self._loaded_data)
         self.reset(pin.neutral(nominal), np.zeros(nv))
 
     # -- state -------------------------------------------------------------------------
@@ -172,6 +174,9 @@ class Plant:
             return self._loaded, self._loaded_data
         return self._bare, self._bare_data
 
+    def _accel(self, t: float):
+        return self._accel_loaded if t + TIME_TOLERANCE >= self._attach else self._accel_bare
+
     def _contact_torque(self, model: pin.Model, data: pin.Data, q: np.ndarray, t: float):
         torque = None
         for contact, frame_id, wrench in zip(
@@ -185,25 +190,46 @@ class Plant:
                 torque = part if torque is None else torque + part
         return torque
 
-    def _accel(
-        self, model: pin.Model, data: pin.Data, q: np.ndarray, dq: np.ndarray, t: float, tau
-    ) -> np.ndarray:
-        """ABA under τ + ripple − friction + contacts [rad/s²], (nv,)."""
-        for ripple in self._ripples:
-            tau = tau + ripple.torque(q, t)
-        if self._friction is not None:
-            tau = tau - self._friction.torque(dq)
-        if self._contacts:
-            external = self._contact_torque(model, data, q, t)
-            if external is not None:
-                tau = tau + external
-        return pin.aba(model, data, q, dq, tau)
+    def _accel_for(self, model: pin.Model, data: pin.Data):
+        """q̈ = ABA(q, q̇, τ + ripple − friction + contacts) as one closure over ``model``.
+
+        Built once per model: the common case (friction, no ripple, no contact) is a single
+        expression with Coulomb + viscous + offset inlined, the arithmetic of
+        ``JointFriction.torque`` in its order, so the result is bit-identical.
+        """
+        aba, friction, ripples, contacts = pin.aba, self._friction, self._ripples, self._contacts
+        if isinstance(friction, JointFriction) and friction.form == "tanh":
+            c, v, o = (np.array(x, float) for x in (friction.coulomb, friction.viscous,
+                                                    friction.offset))  # fmt: skip
+            inv, tanh = 1.0 / friction.velocity_scale, np.tanh
+            if not (ripples or contacts or o.any()):  # x + 0.0 == x: the offset drops out
+
+                def accel(q, dq, t, tau):
+                    return aba(model, data, q, dq, tau - (c * tanh(dq * inv) + v * dq))
+
+                return accel
+            resist = lambda dq: c * tanh(dq * inv) + v * dq + o  # noqa: E731
+        else:
+            resist = None if friction is None else friction.torque
+        contact_torque = self._contact_torque
+
+        def accel(q, dq, t, tau):
+            for ripple in ripples:
+                tau = tau + ripple.torque(q, t)
+            if resist is not None:
+                tau = tau - resist(dq)
+            if contacts:
+                external = contact_torque(model, data, q, t)
+                if external is not None:
+                    tau = tau + external
+            return aba(model, data, q, dq, tau)
+
+        return accel
 
     def acceleration(self, tau: ArrayLike) -> np.ndarray:
         """The plant's acceleration q̈ at the current state under motor torque τ [rad/s²], (nv,)."""
         tau = finite_vector("tau", tau, self._nominal.nv)
-        model, data = self._dynamics(self._t)
-        return self._accel(model, data, self._q, self._dq, self._t, tau).copy()
+        return self._accel(self._t)(self._q, self._dq, self._t, tau).copy()
 
     def disturbance(self, tau: ArrayLike) -> np.ndarray:
         """f_dis of eq. (3) as the nominal model sees it at the current state [N·m], (nv,).
@@ -253,27 +279,45 @@ class Plant:
             the plant's acceleration just after t under τ (what ``disturbance`` needs).
         """
         q, dq, t = self._q, self._dq, self._t
-        model, data = self._dynamics(t)
-        accel, euclidean = self._accel, self._euclidean
-        h = dt / self._substeps
+        accel, h = self._accel(t), dt / self._substeps
+        half, sixth = 0.5 * h, h / 6.0
+        if not self._euclidean:
+            return self._advance_manifold(accel, h, tau, dt)
+        first = None
+        for i in range(self._substeps):
+            t0 = t + i * h
+            a1 = accel(q, dq, t0, tau)
+            if first is None:
+                first = a1
+            v2 = dq + half * a1
+            a2 = accel(q + dq * half, v2, t0 + half, tau)
+            v3 = dq + half * a2
+            a3 = accel(q + v2 * half, v3, t0 + half, tau)
+            v4 = dq + h * a3
+            a4 = accel(q + v3 * h, v4, t0 + h, tau)
+            q = q + (dq + 2.0 * v2 + 2.0 * v3 + v4) * sixth
+            dq = dq + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        self._q, self._dq, self._t = q, dq, t + dt
+        return first
+
+    def _advance_manifold(self, accel, h: float, tau: np.ndarray, dt: float) -> np.ndarray:
+        """``advance`` where nq != nv: positions move by ``pin.integrate``."""
+        q, dq, t = self._q, self._dq, self._t
+        model, integrate = self._dynamics(t)[0], pin.integrate
         half, sixth = 0.5 * h, h / 6.0
         first = None
         for i in range(self._substeps):
             t0 = t + i * h
-            a1 = accel(model, data, q, dq, t0, tau)
+            a1 = accel(q, dq, t0, tau)
             if first is None:
                 first = a1
             v2 = dq + half * a1
-            q2 = q + dq * half if euclidean else pin.integrate(model, q, dq * half)
-            a2 = accel(model, data, q2, v2, t0 + half, tau)
+            a2 = accel(integrate(model, q, dq * half), v2, t0 + half, tau)
             v3 = dq + half * a2
-            q3 = q + v2 * half if euclidean else pin.integrate(model, q, v2 * half)
-            a3 = accel(model, data, q3, v3, t0 + half, tau)
+            a3 = accel(integrate(model, q, v2 * half), v3, t0 + half, tau)
             v4 = dq + h * a3
-            q4 = q + v3 * h if euclidean else pin.integrate(model, q, v3 * h)
-            a4 = accel(model, data, q4, v4, t0 + h, tau)
-            mean = dq + 2.0 * v2 + 2.0 * v3 + v4
-            q = q + mean * sixth if euclidean else pin.integrate(model, q, mean * sixth)
+            a4 = accel(integrate(model, q, v3 * h), v4, t0 + h, tau)
+            q = integrate(model, q, (dq + 2.0 * v2 + 2.0 * v3 + v4) * sixth)
             dq = dq + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         self._q, self._dq, self._t = q, dq, t + dt
         return first
