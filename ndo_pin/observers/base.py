@@ -237,12 +237,13 @@ class SampledObserver:
 
         The simulation engine's inner loop: the same arithmetic as ``update`` without the
         input checks; a non-finite estimate still goes through ``update``, which rejects
-        it with its message and leaves the state unchanged.
+        it with its message and leaves the state unchanged. A subclass that overrides
+        ``update`` (to commit more state) is always run through its ``update``.
 
         Returns:
             The estimate at t_k+1 [N·m], (nv,): the observer's own array, not to be modified.
         """
-        if self._q is None:
+        if self._q is None or type(self).update is not SampledObserver.update:
             return self.update(q, dq, tau, dt)
         held = tau if self._friction is None else tau - friction_torque(self._friction, self._dq)
         new = self._step(self._q, self._dq, q, dq, held, dt)
