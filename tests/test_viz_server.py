@@ -109,3 +109,71 @@ def test_a_taken_port_raises_port_in_use_naming_the_port():
 def test_bad_ports_are_refused_before_anything_starts(port):
     with pytest.raises(InvalidInputError, match=r"port number in \[1, 65535\] or None"):
         LiveServer(port)
+
+
+_OWNER = """
+import sys, threading
+from ndo_pin.viz.server import LiveServer
+def start():
+    global server
+    server = LiveServer()
+if sys.argv[1] == "thread":  # created from a thread that has ended: no PDEATHSIG, watchdog only
+    worker = threading.Thread(target=start)
+    worker.start()
+    worker.join()
+else:
+    start()
+print(server.pid, server.web_url, server.zmq_url, flush=True)
+threading.Event().wait(120)
+"""
+
+
+def _dead(pid: int, timeout: float = 5.0) -> bool:
+    """Gone or a zombie (a container's init may not reap the orphan at once)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except FileNotFoundError:
+            return True
+        if state in ("Z", "X"):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _refuses(port: int) -> bool:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        probe.settimeout(1.0)
+        return probe.connect_ex(("127.0.0.1", port)) != 0
+
+
+@pytest.mark.parametrize(
+    ("signal_name", "where"), [("SIGTERM", "main"), ("SIGKILL", "main"), ("SIGKILL", "thread")]
+)
+def test_the_server_dies_with_its_owner(signal_name, where):
+    import signal
+    import subprocess
+
+    root = Path(__file__).resolve().parents[1]
+    owner = subprocess.Popen(
+        [sys.executable, "-c", _OWNER, where],
+        stdout=subprocess.PIPE,
+        env={**os.environ, "PYTHONPATH": str(root)},
+        text=True,
+    )
+    try:
+        line = owner.stdout.readline().split()
+        assert len(line) == 3, f"expected 'pid web_url zmq_url' from the owner, got {line}"
+        pid = int(line[0])
+        http_port = int(line[1].split(":")[2].split("/")[0])
+        zmq_port = int(line[2].rsplit(":", 1)[1])
+        assert not _refuses(http_port) and not _refuses(zmq_port)
+        owner.send_signal(getattr(signal, signal_name))
+        owner.wait(timeout=10)
+        assert _dead(pid), f"the server {pid} outlived its owner killed by {signal_name}"
+        assert _refuses(http_port) and _refuses(zmq_port), "something still listens"
+    finally:
+        if owner.poll() is None:
+            owner.kill()
+            owner.wait()

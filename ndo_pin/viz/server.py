@@ -5,7 +5,8 @@ whole interpreter life, listens on every interface, and its request socket block
 the server dies (``vis.wait()`` hangs the same way). :class:`LiveServer` starts
 ``ndo_pin/viz/_serve.py`` in its own session, waits for its URLs with a deadline, sets send and
 receive timeouts on the ZMQ socket, and kills the process group on :meth:`close` (also on
-garbage collection and at exit).
+garbage collection and at exit). If this process is killed (SIGTERM, SIGKILL) and none of
+that runs, the server notices its parent is gone and exits (see ``_serve.py``).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import selectors
 import signal
 import subprocess
 import sys
+import threading
 import time
 import weakref
 from pathlib import Path
@@ -114,6 +116,10 @@ class LiveServer:
         # Run the file, not the module: "-m ndo_pin.viz._serve" would import ndo_pin (and
         # Pinocchio) first, about 2 s; the file alone needs only meshcat, ~0.3 s.
         command = [sys.executable, "-u", str(Path(__file__).with_name("_serve.py"))]
+        # The server exits when this process dies, even by SIGKILL (no atexit, no finalizer).
+        command += ["--parent", str(os.getpid())]
+        if threading.current_thread() is threading.main_thread():
+            command.append("--pdeathsig")  # fires when the creating THREAD ends
         if port is not None:
             command += ["--port", str(port)]
         self.process = subprocess.Popen(
