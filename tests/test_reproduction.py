@@ -107,9 +107,9 @@ def test_the_comparison_figure_runs_its_paper_cases_as_long_as_reproduce(tmp_pat
 
 
 def test_standard_writers():
-    assert len(standard_writers(viewer=False)) == 1
+    assert len(standard_writers(viewer=False)) == 2  # observer comparison, gain frontier
     writers = standard_writers()
-    assert len(writers) == 2 and writers[1] is write_case_pages
+    assert len(writers) == 3 and writers[2] is write_case_pages
     assert FORMATS == FIGURE_FORMATS
 
 

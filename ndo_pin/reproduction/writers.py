@@ -21,6 +21,7 @@ __all__ = [
     "FigureFormat",
     "OutputWriter",
     "comparison_writer",
+    "frontier_writer",
     "standard_writers",
     "write_paper_figures",
 ]
@@ -117,10 +118,31 @@ def comparison_writer(
     return write
 
 
+def frontier_writer(style: FigureFormat = PNG) -> OutputWriter:
+    """A writer of ``gain_frontier.<format>``: certified rate against noise, designed Y vs c·X.
+
+    About 15 s: the bundled arm's frontier is designed at every budget, the Panda's once and
+    scaled (``ndo_pin.comparison.frontier``).
+    """
+
+    def write(cases: Mapping[str, CaseResult], sweep: list[SweepRow], out_dir: Path) -> list[Path]:
+        from ndo_pin.comparison import arms
+        from ndo_pin.comparison.frontier import frontier_figure, gain_comparison, gain_frontier
+
+        del cases, sweep
+        frontiers, compared = {}, {}
+        for arm, redesign in ((arms.arm3r(), True), (arms.panda_arm(), False)):
+            frontiers[arm.name] = gain_frontier(arm, scales=(1.0, 0.5, 2.0), redesign=redesign)
+            compared[arm.name] = gain_comparison(arm)
+        return [style.save(frontier_figure(frontiers, compared), out_dir, "gain_frontier")]
+
+    return write
+
+
 def standard_writers(viewer: bool = True, style: FigureFormat = PNG) -> list[OutputWriter]:
     """The extra outputs of the command line: the observer comparison figure and, unless
     ``viewer`` is False, one offline meshcat page per case."""
-    writers = [comparison_writer(style)]
+    writers = [comparison_writer(style), frontier_writer(style)]
     if viewer:
         from ndo_pin.reproduction.pages import write_case_pages
 
