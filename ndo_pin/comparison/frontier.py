@@ -17,14 +17,14 @@ from typing import NamedTuple
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import NullFormatter, ScalarFormatter
+from matplotlib.ticker import NullFormatter
 
 from ndo_pin.certify import certify
 from ndo_pin.comparison import metrics, scenarios
 from ndo_pin.comparison.arms import Arm
 from ndo_pin.comparison.study import NOISE_FROM, STEP_WRENCHES, VELOCITY_NOISE
 from ndo_pin.dynamics import mass_matrix
-from ndo_pin.gain import design_gain
+from ndo_pin.gain import GainDesign, design_gain
 from ndo_pin.observers.momentum import MomentumObserver
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
 
@@ -38,6 +38,20 @@ __all__ = [
 
 PAPER_C = 50.0
 FRONTIER_SETTINGS = {"n_samples": 32, "n_certify": 256}  # cheap enough for ``reproduce``
+
+
+_DESIGNS: dict[tuple[str, float, str, float], GainDesign] = {}
+
+
+def _design(arm: Arm, budget: float, shape: str, dq_max: float) -> GainDesign:
+    """design_gain, remembered per (arm, budget, shape, box): the frontier and the comparison
+    of ``reproduce`` share the Panda's design (about 5 s) instead of solving it twice."""
+    key = (arm.name, round(budget, 9), shape, dq_max)
+    if key not in _DESIGNS:
+        _DESIGNS[key] = design_gain(
+            arm.model, dq_max, noise=budget, shape=shape, **FRONTIER_SETTINGS
+        )
+    return _DESIGNS[key]
 
 
 class FrontierPoint(NamedTuple):
@@ -120,7 +134,7 @@ def gain_comparison(arm: Arm, dq_max: float = 1.0, duration: float = 0.8) -> lis
     x = np.tril(np.ones((nv, nv)))
     paper = PAPER_C * x
     budget = float(np.linalg.norm(paper))
-    design = design_gain(model, dq_max, noise=budget, **FRONTIER_SETTINGS)
+    design = _design(arm, budget, "symmetric", dq_max)
     paper_rate = certify(model, gain=PAPER_C, dq_max=dq_max).decay_rate
     # c·X's rate grows about linearly in c beyond its threshold: bisect c for the design's rate.
     low, high = PAPER_C, PAPER_C * max(2.0, 2.0 * design.decay_rate / max(paper_rate, 1e-9))
@@ -194,10 +208,14 @@ def frontier_figure(
             )
         ax.set_xscale("log")
         ax.set_yscale("log")
-        for axis in (ax.xaxis, ax.yaxis):
-            axis.set_major_formatter(ScalarFormatter())
-            axis.set_minor_formatter(NullFormatter())
-        ax.set_xlabel("white-velocity-noise feedthrough ‖Y‖_F (momentum: ‖K M‖_F) [N·m·s/rad]")
+        values = sorted([p.noise for p in points] + [r.feedthrough for r in compared.get(arm, [])])
+        ticks = [v for i, v in enumerate(values) if i == 0 or v > 1.1 * values[i - 1]]
+        ticks = [round(t) for t in ticks]
+        ax.set_xticks(ticks, [f"{t:g}" for t in ticks], fontsize=7)
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set_yticks([2, 5, 10, 20, 50], ["2", "5", "10", "20", "50"])
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.set_xlabel("noise feedthrough ‖Y‖_F (momentum: ‖K·M‖_F) [N·m·s/rad]")
         ax.set_ylabel("certified decay rate [1/s]")
         ax.set_title(f"{arm}, |q̇ᵢ| ≤ 1 rad/s")
         ax.grid(True, which="both", alpha=0.3)
