@@ -38,6 +38,18 @@ class Estimate:
     def __len__(self) -> int:
         return len(self.t)
 
+    def write_csv(self, path) -> None:
+        """Write ``t`` and ``f_hat_<joint>`` columns, the settings in a comment line."""
+        from ndo_pin.estimation.output import write_estimate_csv
+
+        write_estimate_csv(self, path)
+
+    def write_parquet(self, path) -> None:
+        """Write the same columns as Parquet, the settings in the metadata."""
+        from ndo_pin.estimation.output import write_estimate_parquet
+
+        write_estimate_parquet(self, path)
+
 
 def _friction_setting(friction: Any) -> Any:
     if friction is None:

@@ -7,12 +7,14 @@
   Pinocchio's configuration and back (continuous joints are (cos, sin) there).
 
 Readers and writers are ``JointLog`` methods (``read_csv``, ``read_parquet``, ``read_bag``,
-``write_*``), implemented in ``csv_io``, ``parquet_io`` and ``bag_io``.
+``write_*``), implemented in ``csv_io``, ``parquet_io`` and ``bag_io``; ``read_log(path)``
+picks one by the path.
 """
 
 from ndo_pin.logs.cleaning import CleaningReport, LogCleaningWarning
 from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.model_order import configuration, model_joint_names, positions
+from ndo_pin.logs.reader import read_log
 from ndo_pin.logs.recorder import record
 
 __all__ = [
@@ -22,5 +24,6 @@ __all__ = [
     "configuration",
     "model_joint_names",
     "positions",
+    "read_log",
     "record",
 ]

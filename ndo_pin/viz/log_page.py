@@ -1,0 +1,91 @@
+"""A joint log replayed in meshcat: the arm moving as logged, f̂ as a force at its tip."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ndo_pin.errors import InvalidInputError
+from ndo_pin.logs import JointLog, configuration
+from ndo_pin.viz.forces import equivalent_tip_force
+from ndo_pin.viz.geometry import VisualRobot, load_visual
+from ndo_pin.viz.scene import Scene
+
+__all__ = ["log_page", "tip_frame", "visual_with_locks"]
+
+
+def visual_with_locks(robot, lock_joints: Sequence[str] = ()) -> VisualRobot:
+    """The robot's model and meshes, with ``lock_joints`` fixed at their neutral position."""
+    visual = load_visual(robot)
+    if not lock_joints:
+        return visual
+    model = visual.model
+    missing = [name for name in lock_joints if not model.existJointName(name)]
+    if missing:
+        raise InvalidInputError(f"expected joints of {model.name!r} to lock, got {missing}")
+    ids = [model.getJointId(name) for name in lock_joints]
+    reduced, geometry = pin.buildReducedModel(model, visual.visual_model, ids, pin.neutral(model))
+    return VisualRobot(reduced, geometry, visual.name)
+
+
+def tip_frame(model: pin.Model) -> str:
+    """``"tip"`` if the model has it, else its last body frame (a Panda's hand TCP)."""
+    if model.existFrame("tip"):
+        return "tip"
+    bodies = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
+    return bodies[-1] if bodies else model.frames[-1].name
+
+
+def log_page(
+    robot,
+    log: JointLog,
+    f_hat: np.ndarray,
+    path: str | os.PathLike,
+    *,
+    lock_joints: Sequence[str] = (),
+    frame: str | None = None,
+    title: str = "ndo_pin: estimate on a joint log",
+    fps: float = 30.0,
+) -> Path:
+    """Write an offline page replaying ``log`` with f̂ drawn as the equivalent tip force.
+
+    Args:
+        robot: anything :func:`ndo_pin.viz.load_visual` accepts (a name, a URDF path, a model).
+        log: the log; its joints are matched to the robot's by name.
+        f_hat: the estimate at the log's samples [N·m], (N, nv) (``Estimate.f_hat``).
+        path: the HTML file to write.
+        lock_joints: joints of ``robot`` the log does not move (fixed at neutral).
+        frame: where the force is drawn; :func:`tip_frame` if omitted.
+        fps: key frames per second [Hz]; only those samples are drawn.
+
+    Returns:
+        The path written.
+    """
+    visual = visual_with_locks(robot, lock_joints)
+    model = visual.model
+    log = log.for_model(model, drop_extra=True)
+    if np.shape(f_hat) != (len(log), model.nv):
+        raise InvalidInputError(
+            f"expected f_hat of shape ({len(log)}, {model.nv}), got {np.shape(f_hat)}"
+        )
+    frame = frame or tip_frame(model)
+    wanted = np.arange(log.t[0], log.t[-1], 1.0 / fps)
+    picked = np.unique(np.clip(np.searchsorted(log.t, wanted), 0, len(log) - 1))
+    q = configuration(model, log.q[picked])
+    data, frame_id = model.createData(), model.getFrameId(frame)
+    tips = np.empty((len(picked), 3))
+    for k, qk in enumerate(q):
+        pin.framesForwardKinematics(model, data, qk)
+        tips[k] = data.oMf[frame_id].translation
+    arrows = {"f̂ as a tip force": (tips, equivalent_tip_force(model, q, f_hat[picked], frame))}
+    if log.f_ext is not None:
+        arrows["true f_ext"] = (tips, equivalent_tip_force(model, q, log.f_ext[picked], frame))
+    scene = Scene()
+    scene.add_robot(visual, "arm", label=model.name or "robot")
+    scene.add_path("tip", tips)
+    scene.animate(log.t[picked], q, markers={"tip": tips}, arrows=arrows, fps=fps)
+    return scene.save_html(path, title=title)
