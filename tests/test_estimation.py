@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 import ndo_pin
@@ -14,9 +13,7 @@ from ndo_pin.logs import JointLog, model_joint_names
 
 @pytest.fixture(scope="module")
 def panda7():
-    panda = ndo_pin.load_model("panda")
-    fingers = [i for i in range(1, panda.njoints) if "finger" in panda.names[i]]
-    return pin.buildReducedModel(panda, fingers, pin.neutral(panda))
+    return ndo_pin.load_model("panda_arm")  # the Panda with its fingers locked: nv = 7
 
 
 def _log(model, n=1200, seed=0):

@@ -26,9 +26,7 @@ EVENTS = (0.0, 1.5, 2.2, 2.6)  # start, payload attached, contact on, contact of
 
 @pytest.fixture(scope="module")
 def panda7():
-    panda = ndo_pin.load_model("panda")
-    fingers = [i for i in range(1, panda.njoints) if "finger" in panda.names[i]]
-    return pin.buildReducedModel(panda, fingers, pin.neutral(panda))
+    return ndo_pin.load_model("panda_arm")  # the Panda with its fingers locked: nv = 7
 
 
 def _scenario(model, **changes):

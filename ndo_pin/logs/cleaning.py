@@ -28,14 +28,14 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ndo_pin.errors import LogError
+from ndo_pin.errors import LogError, NdoWarning
 
 __all__ = ["ABSURD_SPANS", "CleaningReport", "LogCleaningWarning", "clean_rows"]
 
 ABSURD_SPANS = 1000.0
 
 
-class LogCleaningWarning(UserWarning):
+class LogCleaningWarning(NdoWarning):
     """Rows of a log were dropped (NaN, absurd or out-of-order stamp, repeated, malformed)."""
 
 

@@ -14,6 +14,7 @@ from numpy.typing import ArrayLike
 from ndo_pin.errors import LogError
 from ndo_pin.logs.cleaning import CleaningReport, clean_rows
 from ndo_pin.logs.model_order import column_order, model_joint_names
+from ndo_pin.models.source import as_model
 
 __all__ = ["JointLog"]
 
@@ -305,11 +306,12 @@ class JointLog:
         )
         return replace(log, cleaning=log.cleaning.after(self.cleaning))
 
-    def for_model(self, model: pin.Model, drop_extra: bool = False) -> JointLog:
+    def for_model(self, model: pin.Model | str, drop_extra: bool = False) -> JointLog:
         """The log with its joints in the model's velocity order and names.
 
         Args:
-            model: the Pinocchio model (1-DOF joints; locked joints are simply absent).
+            model: the Pinocchio model (1-DOF joints; locked joints are simply absent), or
+                anything ``ndo_pin.load_model`` accepts.
             drop_extra: ignore the log's joints the model does not have (e.g. the fingers
                 of a Panda whose model locks them) instead of refusing them.
 
@@ -317,7 +319,7 @@ class JointLog:
             LogError: the model has joints the log lacks, or the log has extra joints and
                 not ``drop_extra``; the message lists the missing and the extra names.
         """
-        wanted = model_joint_names(model)
+        wanted = model_joint_names(as_model(model))
         order = column_order(self.joint_names, wanted, drop_extra, self.source)
         if tuple(order) == tuple(range(self.n)):
             return self

@@ -9,8 +9,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ndo_pin.errors import InvalidInputError
+from ndo_pin.errors import InvalidInputError, NdoError
 from ndo_pin.logs import JointLog, configuration
+from ndo_pin.models.loading import REDUCED_MODELS
 from ndo_pin.viz.forces import equivalent_tip_force
 from ndo_pin.viz.geometry import VisualRobot, load_visual
 from ndo_pin.viz.scene import Scene
@@ -19,7 +20,24 @@ __all__ = ["log_page", "tip_frame", "visual_with_locks"]
 
 
 def visual_with_locks(robot, lock_joints: Sequence[str] = ()) -> VisualRobot:
-    """The robot's model and meshes, with ``lock_joints`` fixed at their neutral position."""
+    """The robot's model and meshes, with ``lock_joints`` fixed at their neutral position.
+
+    A reduced name (``"panda_arm"``, ``ndo_pin.models.loading.REDUCED_MODELS``) and a
+    ``pinocchio.Model`` with fewer joints than the robot of its name are drawn with that
+    robot's meshes, the missing joints locked.
+    """
+    if isinstance(robot, str) and robot in REDUCED_MODELS:
+        base, locked = REDUCED_MODELS[robot]
+        robot, lock_joints = base, (*locked, *lock_joints)
+    elif isinstance(robot, pin.Model) and not lock_joints:
+        try:
+            full = load_visual(robot.name).model
+        except (NdoError, ValueError):  # no robot of that name: the model's own shapes
+            return load_visual(robot)
+        names = [full.names[i] for i in range(1, full.njoints)]
+        own = [robot.names[i] for i in range(1, robot.njoints)]
+        if set(own) < set(names):
+            robot, lock_joints = robot.name, [n for n in names if n not in own]
     visual = load_visual(robot)
     if not lock_joints:
         return visual
