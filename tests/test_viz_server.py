@@ -7,6 +7,7 @@ the suite.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import socket
 import sys
@@ -142,10 +143,26 @@ def _dead(pid: int, timeout: float = 5.0) -> bool:
     return False
 
 
-def _refuses(port: int) -> bool:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
-        probe.settimeout(1.0)
-        return probe.connect_ex(("127.0.0.1", port)) != 0
+def _socket_inodes(pid: int) -> set[str]:
+    inodes = set()
+    for fd in Path(f"/proc/{pid}/fd").iterdir():
+        with contextlib.suppress(OSError):
+            target = os.readlink(fd)
+            if target.startswith("socket:["):
+                inodes.add(target[8:-1])
+    return inodes
+
+
+def _listening_inodes() -> set[str]:
+    """Inodes of every listening TCP socket on the machine (another test's server may take
+    the same port number at once, so ports alone prove nothing)."""
+    found = set()
+    for table in ("tcp", "tcp6"):
+        for line in Path(f"/proc/net/{table}").read_text().splitlines()[1:]:
+            fields = line.split()
+            if fields[3] == "0A":
+                found.add(fields[9])
+    return found
 
 
 @pytest.mark.parametrize(
@@ -166,13 +183,12 @@ def test_the_server_dies_with_its_owner(signal_name, where):
         line = owner.stdout.readline().split()
         assert len(line) == 3, f"expected 'pid web_url zmq_url' from the owner, got {line}"
         pid = int(line[0])
-        http_port = int(line[1].split(":")[2].split("/")[0])
-        zmq_port = int(line[2].rsplit(":", 1)[1])
-        assert not _refuses(http_port) and not _refuses(zmq_port)
+        listeners = _socket_inodes(pid) & _listening_inodes()
+        assert len(listeners) == 2  # HTTP and ZMQ
         owner.send_signal(getattr(signal, signal_name))
         owner.wait(timeout=10)
         assert _dead(pid), f"the server {pid} outlived its owner killed by {signal_name}"
-        assert _refuses(http_port) and _refuses(zmq_port), "something still listens"
+        assert not listeners & _listening_inodes(), "the server's sockets still listen"
     finally:
         if owner.poll() is None:
             owner.kill()
