@@ -115,7 +115,35 @@ def test_run_comparison_checks_durations():
 def test_figure_is_written(result, tmp_path):
     path = save_comparison_figure(tmp_path / "out", result)
     assert path == tmp_path / "out" / "observer_comparison.png"
-    assert path.stat().st_size > 20_000
+    assert path.read_bytes().startswith(b"\x89PNG")
+
+
+def test_figure_content(result):
+    """Panel (a) draws the errors themselves from the step on (no floor that reads as data);
+    panel (d)'s value labels stay clear of its legend."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from ndo_pin.comparison.figure import comparison_figure
+
+    fig = comparison_figure(result)
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)
+    step, _, paper, cost = fig.axes
+    run = result.step_runs["panda (7 DOF)"]
+    after = run.time >= run.event
+    lines = step.get_lines()
+    assert [line.get_label() for line in lines] == list(run.estimates)
+    for line in lines:
+        np.testing.assert_array_equal(line.get_xdata(), run.time[after])
+        error = np.linalg.norm(run.error(line.get_label()), axis=1)[after]
+        np.testing.assert_array_equal(line.get_ydata(), error)
+    legend = cost.get_legend().get_window_extent(renderer)
+    labels = [t for t in cost.texts if t.get_text()]
+    assert len(labels) == sum(len(v) for v in result.cost.values())
+    for text in labels:
+        box = text.get_window_extent(renderer)
+        assert box.y1 < legend.y0 or box.x1 < legend.x0 or box.x0 > legend.x1, text.get_text()
+    assert paper.get_yscale() == "log" and len(paper.containers) == len(result.paper_rms["ripple"])
 
 
 def test_figure_without_sweep_draws_cleanly(tmp_path):

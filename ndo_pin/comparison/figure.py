@@ -51,11 +51,11 @@ def comparison_figure(result: ComparisonResult) -> Figure:
 
     arm = "panda (7 DOF)"
     run = result.step_runs[arm]
+    after = run.time >= run.event  # before the step the observers rest at f̂ = f_dis = 0
     for label in run.estimates:
-        error = np.linalg.norm(run.error(label), axis=1)
+        error = np.linalg.norm(run.error(label), axis=1)[after]
         style = "--" if label.startswith("DOB Q¹") else "-"  # it lies on the momentum curve
-        step.semilogy(run.time, np.maximum(error, 1e-6), style, color=_color(label), label=label)
-    step.axvline(run.event, color="k", lw=0.5)
+        step.semilogy(run.time[after], error, style, color=_color(label), label=label)
     step.set(
         xlabel="t [s]",
         ylabel="‖f̂ − f_dis‖ [N·m]",
@@ -120,7 +120,10 @@ def comparison_figure(result: ComparisonResult) -> Figure:
         )
     cost.set_xticks(np.arange(len(arms)) + 0.4 - width / 2, arms)
     cost.set(ylabel="µs per update (Python, best batch)", title="(d) cost of one update")
-    cost.legend(fontsize=8)
+    # Head room for the legend above the tallest bar and its value label.
+    tallest = max(max(result.cost[a].values()) for a in arms)
+    cost.set_ylim(0.0, 1.5 * tallest)
+    cost.legend(fontsize=8, ncol=3, loc="upper left")
     return fig
 
 
