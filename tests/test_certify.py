@@ -228,3 +228,20 @@ def test_seven_and_twelve_dof_sound_on_independent_samples(name):
         dq = rng.choice([-1.0, 1.0], model.nv)
         assert _threshold(model, q, dq, gain / 50.0) <= cert.c_min
         assert _rate(model, q, dq, gain) >= cert.decay_rate
+
+
+def test_bench_certify_row_and_table():
+    from ndo_pin.bench_certify import bench_certify, format_certify
+    from ndo_pin.certify_before import threshold_before
+
+    (row,) = bench_certify(("arm3r",), repeat=1)
+    assert row.nv == 3 and row.certify_s > 0 and row.before_s > 0
+    np.testing.assert_allclose(row.decay_rate, 4.276, atol=5e-3)
+    assert row.designed_rate > 3 * row.decay_rate
+    table = format_certify([row])
+    assert table.count("\n") == 2 and "| arm3r | 3 |" in table
+    # The yardstick is the old search: the same threshold within the new search's reach.
+    cert = certify(ndo_pin.load_model("arm3r"), gain=50.0, dq_max=1.0)
+    np.testing.assert_allclose(
+        threshold_before(ndo_pin.load_model("arm3r")), cert.c_found, rtol=1e-3
+    )

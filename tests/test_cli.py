@@ -67,7 +67,8 @@ def test_bench_row_and_table():
 
 def test_bench_command_prints_one_row_per_model(capsys):
     code, out, err = run_cli(
-        ["bench", "--models", "arm3r", "--number", "20", "--repeat", "1"], capsys
+        ["bench", "--models", "arm3r", "--number", "20", "--repeat", "1", "--certify-runs", "0"],
+        capsys,
     )
     assert (code, err) == (0, "")
     assert out.count("| arm3r | 3 |") == 1

@@ -100,7 +100,7 @@ class VelocityBox:
         return values, best
 
     def ascent(
-        self, terms: np.ndarray, offset: np.ndarray | None, starts: np.ndarray, rounds: int = 8
+        self, terms: np.ndarray, offset: np.ndarray | None, starts: np.ndarray, rounds: int = 4
     ) -> tuple[np.ndarray, np.ndarray]:
         """A local maximum over vertices: alternate u (top eigenvector) and q̇ = d·sign(uᵀTᵢu).
 

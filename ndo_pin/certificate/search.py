@@ -70,7 +70,7 @@ def whitened(terms, masses, offset, metric):
     return white, off
 
 
-def _ascend(fun, x0, lower, upper, iterations=20, tolerance=1e-7):
+def _ascend(fun, x0, lower, upper, iterations=12, tolerance=1e-6):
     """Projected gradient ascent with Barzilai–Borwein steps and backtracking, (x, f, calls).
 
     A few lines instead of scipy's L-BFGS-B: the problems are tiny (nv ≤ ~12), and L-BFGS-B's
@@ -114,7 +114,7 @@ def maximize(
     n_refine: int = 8,
     hint: np.ndarray | None = None,
     exact_budget: int = 1 << 14,
-    n_starts: int = 3,
+    n_starts: int = 2,
 ) -> SearchResult:
     """The largest h(q, q̇) over the configurations and the velocity box, refined locally.
 
@@ -130,7 +130,7 @@ def maximize(
         hint: vertices likely to be worst at each configuration, (Q, nv): extra ascent starts
             (and their negatives).
         exact_budget: largest number of stacked eigenproblems for the exhaustive screen.
-        n_starts: random ascent starts per configuration, besides the hint.
+        n_starts: random ascent starts per configuration (one besides a hint).
 
     Returns:
         A :class:`SearchResult`.
@@ -142,8 +142,8 @@ def maximize(
     if exact_screen:
         values, vertices = box.exact(white, off)
     else:
-        starts = box.random_vertices((len(configurations), n_starts))
-        if hint is not None:
+        starts = box.random_vertices((len(configurations), n_starts if hint is None else 1))
+        if hint is not None:  # the threshold's worst vertices: good starts for the rate
             starts = np.concatenate([hint[:, None], -hint[:, None], starts], axis=1)
         values, vertices = box.ascent(white, off, starts)
     a_matrix = np.zeros((model.nv, model.nv)) if offset is None else offset

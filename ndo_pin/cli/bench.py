@@ -2,7 +2,7 @@
 
 Every row is measured in one run on one machine; the ratios are the numbers to quote
 (``ndo_pin.bench``). Then one 10 s closed-loop case, the engine against the loop before it
-(``ndo_pin.bench_engine``).
+(``ndo_pin.bench_engine``), and certify / design_gain times (``ndo_pin.bench_certify``).
 """
 
 from __future__ import annotations
@@ -36,6 +36,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=3,
         help="timed 10 s closed-loop runs of the engine and of the loop before it (0: skip)",
     )
+    parser.add_argument(
+        "--certify-runs",
+        type=int_between(0, 100),
+        default=1,
+        help="timed certify calls per model, and one design_gain (0: skip; about 30 s)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -57,4 +63,9 @@ def run(args: argparse.Namespace) -> int:
 
         print()
         print(format_engine(bench_engine(10.0, args.engine_runs)))
+    if args.certify_runs:
+        from ndo_pin.bench_certify import bench_certify, format_certify
+
+        print()
+        print(format_certify(bench_certify(repeat=args.certify_runs)))
     return 0

@@ -1,0 +1,116 @@
+"""The certificate section of ``python -m ndo_pin bench``: certify and design_gain wall times.
+
+``certify(model, 50, dq_max=1)`` at its defaults (1024 Sobol configurations, 8 refined, every
+velocity vertex) on the bundled arm, the UR5, the Panda with its fingers locked (nv = 7) and
+Tiago without hands (nv = 12: prismatic torso, 7-DOF arm, 2-DOF head, two continuous wheels),
+then ``design_gain`` at the noise of 50·X on the arm and the Panda.
+
+"before" is the search ``certify`` had until commit a360216 (``ndo_pin.certify_before``),
+timed in the same run, interleaved with today's, for nv ≤ 7; at nv = 12 it takes about a
+minute, so its time there is quoted from one run on this machine (:data:`BEFORE_S`).
+Absolute times on a shared machine are noisy: quote ratios from one run.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import NamedTuple
+
+import numpy as np
+
+from ndo_pin.certify import certify
+from ndo_pin.certify_before import threshold_before
+from ndo_pin.gain import design_gain
+from ndo_pin.models.loading import load_model
+
+__all__ = ["BEFORE_S", "CERTIFY_MODELS", "CertifyRow", "bench_certify", "format_certify"]
+
+CERTIFY_MODELS = ("arm3r", "ur5", "panda_arm", "tiago_no_hand")
+BEFORE_S = {"tiago_no_hand": 51.9}
+"""certify's wall time before [s] where it is not re-run: one run of the old search on this
+machine (the issue quoted 0.17 s, 1.2 s, 6.5 s at nv = 9 and ~2 min at nv = 12)."""
+RERUN_BEFORE_DOF = 7
+DESIGN_MODELS = ("arm3r", "panda_arm")
+
+
+class CertifyRow(NamedTuple):
+    """One model's timings.
+
+    Attributes:
+        model: the load_model name.
+        nv: velocity coordinates.
+        certify_s: best wall time of certify [s].
+        before_s: the old search's time [s]: measured in this run for nv ≤ 7, else quoted.
+        design_s: wall time of design_gain at ‖50·X‖_F [s], NaN if not run.
+        decay_rate: certify's rate for 50·X [1/s].
+        designed_rate: the design's certified rate at the same noise [1/s], NaN if not run.
+    """
+
+    model: str
+    nv: int
+    certify_s: float
+    before_s: float
+    design_s: float
+    decay_rate: float
+    designed_rate: float
+
+
+def _best(call, repeat):
+    best, value = np.inf, None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        value = call()
+        best = min(best, time.perf_counter() - start)
+    return best, value
+
+
+def bench_certify(
+    models: tuple[str, ...] = CERTIFY_MODELS, repeat: int = 1, design: bool = True
+) -> list[CertifyRow]:
+    """Time certify (best of ``repeat``) and, for :data:`DESIGN_MODELS`, design_gain once."""
+    rows = []
+    for name in models:
+        model = load_model(name)
+        seconds, before = np.inf, BEFORE_S.get(name, float("nan"))
+        if model.nv <= RERUN_BEFORE_DOF:
+            before = np.inf
+        for _ in range(repeat):  # interleaved: new, old, new, old, ...
+            now, cert = _best(lambda model=model: certify(model, 50.0, 1.0), 1)
+            seconds = min(seconds, now)
+            if model.nv <= RERUN_BEFORE_DOF:
+                before = min(before, _best(lambda model=model: threshold_before(model), 1)[0])
+        design_s = designed = float("nan")
+        if design and name in DESIGN_MODELS:
+            budget = float(np.linalg.norm(50.0 * np.tril(np.ones((model.nv, model.nv)))))
+            design_s, result = _best(
+                lambda model=model, budget=budget: design_gain(model, 1.0, noise=budget), 1
+            )
+            designed = result.decay_rate
+        rows.append(
+            CertifyRow(
+                name,
+                model.nv,
+                seconds,
+                before,
+                design_s,
+                cert.decay_rate,
+                designed,
+            )
+        )
+    return rows
+
+
+def format_certify(rows: list[CertifyRow]) -> str:
+    """A Markdown table of the rows."""
+    lines = [
+        "| model | nv | certify before [s] | certify now [s] | speed-up | rate of 50·X [1/s] |"
+        " design_gain [s] | designed rate, same noise [1/s] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r.model} | {r.nv} | {r.before_s:.2f} | {r.certify_s:.2f} |"
+            f" {r.before_s / r.certify_s:.1f}× | {r.decay_rate:.2f} | {r.design_s:.1f} |"
+            f" {r.designed_rate:.1f} |"
+        )
+    return "\n".join(lines)
