@@ -178,6 +178,9 @@ def test_module_entry_point_prints_demo():
     assert "NDO on the bundled 3R arm" in out and "RMS error" in out
 
 
+REQUIRED_ARGUMENTS = {"estimate": ["LOG", "--robot", "NAME", "--out", "DIR"]}
+
+
 def test_every_registered_command_has_the_module_interface():
     assert list(cli.COMMANDS) == sorted(cli.COMMANDS)
     parser = cli.build_parser()
@@ -185,7 +188,8 @@ def test_every_registered_command_has_the_module_interface():
         module = sys.modules[module_name]
         assert callable(module.add_arguments) and callable(module.run), name
         assert module.__doc__ and module.__doc__.strip(), f"{module_name} needs a docstring"
-        assert parser.parse_args([name]).run is module.run
+        required = REQUIRED_ARGUMENTS.get(name, [])
+        assert parser.parse_args([name, *required]).run is module.run
 
 
 def test_a_command_is_one_registry_line(monkeypatch, capsys):

@@ -23,11 +23,14 @@ from ndo_pin.errors import NdoError
 __all__ = ["COMMANDS", "OneLineParser", "build_parser", "main"]
 
 PROG = "python -m ndo_pin"
-DESCRIPTION = "Disturbance observers for robot manipulators: reproduce the paper, demo, bench."
+DESCRIPTION = (
+    "Disturbance observers for robot manipulators: reproduce the paper, demo, bench, estimate."
+)
 
 COMMANDS: dict[str, str] = {  # command -> module; keep sorted
     "bench": "ndo_pin.cli.bench",
     "demo": "ndo_pin.cli.demo",
+    "estimate": "ndo_pin.cli.estimate",
     "reproduce": "ndo_pin.cli.reproduce",
 }
 

@@ -162,7 +162,7 @@ def clean_rows(
         if strict and bad.size:
             raise LogError(
                 f"{source}: row {first_row + int(bad[0])} is {name.replace('_', ' ')}"
-                f" (stamp {t[bad[0]]!r}); pass clean=True to drop such rows"
+                f" (stamp {t[bad[0]]!r}); clean=True (--clean) drops such rows"
             )
         keep[bad] = False
         counts[name] = int(bad.size)

@@ -13,6 +13,7 @@ or, with ``clean=False``, refused with the file, the line and the column in the 
 from __future__ import annotations
 
 import csv
+import math
 import os
 import re
 from collections.abc import Mapping, Sequence
@@ -95,10 +96,10 @@ def read_csv(
             numeric = [index["t"]] + [i for p in PREFIXES if index[p] for i in index[p]]
             label = index["label"]
             continue
-        problem = _parse(fields, header, numeric, time_unit)
+        problem = _parse(fields, header, numeric, time_unit, finite=not clean)
         if isinstance(problem, str):
             if not clean:
-                raise LogError(f"{path}: line {number}: {problem}; pass clean=True to drop it")
+                raise LogError(f"{path}: line {number}: {problem}; clean=True (--clean) drops it")
             malformed += 1
             first_bad = first_bad or f"line {number}: {problem}"
             continue
@@ -113,8 +114,9 @@ def read_csv(
     return _assemble(path, values, labels, joints, index, time_unit, start_ns, malformed, clean)
 
 
-def _parse(fields, header, numeric, time_unit):
-    """The numeric fields of a row, or a message saying why it is malformed."""
+def _parse(fields, header, numeric, time_unit, finite=False):
+    """The numeric fields of a row, or a message saying why it is malformed (or, with
+    ``finite``, not finite: the strict reader names the column)."""
     if len(fields) != len(header):
         return f"expected {len(header)} fields, got {len(fields)} (truncated or extra)"
     out = []
@@ -124,6 +126,8 @@ def _parse(fields, header, numeric, time_unit):
             out.append(int(text) if (i == numeric[0] and time_unit == "ns") else float(text))
         except ValueError:
             return f"column {header[i]!r}: expected a number, got {text!r}"
+        if finite and not math.isfinite(out[-1]):
+            return f"column {header[i]!r}: expected a finite number, got {text!r}"
     return out
 
 

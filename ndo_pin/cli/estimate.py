@@ -1,0 +1,146 @@
+"""Estimate what the model does not know from a robot's joint log (CSV, Parquet or ROS bag).
+
+Reads LOG (default columns t, q_<joint>, dq_<joint>, tau_<joint>; or a bag of
+sensor_msgs/JointState), matches its joints to the robot's by name, runs the observer over
+every sample and writes into --out: estimate.csv and estimate.parquet (t, f_hat_<joint>),
+estimate.png (f_hat per joint over time) and replay.html (the arm replaying the log, f_hat
+drawn as a tip force; offline meshcat page). Velocities missing from the log are made from
+the positions (Savitzky-Golay). Bad input stops before anything is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+from ndo_pin.cli.args import fail, positive_float
+
+__all__ = ["OBSERVERS", "add_arguments", "run"]
+
+OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # observer -> default gain (K [1/s], c)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``python -m ndo_pin estimate``."""
+    parser.add_argument("log", metavar="LOG", help="a .csv, .parquet, .bag, .mcap, .db3 or bag dir")
+    parser.add_argument(
+        "--robot", required=True, metavar="URDF_OR_NAME", help="a URDF path or a robot name"
+    )
+    parser.add_argument("--topic", help="the JointState topic of a bag (default: the only one)")
+    parser.add_argument(
+        "--observer", choices=sorted(OBSERVERS), default="momentum", help="default momentum"
+    )
+    parser.add_argument(
+        "--gain",
+        type=positive_float,
+        help="K [1/s] of the momentum observer (default 45) or c of the NDO (default 50)",
+    )
+    parser.add_argument("--friction", metavar="FILE", help="known friction, JSON (JointFriction)")
+    parser.add_argument("--out", required=True, metavar="DIR", help="folder for the results")
+    parser.add_argument(
+        "--clean",
+        action="store_true",
+        help="drop malformed, NaN, out-of-order and repeated rows (counted) instead of refusing",
+    )
+    parser.add_argument(
+        "--ignore-extra-joints", action="store_true", help="ignore log joints the robot lacks"
+    )
+    parser.add_argument("--no-page", action="store_true", help="skip the meshcat page")
+
+
+def _friction(path: str | None, nv: int):
+    from ndo_pin.errors import NdoError
+    from ndo_pin.friction import JointFriction
+
+    if path is None:
+        return None
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+        friction = JointFriction.from_dict(data)
+    except FileNotFoundError:
+        fail(f"--friction: no such file {path}")
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        fail(f"--friction: {path} is not JSON ({error})")
+    except (NdoError, TypeError) as error:
+        fail(f"--friction: {path}: {error}")
+    if friction.nv != nv:
+        fail(f"--friction: {path} describes {friction.nv} joints, the robot has {nv}")
+    return friction
+
+
+def _write(out: Path, estimate, log, args, model) -> list[str]:
+    """Write every result into a fresh folder next to ``out``, then move them in."""
+    from ndo_pin.estimation.figure import estimate_figure
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=out.parent))
+    try:
+        estimate.write_csv(staging / "estimate.csv")
+        estimate.write_parquet(staging / "estimate.parquet")
+        estimate_figure(estimate, log).savefig(staging / "estimate.png", dpi=110)
+        if not args.no_page:
+            from ndo_pin.viz.log_page import log_page
+
+            robot = args.robot if not os.path.exists(args.robot) else model
+            log_page(robot, log, estimate.f_hat, staging / "replay.html")
+        out.mkdir(parents=True, exist_ok=True)
+        names = sorted(p.name for p in staging.iterdir())
+        for name in names:
+            os.replace(staging / name, out / name)
+        return names
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Check the inputs, estimate, write the results, print a summary."""
+    import warnings
+
+    import numpy as np
+
+    import ndo_pin
+    from ndo_pin.logs import LogCleaningWarning, read_log
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        fail(f"--out: expected a folder, but {out} is a file")
+    model = ndo_pin.load_model(args.robot)
+    friction = _friction(args.friction, model.nv)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LogCleaningWarning)  # printed below instead
+        log = read_log(args.log, args.topic, clean=args.clean)
+    log = log.for_model(model, drop_extra=args.ignore_extra_joints)
+    if len(log) < 2:
+        fail(f"{args.log}: expected at least two samples, got {len(log)}")
+    notes = []
+    if log.cleaning.dropped:
+        notes.append(log.cleaning.summary())
+    if log.dq is None:
+        log = log.with_velocity_from_positions()
+        notes.append("no velocities in the log: made from the positions (Savitzky-Golay 11/2)")
+    gain = OBSERVERS[args.observer] if args.gain is None else args.gain
+    if args.observer == "momentum":
+        observer = ndo_pin.MomentumObserver(model, gain, friction=friction)
+    else:
+        observer = ndo_pin.NonlinearDisturbanceObserver(model, gain, friction=friction)
+    estimate = ndo_pin.estimate(observer, log)
+    written = _write(out, estimate, log, args, model)
+
+    dt = np.diff(log.t) * 1e3
+    print(f"{args.log}: {len(log)} samples of {log.n} joints over {log.duration:.3f} s")
+    print(f"  dt [ms]: median {np.median(dt):.3f}, min {dt.min():.3f}, max {dt.max():.3f}")
+    for note in notes:
+        print(f"  {note}")
+    label = "momentum observer, K" if args.observer == "momentum" else "NDO, c"
+    told = "with the given friction" if friction is not None else "no friction model"
+    print(f"{label} = {gain:g}, {told}: RMS f_hat per joint [N·m]")
+    rms = np.sqrt(np.mean(estimate.f_hat**2, axis=0))
+    width = max(len(name) for name in log.joint_names)
+    for name, value in zip(log.joint_names, rms, strict=True):
+        print(f"  {name:<{width}}  {value:8.3f}")
+    print(f"wrote {', '.join(written)} to {out}")
+    return 0
