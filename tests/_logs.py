@@ -67,16 +67,8 @@ def record(
 
 
 def observe(model, log, friction=None, gain=100.0):
-    """The momentum observer's f̂ (N, nv) on a log, f̂[0] = 0; the known friction is taken
-    out of the torque it is fed (what the observers' friction= argument does)."""
-    observer = ndo_pin.MomentumObserver(model, gain=gain)
-    tau = log.tau if friction is None else log.tau - friction.torque(log.dq)
-    observer.reset(log.q[0], log.dq[0])
-    f_hat = np.zeros_like(tau)
-    dt = np.diff(log.t)
-    for k in range(1, len(log.t)):
-        f_hat[k] = observer.update(log.q[k], log.dq[k], tau[k - 1], dt[k - 1])
-    return f_hat
+    """``ndo_pin.estimate`` of a momentum observer told the friction, on a log."""
+    return ndo_pin.estimate(ndo_pin.MomentumObserver(model, gain=gain, friction=friction), log)
 
 
 def push(model, link, start, end, force=30.0, offset=(0.08, 0.08, 0.0)):

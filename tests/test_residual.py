@@ -127,7 +127,7 @@ def pushed(truth, identified):
     pushes = [push(true, link, s, s + 0.3, force=60.0) for link, s in starts.items()]
     log = record(true, friction, 21.0, seed=5, tau_ext=lambda t, q: sum(p(t, q) for p in pushes))
     f_hat = observe(identified.model, log, identified.friction, GAIN)
-    return log, SimpleNamespace(t=log.t, f_hat=f_hat), starts
+    return log, f_hat, starts
 
 
 def test_pushes_detected_within_20_ms_and_isolated_to_their_link(pushed, identified):
@@ -151,9 +151,7 @@ def test_pushes_detected_within_20_ms_and_isolated_to_their_link(pushed, identif
 def test_no_false_alarm_over_60_s_of_quiet_motion(truth, identified):
     true, friction = truth
     log = record(true, friction, 65.0, seed=6)
-    estimate = SimpleNamespace(
-        t=log.t, f_hat=observe(identified.model, log, identified.friction, GAIN)
-    )
+    estimate = observe(identified.model, log, identified.friction, GAIN)
     events = detect_contacts(estimate, quiet=(0.5, 5.0))
     late = [e for e in events if e.start > 5.0]
     thresholds = ndo_pin.residual.contact_thresholds(estimate, (0.5, 5.0))
