@@ -31,6 +31,7 @@ COMMANDS: dict[str, str] = {  # command -> module; keep sorted
     "bench": "ndo_pin.cli.bench",
     "demo": "ndo_pin.cli.demo",
     "estimate": "ndo_pin.cli.estimate",
+    "identify": "ndo_pin.cli.identify",
     "reproduce": "ndo_pin.cli.reproduce",
 }
 

@@ -1,0 +1,115 @@
+"""Identify a robot's inertial parameters, rotor inertia and friction from free-motion logs.
+
+Reads one or more logs of the robot moving without contact (CSV, Parquet or ROS bag,
+``JointLog``'s readers), fits ``ndo_pin.identify`` and writes the result as readable JSON
+(``--out``), to pass to ``estimate --identified``. Prints the RMS torque error per joint
+of the URDF and of the identified model, on the fitting logs and on held-out ``--validate``
+logs, and what the data could not tell.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ndo_pin.cli.args import fail, positive_float
+
+__all__ = ["add_arguments", "read_log", "run"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``python -m ndo_pin identify``."""
+    parser.add_argument("logs", nargs="+", metavar="FREE_LOG", help="free-motion log files")
+    parser.add_argument("--robot", required=True, help="URDF path or robot name (e.g. panda)")
+    parser.add_argument("--out", required=True, help="the JSON file to write")
+    parser.add_argument("--validate", nargs="+", default=[], metavar="LOG", help="held-out logs")
+    parser.add_argument("--topic", default=None, help="JointState topic of a bag")
+    parser.add_argument(
+        "--friction",
+        default="coulomb_viscous_offset",
+        help="friction terms joined by '_' from viscous, coulomb, offset, or 'none'",
+    )
+    parser.add_argument(
+        "--velocity-scale",
+        type=positive_float,
+        default=0.01,
+        help="v_s of the Coulomb term tanh(dq/v_s) [rad/s] (default 0.01)",
+    )
+    parser.add_argument(
+        "--cutoff",
+        type=positive_float,
+        default=10.0,
+        help="zero-phase low-pass cut-off of the velocities [Hz] (default 10)",
+    )
+    parser.add_argument("--no-armature", action="store_true", help="keep the URDF's armature")
+    parser.add_argument("--no-inertia", action="store_true", help="keep the URDF's inertias")
+
+
+def read_log(path: str, topic: str | None = None):
+    """A JointLog from a CSV, Parquet or bag file (by its extension; a folder is a bag).
+
+    Raises:
+        LogNotFoundError: the path does not exist.
+        LogError: a file that cannot be read as a joint log.
+    """
+    from ndo_pin.errors import LogNotFoundError
+    from ndo_pin.logs import JointLog
+
+    file = Path(path)
+    if not file.exists():
+        raise LogNotFoundError(f"expected a log file, {path} does not exist")
+    suffix = file.suffix.lower()
+    if suffix == ".csv":
+        return JointLog.read_csv(file)
+    if suffix in (".parquet", ".pq"):
+        return JointLog.read_parquet(file)
+    return JointLog.read_bag(file, topic=topic)
+
+
+def _row(label: str, values) -> str:
+    return f"  {label:<22}" + "".join(f"{v:8.3f}" for v in values)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Fit, print the report, write the JSON."""
+    from ndo_pin.identification import identify
+
+    out = Path(args.out)
+    if out.is_dir():
+        fail(f"--out: expected a JSON file name, but {out} is a folder")
+    if not out.parent.exists():
+        fail(f"--out: expected a file in an existing folder, {out.parent} does not exist")
+    friction = None if args.friction == "none" else args.friction
+    logs = [read_log(p, args.topic) for p in args.logs]
+    validate = [read_log(p, args.topic) for p in args.validate]
+    found = identify(
+        args.robot,
+        logs,
+        friction=friction,
+        armature=not args.no_armature,
+        inertia=not args.no_inertia,
+        validate=validate,
+        velocity_scale=args.velocity_scale,
+        cutoff=args.cutoff,
+    )
+    found.save(out)
+    report = found.report
+    print(f"identified {args.robot} from {len(logs)} log(s), {report.samples} samples")
+    print(f"  {'RMS torque error [N·m]':<22}" + "".join(f"{n[-8:]:>8}" for n in report.joint_names))
+    print(_row("fit, URDF", report.rms_fit_nominal))
+    print(_row("fit, identified", report.rms_fit))
+    if report.rms_validate is not None:
+        print(_row("held out, URDF", report.rms_validate_nominal))
+        print(_row("held out, identified", report.rms_validate))
+    print(
+        f"  {report.rank} base parameters of {report.parameters}, condition number"
+        f" {report.condition_number:.3g}; {len(report.unexcited)} not fixed by the data"
+        " (kept near the URDF)"
+    )
+    if found.friction is not None:
+        print(_row("Coulomb [N·m]", found.friction.coulomb))
+        print(_row("viscous [N·m·s/rad]", found.friction.viscous))
+        print(_row("offset [N·m]", found.friction.offset))
+    print(_row("armature [kg·m²]", found.model.armature))
+    print(f"wrote {out}")
+    return 0
