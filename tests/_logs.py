@@ -1,35 +1,47 @@
-"""Seeded free-motion logs of the true Panda, made by inverse dynamics on a multi-sine.
+"""Seeded logs of the true Panda (tests/_robots.py), simulated in closed loop by the engine.
 
-Stand-in until the closed-loop engine simulates the Panda with a true plant: the joint
-path is a sum of sines (exact q, q̇, q̈), the motor torque is the true robot's inverse
-dynamics plus its friction and any external joint torque, and the log is degraded as a
-driver would: velocity noise, torque noise, encoder quantisation.
+The reference is a multi-sine around a mid pose (5 harmonics of 0.2 Hz per joint, seeded
+phases and amplitudes, up to ~1.5 rad/s), tracked by computed torque on the NOMINAL model
+while the TRUE robot, its friction, an optional payload and contacts move. The gains are per
+joint, kp = ω²·(M_jj + 0.3)/M_jj and kd = 2ω·(M_jj + 0.3)/M_jj with ω = 20 rad/s and M_jj
+the URDF's mass matrix at MID: the URDF's wrist is up to 30× lighter than the true one with
+its rotors (0.05–0.3 kg·m²), and gains in acceleration units scaled by the URDF's M would
+otherwise let the wrist stick in its Coulomb friction. Velocity noise (2e-3 rad/s) is in the
+controller's feedback and in the log; the log adds what a driver does: encoder quantisation
+(1e-5 rad) and torque noise (0.05 N·m).
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from _robots import panda
 
 import ndo_pin
+from ndo_pin.sim import ContactForce, MultiSineReference, Scenario, simulate
 
-MID = np.array([0.0, -0.3, 0.0, -1.9, 0.0, 1.7, 0.8])
+MID = (0.0, -0.3, 0.0, -1.9, 0.0, 1.7, 0.8)
 
 
-def multisine(t, seed, base=0.2, harmonics=5, amplitude=0.3):
-    """q, q̇, q̈ of Σ_l (A/l) sin(2π l f0 t + φ_jl) around MID, (N, 7) each."""
+def multisine(seed: int, base: float = 0.2, harmonics: int = 5, amplitude: float = 0.3):
+    """Σ_h (A_h/h) sin(2π h f0 t + φ_h) per joint around MID, A_h ~ U(0.5, 1)·amplitude."""
     rng = np.random.default_rng(seed)
-    phase = rng.uniform(0, 2 * np.pi, (harmonics, 7))
-    gain = rng.uniform(0.5, 1.0, (harmonics, 7)) * amplitude
-    q, dq, ddq = np.tile(MID, (len(t), 1)), np.zeros((len(t), 7)), np.zeros((len(t), 7))
-    for h in range(1, harmonics + 1):
-        w = 2 * np.pi * base * h
-        arg = w * t[:, None] + phase[h - 1]
-        a = gain[h - 1] / h
-        q += a * np.sin(arg)
-        dq += a * w * np.cos(arg)
-        ddq -= a * w**2 * np.sin(arg)
-    return q, dq, ddq
+    phase = rng.uniform(0, 2 * np.pi, (7, harmonics))
+    gain = rng.uniform(0.5, 1.0, (7, harmonics)) * amplitude
+    h = np.arange(1, harmonics + 1)
+    return MultiSineReference(
+        offset=MID,
+        amplitude=tuple(map(tuple, gain / h)),
+        frequency=tuple(map(tuple, np.tile(base * h, (7, 1)))),
+        phase=tuple(map(tuple, phase)),
+    )
+
+
+def _gains():
+    model = panda()
+    diagonal = np.diag(pin.crba(model, model.createData(), np.array(MID)))
+    scale = (diagonal + 0.3) / diagonal
+    return tuple(400.0 * scale), tuple(40.0 * scale)
 
 
 def record(
@@ -38,31 +50,41 @@ def record(
     duration,
     seed,
     *,
-    rate=1000.0,
-    tau_ext=None,
+    payload=None,
+    contacts=(),
     dq_noise=2e-3,
     tau_noise=0.05,
     quantum=1e-5,
-    names=None,
 ):
-    """A degraded log of the true robot on a multi-sine; tau_ext(t, q) (nv,) optional."""
+    """A closed-loop run of the true robot, logged as a JointLog (with f_ext)."""
+    nominal = panda()
+    scenario = Scenario(
+        name="test",
+        robot=nominal,
+        plant_model=true,
+        friction=friction,
+        payload=payload,
+        contacts=tuple(contacts),
+        reference=multisine(seed),
+        kp=_gains()[0],
+        kd=_gains()[1],
+        dt=1e-3,
+        duration=duration,
+        transient=0.0,
+        velocity_noise=dq_noise,
+        seed=seed,
+    )
+    run = simulate(scenario, compensate=False, observers=[])
     rng = np.random.default_rng(seed + 1000)
-    t = np.arange(round(duration * rate)) / rate
-    q, dq, ddq = multisine(t, seed)
-    data = true.createData()
-    tau = np.array([pin.rnea(true, data, q[k], dq[k], ddq[k]) for k in range(len(t))])
-    tau += friction.torque(dq)
-    f_ext = np.zeros_like(tau)
-    if tau_ext is not None:
-        f_ext = np.array([tau_ext(t[k], q[k]) for k in range(len(t))])
-        tau -= f_ext
+    q = np.round(run.q / quantum) * quantum if quantum else run.q
     return ndo_pin.JointLog.from_arrays(
-        t,
-        np.round(q / quantum) * quantum,
-        tau + tau_noise * rng.standard_normal(tau.shape),
-        dq=dq + dq_noise * rng.standard_normal(dq.shape),
-        joint_names=list(true.names)[1:] if names is None else names,
-        f_ext=f_ext,
+        run.time,
+        q,
+        run.tau + tau_noise * rng.standard_normal(run.tau.shape),
+        dq=run.dq_measured,
+        joint_names=list(nominal.names)[1:],
+        f_ext=run.f_ext,
+        f_dis=run.f_dis,
     )
 
 
@@ -71,27 +93,18 @@ def observe(model, log, friction=None, gain=100.0):
     return ndo_pin.estimate(ndo_pin.MomentumObserver(model, gain=gain, friction=friction), log)
 
 
-def push(model, link, start, end, force=30.0, offset=(0.08, 0.08, 0.0)):
-    """tau_ext(t, q): a push of ``force`` [N] on panda_link<link> during [start, end) at a
-    point ``offset`` from the link frame, normal to joint <link>'s axis and its lever
-    (so joint <link> feels it), J_pᵀ f [N·m]."""
+def push(link, start, seed, force=60.0, duration=0.3):
+    """A push of ``force`` [N] on panda_link<link> over [start, start + duration), at the
+    point ``push_link<link>`` (8 cm off the joint axis, tests/_robots.py), along the
+    direction normal to the joint axis and the lever at the reference pose of ``start``
+    (the run ``seed``'s), so that joint <link> itself feels it."""
+    model = panda()
     data = model.createData()
-    frame = model.getFrameId(f"panda_link{link}")
-    joint = model.frames[frame].parentJoint
-
-    def tau_ext(t, q):
-        if not (start <= t < end):
-            return np.zeros(model.nv)
-        pin.forwardKinematics(model, data, q)
-        pin.updateFramePlacements(model, data)
-        where = data.oMf[frame].act(np.array(offset))
-        axis = data.oMi[joint].rotation[:, 2]
-        lever = where - data.oMi[joint].translation
-        direction = np.cross(axis, lever)
-        force_vec = force * direction / np.linalg.norm(direction)
-        jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
-        # the wrench at the frame origin of a force applied at `where`
-        torque = np.cross(where - data.oMf[frame].translation, force_vec)
-        return jacobian.T @ np.concatenate([force_vec, torque])
-
-    return tau_ext
+    q = multisine(seed).sample(start)[0]
+    pin.forwardKinematics(model, data, q)
+    pin.updateFramePlacements(model, data)
+    point = data.oMf[model.getFrameId(f"push_link{link}")].translation
+    joint = data.oMi[model.getJointId(f"panda_joint{link}")]
+    direction = np.cross(joint.rotation[:, 2], point - joint.translation)
+    wrench = np.concatenate([force * direction / np.linalg.norm(direction), np.zeros(3)])
+    return ContactForce(f"push_link{link}", tuple(wrench), start, start + duration)

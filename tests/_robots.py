@@ -20,12 +20,26 @@ from ndo_pin.friction import JointFriction
 VELOCITY_SCALE = 0.01
 
 
+PUSH_OFFSET = (0.08, 0.08, 0.0)  # [m] in each link's frame: off the joint axis
+
+
 @lru_cache(maxsize=1)
 def panda() -> pin.Model:
-    """The Panda with its fingers locked, nv = 7."""
+    """The Panda with its fingers locked, nv = 7, with a frame ``push_link<i>`` on each link
+    (PUSH_OFFSET in panda_link<i>'s frame) where the tests push."""
     full = ndo_pin.load_model("panda")
     fingers = [full.getJointId(n) for n in ("panda_finger_joint1", "panda_finger_joint2")]
-    return pin.buildReducedModel(full, fingers, pin.neutral(full))
+    model = pin.buildReducedModel(full, fingers, pin.neutral(full))
+    for link in range(1, 8):
+        parent = model.getFrameId(f"panda_link{link}")
+        frame = model.frames[parent]
+        placement = frame.placement * pin.SE3(np.eye(3), np.array(PUSH_OFFSET))
+        model.addFrame(
+            pin.Frame(
+                f"push_link{link}", frame.parentJoint, parent, placement, pin.FrameType.OP_FRAME
+            )
+        )
+    return model
 
 
 def true_panda(seed: int = 7) -> tuple[pin.Model, JointFriction]:

@@ -50,8 +50,8 @@ def test_held_out_torque_error_reduced_five_times(identified):
     print("held-out RMS nominal", np.round(report.rms_validate_nominal, 3))
     print("held-out RMS identified", np.round(report.rms_validate, 3), "ratio", np.round(ratio, 1))
     assert ratio.min() >= 5.0
-    # at the noise floor: the logs carry 0.05 N·m of white torque noise
-    np.testing.assert_allclose(report.rms_validate, 0.05, rtol=0.25)
+    # below the logs' own white torque noise (0.05 N·m), which the 10 Hz filter mostly removes
+    assert max(report.rms_validate) < 0.05
 
 
 def test_every_body_physically_consistent_and_input_untouched(identified):
@@ -70,7 +70,7 @@ def test_report_names_what_the_data_could_not_tell(identified):
     assert "panda_joint1.m" in report.unexcited  # the base body's mass moves no torque
     assert report.condition_number > 1.0
     assert "10 Hz" in report.filter
-    assert report.samples > 15000
+    assert report.samples > 1500  # 20 s at 1 kHz, 0.4 s trimmed, every 10th after the filter
 
 
 def test_save_load_round_trip(identified, tmp_path):

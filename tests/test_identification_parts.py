@@ -88,7 +88,7 @@ def test_filtered_acceleration_of_a_noisy_sine():
     t = np.arange(5000) * 1e-3
     w = 2 * np.pi * 1.5
     dq = np.sin(w * t)[:, None] + 2e-3 * rng.standard_normal((5000, 1))
-    motion = filter_motion(t, np.zeros((5000, 1)), dq, np.zeros((5000, 1)), cutoff=10.0)
+    motion = filter_motion(t, np.zeros((5000, 1)), dq, cutoff=10.0)
     # 1.5 Hz is well inside the 10 Hz pass band: |H|² = 1/(1 + (1.5/10)^8) ≈ 1 − 3e-7
     np.testing.assert_allclose(motion.ddq[:, 0], w * np.cos(w * motion.t), atol=0.02 * w)
     assert motion.t[0] >= 0.2 and motion.t[-1] <= t[-1] - 0.2
@@ -97,7 +97,7 @@ def test_filtered_acceleration_of_a_noisy_sine():
 def test_filter_refuses_a_cutoff_above_nyquist():
     t = np.arange(100) * 0.01
     with pytest.raises(ndo_pin.InvalidInputError, match=r"cut-off in \(0, 50\) Hz .* got 60.0"):
-        filter_motion(t, np.zeros((100, 1)), np.zeros((100, 1)), np.zeros((100, 1)), cutoff=60.0)
+        filter_motion(t, np.zeros((100, 1)), np.zeros((100, 1)), cutoff=60.0)
 
 
 def test_parse_friction_names_the_terms():

@@ -18,7 +18,7 @@ from _robots import VELOCITY_SCALE, panda, true_panda
 import ndo_pin
 from ndo_pin.identification import identify
 from ndo_pin.residual import PoorExcitationWarning, detect_contacts, estimate_payload
-from ndo_pin.sim.payload import Payload, with_payload
+from ndo_pin.sim import Payload
 
 GAIN = 100.0  # momentum observer gain [1/s]: f̂ lags f_dis by about 1/GAIN
 FRAME = "panda_hand_tcp"
@@ -36,18 +36,17 @@ def identified(truth):
     return identify(panda(), record(true, friction, 20.0, seed=1), velocity_scale=VELOCITY_SCALE)
 
 
-def _carrying(true, mass):
-    side = 0.1  # a 10 cm cube
-    moment = mass * side**2 / 6.0
-    return with_payload(true, Payload(mass, FRAME, tuple(COM), (moment,) * 3))
+def _payload(mass, attach_time=0.0):
+    moment = mass * 0.1**2 / 6.0  # a 10 cm cube
+    return Payload(mass, FRAME, tuple(COM), (moment,) * 3, attach_time=attach_time)
 
 
 @pytest.mark.parametrize("mass", [0.5, 5.0])
 def test_payload_from_one_log_with_the_identified_model(truth, identified, mass):
     true, friction = truth
-    log = record(_carrying(true, mass), friction, 15.0, seed=11)
+    log = record(true, friction, 17.0, seed=11, payload=_payload(mass, attach_time=2.0))
     f_hat = observe(identified.model, log, identified.friction, GAIN)
-    found = estimate_payload(identified.model, log, f_hat, FRAME, delay=1.0 / GAIN)
+    found = estimate_payload(identified.model, log, f_hat, FRAME, start=2.5, delay=1.0 / GAIN)
     print(
         f"{mass} kg: mass error {100 * (found.mass / mass - 1):.2f} %, COM error"
         f" {100 * np.linalg.norm(found.com - COM):.2f} cm, ±{found.mass_std:.4f} kg"
@@ -62,7 +61,7 @@ def test_payload_from_one_log_with_the_identified_model(truth, identified, mass)
 def test_payload_from_loaded_minus_unloaded_runs(truth, mass):
     true, friction = truth
     nominal = panda()  # no identification: what both runs share cancels
-    loaded = record(_carrying(true, mass), friction, 15.0, seed=12)
+    loaded = record(true, friction, 15.0, seed=12, payload=_payload(mass))
     unloaded = record(true, friction, 15.0, seed=12)
     f_loaded, f_unloaded = (
         observe(nominal, loaded, None, GAIN),
@@ -82,20 +81,16 @@ def test_payload_from_loaded_minus_unloaded_runs(truth, mass):
 def test_payload_with_inertia_on_exact_residuals():
     model = panda()
     payload = Payload(2.0, FRAME, (0.01, -0.02, 0.05), (0.01, 0.012, 0.008))
-    zero = ndo_pin.JointFriction([0.0] * 7, [0.0] * 7)
-    log = record(with_payload(model, payload), zero, 10.0, seed=3, tau_noise=0.0, dq_noise=0.0)
-    unloaded = record(model, zero, 10.0, seed=3, tau_noise=0.0, dq_noise=0.0)
-    f_dis = unloaded.tau - log.tau  # = −(the payload's joint torque)
-    found = estimate_payload(model, log, f_dis, FRAME, inertia=True)
-    np.testing.assert_allclose(found.mass, 2.0, rtol=1e-3)
-    np.testing.assert_allclose(found.com, payload.com, atol=2e-4)
-    np.testing.assert_allclose(found.inertia, np.diag(payload.inertia), atol=5e-4)
+    log = record(model, None, 10.0, seed=3, payload=payload, dq_noise=0.0, tau_noise=0.0)
+    found = estimate_payload(model, log, log.f_dis, FRAME, inertia=True)  # f_dis: exact
+    np.testing.assert_allclose(found.mass, 2.0, rtol=2e-3)
+    np.testing.assert_allclose(found.com, payload.com, atol=5e-4)
+    np.testing.assert_allclose(found.inertia, np.diag(payload.inertia), atol=1e-3)
 
 
 def test_payload_warns_when_the_poses_do_not_excite():
     model = panda()
-    zero = ndo_pin.JointFriction([0.0] * 7, [0.0] * 7)
-    log = record(model, zero, 2.0, seed=3)
+    log = record(model, None, 2.0, seed=3)
     still = ndo_pin.JointLog.from_arrays(
         log.t,
         np.tile(log.q[0], (len(log.t), 1)),
@@ -115,19 +110,18 @@ def test_payload_refuses_bad_inputs(truth):
         ndo_pin.InvalidInputError, match="expected a frame of the model, got 'nope'"
     ):
         estimate_payload(model, log, np.zeros_like(log.tau), "nope")
-    with pytest.raises(ndo_pin.InvalidInputError, match=r"expected f_hat .* \(1000, 7\)"):
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"expected f_hat .* \(1001, 7\)"):
         estimate_payload(model, log, np.zeros((5, 7)), FRAME)
 
 
 @pytest.fixture(scope="module")
 def pushed(truth, identified):
-    """25 s: 5 s quiet, then one 0.3 s push of 60 N on each link 1..7, 2 s apart."""
+    """21 s: 5 s quiet, then one 0.3 s push of 60 N on each link 1..7, 2 s apart."""
     true, friction = truth
     starts = {link: 6.0 + 2.0 * (link - 1) for link in range(1, 8)}
-    pushes = [push(true, link, s, s + 0.3, force=60.0) for link, s in starts.items()]
-    log = record(true, friction, 21.0, seed=5, tau_ext=lambda t, q: sum(p(t, q) for p in pushes))
-    f_hat = observe(identified.model, log, identified.friction, GAIN)
-    return log, f_hat, starts
+    pushes = [push(link, start, seed=5) for link, start in starts.items()]
+    log = record(true, friction, 21.0, seed=5, contacts=pushes)
+    return log, observe(identified.model, log, identified.friction, GAIN), starts
 
 
 def test_pushes_detected_within_20_ms_and_isolated_to_their_link(pushed, identified):

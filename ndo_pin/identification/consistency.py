@@ -19,12 +19,15 @@ The program, in parameters scaled by s (x = θ / s, so that all unknowns are O(1
     subject to J_i(θ) ⪰ ε·1 for every body i,   armature, viscous, Coulomb ≥ 0
 
 n is the number of torque rows, so the first term is the mean squared torque error [N·m²];
-ρ [N·m²] is the regularisation toward the nominal (URDF) parameters θ_nom: a direction of
-parameter space that changes the torque by less than √ρ RMS per unit of s stays near
-θ_nom, one the data excites moves with a relative bias of about ρ / (ρ + its σ²). W enters
-only through a square-root factor of its normal equations (‖Wθ − τ‖² = ‖Rθ − z‖² + const,
-``normal``), so the program has p unknowns whatever the log's length. ε = 1e-9 keeps each
-J strictly positive so the identified model has a positive-definite mass matrix.
+ρ [N·m²] is the regularisation toward the nominal (URDF) parameters θ_nom (default 1e-6,
+``identify``): a direction of parameter space that changes the torque by less than √ρ
+(1 mN·m) RMS per unit of s stays near θ_nom, one the data excites moves with a relative
+bias of about ρ / (ρ + its σ²/n). (Measured on a noise-free closed-loop Panda run: ρ = 1e-4
+left a torque error of 4–9 mN·m that the true parameters do not have, ρ = 1e-6 0.2–3 mN·m.)
+
+W enters only through a square-root factor of its normal equations (‖Wθ − τ‖² = ‖Rθ − z‖²
++ const, ``normal``), so the program has p unknowns whatever the log's length. ε = 1e-9
+keeps each J strictly positive so the identified model has a positive-definite mass matrix.
 """
 
 from __future__ import annotations

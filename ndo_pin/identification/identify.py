@@ -2,7 +2,8 @@
 
 The pipeline, for logs of a robot moving freely (no contact, no unknown load):
 
-1. ``filtering``: zero-phase low-pass of q̇, q̈ by its differentiation, edges trimmed;
+1. ``parallel``: W and τ from the log's samples, both low-passed by the same zero-phase
+   filter, edges trimmed, decimated;
 2. ``regressor``: τ = W(q, q̇, q̈) θ with θ = [10 per body | armature | viscous | Coulomb |
    offset] (the terms asked for), stacked over all samples of all logs into the R factor
    normal equations, chunk by chunk (``normal``: memory O(nv·p²), not O(N));
@@ -28,22 +29,20 @@ from ndo_pin.errors import InvalidInputError
 from ndo_pin.friction import JointFriction
 from ndo_pin.identification.consistency import solve
 from ndo_pin.identification.excitation import excitation
-from ndo_pin.identification.filtering import filter_motion
 from ndo_pin.identification.normal import NormalEquations
+from ndo_pin.identification.parallel import filtered_rows
 from ndo_pin.identification.regressor import (
     Terms,
     inertial_parameters,
     parse_friction,
-    regressor,
 )
 from ndo_pin.identification.result import Identification, IdentificationReport, apply_parameters
-from ndo_pin.logs import JointLog, configuration
+from ndo_pin.logs import JointLog
 from ndo_pin.models.source import as_model
 
 __all__ = ["identify", "log_arrays"]
 
 _LENGTH = 0.1  # [m], the characteristic body size of the parameter scales
-_CHUNK = 2000  # samples per QR update
 
 
 def log_arrays(log: JointLog, model: pin.Model) -> tuple[np.ndarray, ...]:
@@ -82,16 +81,14 @@ def _prior(model: pin.Model, terms: Terms) -> np.ndarray:
 
 
 def _equations(model, data, terms, logs, scale, cutoff, stride) -> NormalEquations:
-    """The normal equations of all logs: y = τ − τ_known against W."""
+    """The normal equations of all logs: F[τ − τ_known] against F[W] (``parallel``)."""
     equations = NormalEquations(model.nv, scale)
     for log in logs:
-        t, q, dq, tau = log_arrays(log, model)
-        motion = filter_motion(t, q, dq, tau, cutoff=cutoff, stride=stride)
-        for start in range(0, len(motion.t), _CHUNK):
-            part = slice(start, start + _CHUNK)
-            q = configuration(model, motion.q[part])
-            W, known = regressor(model, data, terms, q, motion.dq[part], motion.ddq[part])
-            equations.add(W, motion.tau[part].reshape(-1) - known)
+        t, positions, dq, tau = log_arrays(log, model)
+        for W, y in filtered_rows(
+            model, data, terms, t, positions, dq, tau, cutoff=cutoff, stride=stride
+        ):
+            equations.add(W, y)
     return equations
 
 
@@ -109,8 +106,8 @@ def identify(
     validate: JointLog | Sequence[JointLog] = (),
     velocity_scale: float = 0.01,
     cutoff: float = 10.0,
-    regularization: float = 1e-4,
-    stride: int = 1,
+    regularization: float = 1e-6,
+    stride: int | None = None,
 ) -> Identification:
     """Identify a robot's dynamics from logs of free motion.
 
@@ -123,9 +120,9 @@ def identify(
         inertia: identify the 10 parameters of every body (else the model's are kept).
         validate: held-out logs, reported but not fitted.
         velocity_scale: v_s of the Coulomb term [rad/s].
-        cutoff: the zero-phase Butterworth cut-off of q̇ [Hz] (``filtering``).
+        cutoff: the zero-phase Butterworth cut-off of W and τ [Hz] (``parallel``).
         regularization: ρ [N·m²] toward the nominal parameters (``consistency``).
-        stride: keep every stride-th sample after filtering (faster fits of long logs).
+        stride: keep every stride-th filtered sample; None for ≥ 10 per cut-off period.
 
     Returns:
         An :class:`Identification`.
@@ -192,7 +189,7 @@ def identify(
         base_parameters=tuple(names[i] for i in found.base),
         unexcited=tuple(names[i] for i in found.unexcited),
         samples=fitting.samples,
-        filter=f"Butterworth order 4, {cutoff:g} Hz, zero-phase, on dq (tau unfiltered)",
+        filter=f"Butterworth order 4, {cutoff:g} Hz, zero-phase, on W and tau (parallel)",
         velocity_scale=float(velocity_scale),
         regularization=float(regularization),
     )

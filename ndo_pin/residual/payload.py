@@ -166,7 +166,7 @@ def estimate_payload(
         residual = residual - np.column_stack(
             [np.interp(log.t, base_log.t, base[:, j]) for j in range(model.nv)]
         )
-    motion = filter_motion(log.t, log.q, log.dq, log.tau, cutoff=cutoff, stride=stride)
+    motion = filter_motion(log.t, log.q, log.dq, cutoff=cutoff, stride=stride)
     keep = (motion.t >= (-np.inf if start is None else start)) & (
         motion.t <= (np.inf if end is None else end) - delay
     )
