@@ -27,9 +27,7 @@ PUSH_OFFSET = (0.08, 0.08, 0.0)  # [m] in each link's frame: off the joint axis
 def panda() -> pin.Model:
     """The Panda with its fingers locked, nv = 7, with a frame ``push_link<i>`` on each link
     (PUSH_OFFSET in panda_link<i>'s frame) where the tests push."""
-    full = ndo_pin.load_model("panda")
-    fingers = [full.getJointId(n) for n in ("panda_finger_joint1", "panda_finger_joint2")]
-    model = pin.buildReducedModel(full, fingers, pin.neutral(full))
+    model = pin.Model(ndo_pin.load_model("panda_arm"))
     for link in range(1, 8):
         parent = model.getFrameId(f"panda_link{link}")
         frame = model.frames[parent]

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ndo_pin.errors import InvalidInputError
+from ndo_pin.errors import InvalidInputError, NdoWarning
 from ndo_pin.identification.filtering import filter_motion
 from ndo_pin.identification.regressor import INERTIAL_NAMES
 from ndo_pin.logs import JointLog, configuration
@@ -44,7 +44,7 @@ __all__ = ["PayloadEstimate", "PoorExcitationWarning", "estimate_payload"]
 _SCALE = np.array([1.0, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01])
 
 
-class PoorExcitationWarning(UserWarning):
+class PoorExcitationWarning(NdoWarning):
     """The poses of a log do not excite some parameter; its estimate is not from the data."""
 
 
