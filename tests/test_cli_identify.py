@@ -50,6 +50,8 @@ def test_identify_writes_json_and_prints_the_report(logs, capsys):
         (["{fit}", "--robot", "panda_arm", "--friction", "stiction"], "'stiction'"),
         (["{fit}", "--robot", "panda_arm", "--cutoff", "900"], "cut-off in"),
         (["{fit}", "--robot", "panda"], "missing"),  # the full Panda has the finger joints
+        (["{fit}"], "--robot: expected a URDF path or a robot name"),
+        (["--robot", "panda_arm"], "expected at least one FREE_LOG"),
     ],
 )
 def test_identify_bad_input_is_one_line_and_exit_2(logs, capsys, argv, message):

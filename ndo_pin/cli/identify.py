@@ -19,9 +19,10 @@ __all__ = ["add_arguments", "read_log", "run"]
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``python -m ndo_pin identify``."""
-    parser.add_argument("logs", nargs="+", metavar="FREE_LOG", help="free-motion log files")
-    parser.add_argument("--robot", required=True, help="URDF path or robot name (e.g. panda)")
-    parser.add_argument("--out", required=True, help="the JSON file to write")
+    # required ones are checked in run (one message each, and the registry parses bare names)
+    parser.add_argument("logs", nargs="*", metavar="FREE_LOG", help="free-motion log files")
+    parser.add_argument("--robot", help="URDF path or robot name (e.g. panda_arm); required")
+    parser.add_argument("--out", help="the JSON file to write; required")
     parser.add_argument("--validate", nargs="+", default=[], metavar="LOG", help="held-out logs")
     parser.add_argument("--topic", default=None, help="JointState topic of a bag")
     parser.add_argument(
@@ -74,6 +75,12 @@ def run(args: argparse.Namespace) -> int:
     """Fit, print the report, write the JSON."""
     from ndo_pin.identification import identify
 
+    if not args.logs:
+        fail("expected at least one FREE_LOG file of free motion")
+    if args.robot is None:
+        fail("--robot: expected a URDF path or a robot name (e.g. panda_arm)")
+    if args.out is None:
+        fail("--out: expected the JSON file to write (e.g. identified.json)")
     out = Path(args.out)
     if out.is_dir():
         fail(f"--out: expected a JSON file name, but {out} is a folder")
