@@ -67,11 +67,15 @@ def test_bench_row_and_table():
 
 def test_bench_command_prints_one_row_per_model(capsys):
     code, out, err = run_cli(
-        ["bench", "--models", "arm3r", "--number", "20", "--repeat", "1", "--certify-runs", "0"],
+        [
+            *("bench", "--models", "arm3r", "--number", "20", "--repeat", "1"),
+            *("--certify-runs", "0", "--batch-samples", "2000"),
+        ],
         capsys,
     )
     assert (code, err) == (0, "")
     assert out.count("| arm3r | 3 |") == 1
+    assert "batch estimate vs update loop, 2,000 samples, panda_arm:" in out
 
 
 def test_demo_command_prints_the_instants_within_its_duration(capsys):

@@ -125,3 +125,11 @@ def test_batch_with_friction_equals_the_loop(name, panda7):
     assert result.settings["friction"] == friction.to_dict()
     plain = estimate(OBSERVERS[name](panda7), log)
     assert np.abs(plain.f_hat - result.f_hat).max() > 0.1  # the friction did enter
+
+
+def test_bench_batch_agrees_with_the_loop():
+    from ndo_pin.bench_batch import bench_batch, format_batch
+
+    rows = bench_batch(1500, observers=("ndo", "dob"))
+    assert [r.max_difference < 1e-12 for r in rows] == [True, True]
+    assert "ndo " in format_batch(rows) and rows[0].nv == 7

@@ -34,6 +34,7 @@ RANKS = {
     "ndo_pin.sim": 30,
     "ndo_pin.viz": 30,
     "ndo_pin.bench": 30,
+    "ndo_pin.bench_batch": 30,  # estimate against the update loop
     "ndo_pin.bench_certify": 30,  # certify and design_gain times
     "ndo_pin.bench_engine": 35,  # the engine against the loop before it (uses sim)
     # the public facade: re-exports models, observers, certify, wrench

@@ -2,7 +2,8 @@
 
 Every row is measured in one run on one machine; the ratios are the numbers to quote
 (``ndo_pin.bench``). Then one 10 s closed-loop case, the engine against the loop before it
-(``ndo_pin.bench_engine``), and certify / design_gain times (``ndo_pin.bench_certify``).
+(``ndo_pin.bench_engine``), certify / design_gain times (``ndo_pin.bench_certify``), and
+``estimate`` on a 10⁶-sample Panda log against the update loop (``ndo_pin.bench_batch``).
 """
 
 from __future__ import annotations
@@ -42,6 +43,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=1,
         help="timed certify calls per model, and one design_gain (0: skip; about 30 s)",
     )
+    parser.add_argument(
+        "--batch-samples",
+        type=int_between(0, 10**8),
+        default=10**6,
+        help="samples of the Panda log for estimate vs the update loop (0: skip; ~40 s)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -68,4 +75,9 @@ def run(args: argparse.Namespace) -> int:
 
         print()
         print(format_certify(bench_certify(repeat=args.certify_runs)))
+    if args.batch_samples:
+        from ndo_pin.bench_batch import bench_batch, format_batch
+
+        print()
+        print(format_batch(bench_batch(args.batch_samples)))
     return 0
