@@ -51,9 +51,10 @@ from IPython.display import Image, Markdown, display
 from ndo_pin.comparison import scenarios
 from ndo_pin.comparison.arms import panda_arm
 from ndo_pin.comparison.figure import save_comparison_figure
-from ndo_pin.comparison.findings import findings, recommendation
+from ndo_pin.comparison.findings import findings, recommendation, tracking_claim
 from ndo_pin.comparison.kdl import TORQUE_TOLERANCE, WRENCH_TOLERANCE, run_kdl_protocol
 from ndo_pin.comparison.study import STEP_WRENCHES, observers_for, run_comparison, table
+from ndo_pin.comparison.tracking import NONE, closed_loop_tracking
 from ndo_pin.observers.base import DisturbanceObserver
 from ndo_pin.observers.momentum import MomentumObserver
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
@@ -116,6 +117,38 @@ for case in result.paper_rms:
     )
 
 # %% [markdown]
+# The claims below rest on these numbers (seeded runs: they are the same on every machine).
+
+# %%
+for arm in result.settling:
+    assert 15.0 < found.noise_vs_dob2[arm] < 21.0, found.noise_vs_dob2  # "16–20×"
+    assert 1.8 < found.noise_vs_momentum[arm] < 2.8, found.noise_vs_momentum  # "1.9–2.7×"
+for case in result.paper_rms:
+    assert 1.7 < 1.0 / found.matched_vs_momentum[case] < 2.2  # NDO c=250: "1.8–2.1× lower"
+    assert found.decoupled_vs_ndo[case] > 10.0  # the decoupled DOB's estimate holds G
+assert found.momentum_dob1_gap < 0.005  # momentum K=45 and DOB Q¹ ω=45: "within 0.5 %"
+
+# %% [markdown]
+# ## The paper's claim, in closed loop
+#
+# The paper's claim against linear DOBs is about control, and the decoupled DOB's estimation
+# error cannot test it: its output holds gravity, Coriolis and coupling by construction, so
+# its error against f_dis mostly measures G. Here each observer in turn closes the loop of
+# both cases (computed torque on the nominal model, τ = CTC − f̂; `closed_loop_tracking`,
+# 10 s, tracking RMSE after 1 s, norm over the joints):
+
+# %%
+tracking = closed_loop_tracking(10.0)
+print(tracking.table())
+display(Markdown(tracking_claim(tracking)))
+# The decoupled DOB is worse than no compensation in both cases, and far worse than the NDO;
+# on the rigid-body model, DOB Q¹ tracks better than the NDO at c = 50 and DOB Q² worse.
+assert all(r > 1.0 for r in tracking.ratio("DOB decoupled", NONE).values())
+assert all(r > 20.0 for r in tracking.ratio("DOB decoupled", "NDO c·X").values())
+assert all(r > 1.3 for r in tracking.ratio("NDO c·X", "DOB Q¹ ω=45").values())
+assert all(r < 0.9 for r in tracking.ratio("NDO c·X", "DOB Q² ω=45").values())
+
+# %% [markdown]
 # ## KDL's estimator test protocol on the 7-DOF arm
 #
 # The protocol of KDL's `ExternalWrenchEstimatorTest` (`ndo_pin.comparison.kdl` lists how
@@ -140,6 +173,8 @@ for name in kdl_observers:
         f"{name:14s} passed {passed}/{len(mine)}, max |wrench error| {wrench:.3f},"
         f" max |torque error| {torque:.3f} N·m"
     )
+passes = {name: sum(o.passed for o in outcomes if o.observer == name) for name in kdl_observers}
+assert passes == {"momentum K=45": 9, "NDO c=100": 9, "NDO c=50": 7}, passes
 
 # %% [markdown]
 # ## From joint torques to a tip wrench
@@ -180,6 +215,7 @@ for noise in (0.0, 0.01):
         )
 ratio = force_sigma[0.01, "NDO c=100"] / force_sigma[0.01, "momentum K=45"]
 print(f"with noise, the NDO's force error is {ratio:.1f}× the momentum observer's")
+assert 3.5 < ratio < 4.3, ratio  # "3.9× noisier"
 last = estimate_wrench(panda.model, run.q[-1], run.estimates["momentum K=45"][-1], frame)
 print("rank", last.rank, "σ(Jᵀ)", np.round(last.singular_values, 3))
 
@@ -208,4 +244,4 @@ print(f"error along it: {np.linalg.norm(along):.3f}, elsewhere {np.linalg.norm(e
 # Written by `ndo_pin.comparison.findings.recommendation` from the numbers above:
 
 # %%
-display(Markdown(recommendation(found)))
+display(Markdown(recommendation(found, tracking)))

@@ -153,3 +153,26 @@ def test_figure_without_sweep_draws_cleanly(tmp_path):
         path = save_comparison_figure(tmp_path, quick)
     assert path.stat().st_size > 20_000
     assert math.isnan(findings(quick).noise_vs_dob2["arm3r"])  # needs the sweep
+
+
+def test_closed_loop_tracking_tests_the_papers_claim():
+    """With each observer compensating (3 s runs; the 10 s numbers are notebook 03's)."""
+    from ndo_pin.comparison.findings import tracking_claim
+    from ndo_pin.comparison.tracking import NONE, closed_loop_tracking
+
+    tracking = closed_loop_tracking(3.0)
+    assert set(tracking.rmse) == {"ripple", "friction_payload"}
+    assert list(tracking.rmse["ripple"])[:2] == [NONE, "NDO c·X"]
+    # The decoupled DOB in the computed-torque loop is worse than no compensation
+    # (measured 3.9× and 1.1× at 3 s, 2.6× and 1.06× at 10 s) and far worse than the NDO.
+    assert min(tracking.ratio("DOB decoupled", NONE).values()) > 1.02
+    assert min(tracking.ratio("DOB decoupled", "NDO c·X").values()) > 10.0
+    # The rigid-body DOB Q¹ tracks better than the NDO at c = 50 (2.4×, 1.8× at 3 s).
+    assert min(tracking.ratio("NDO c·X", "DOB Q¹ ω=45").values()) > 1.2
+    claim = tracking_claim(tracking)
+    assert "worse" not in claim and "that of no compensation at all" in claim
+    assert f"{min(tracking.ratio('DOB decoupled', 'NDO c·X').values()):.1f}" in claim
+    with pytest.raises(InvalidInputError, match="expected cases among"):
+        closed_loop_tracking(3.0, cases=("nope",))
+    with pytest.raises(InvalidInputError, match="beyond the 1 s transient"):
+        closed_loop_tracking(1.0)

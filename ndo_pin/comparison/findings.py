@@ -14,8 +14,9 @@ import numpy as np
 
 from ndo_pin.comparison.metrics import noise_at_settling
 from ndo_pin.comparison.study import NDO_GAIN, NDO_MATCHED_GAIN, ComparisonResult
+from ndo_pin.comparison.tracking import NONE, TrackingComparison
 
-__all__ = ["Findings", "findings", "recommendation"]
+__all__ = ["Findings", "findings", "recommendation", "tracking_claim"]
 
 NDO, MOMENTUM, DOB1, DOB2 = "NDO c·X", "momentum K=45", "DOB Q¹ ω=45", "DOB Q² ω=45"
 DECOUPLED, MATCHED = "DOB decoupled", f"NDO c={NDO_MATCHED_GAIN:g}"
@@ -122,14 +123,44 @@ def _seconds(values: Mapping[str, float]) -> str:
     return " and ".join(f"{t:.3f} s" for t in values.values())
 
 
-def recommendation(found: Findings) -> str:
-    """Which observer to pick when, written from the numbers (a Markdown bullet list)."""
+def tracking_claim(tracking: TrackingComparison) -> str:
+    """What closed-loop tracking says about the paper's claim against linear DOBs (Markdown),
+    worded by the signs of the measured ratios."""
+    vs_ndo = tracking.ratio(DECOUPLED, NDO)
+    vs_none = tracking.ratio(DECOUPLED, NONE)
+    dob1, dob2 = tracking.ratio(NDO, DOB1), tracking.ratio(NDO, DOB2)
+    worse_than_none = all(r > 1.0 for r in vs_none.values())
+    return (
+        "- **The paper's claim, in closed loop** (computed torque with each observer's estimate"
+        f" subtracted, both cases, {tracking.duration:g} s): with the decoupled DOB compensating"
+        f" the tracking error is {_span(vs_ndo)} the NDO's"
+        + (
+            f" and {_span(vs_none)} that of no compensation at all: its estimate re-adds the"
+            " gravity and coupling the computed torque already cancels."
+            if worse_than_none
+            else f"; against no compensation it is {_span(vs_none)}."
+        )
+        + " So the claim holds against that DOB, which this controller is not built for."
+        " Against a linear DOB on the same rigid-body model it does not hold as a rule: the"
+        f" NDO at c = 50 has a tracking error {_than(dob1)} than DOB Q¹'s (the momentum"
+        f" observer's) and {_than(dob2)} than DOB Q²'s."
+    )
+
+
+def recommendation(found: Findings, tracking: TrackingComparison | None = None) -> str:
+    """Which observer to pick when, written from the numbers (a Markdown bullet list).
+
+    Args:
+        found: the estimation measures.
+        tracking: closed-loop tracking with each observer compensating; adds the bullet on
+            the paper's claim (:func:`tracking_claim`) when given.
+    """
     c_arm = " and ".join(f"c = {NDO_GAIN[arm]:g} on {arm}" for arm in found.ndo_settling)
     cheaper = all(r < 1.0 for r in found.cost_vs_momentum.values())
     lines = [
-        "- **Not the decoupled linear DOB** if you need f_dis itself: on the paper's cases its"
-        f" error is {_span(found.decoupled_vs_ndo)} the NDO's (gravity, Coriolis and coupling"
-        " end up in its estimate). The paper's claim against linear DOBs holds for this DOB.",
+        "- **Not the decoupled linear DOB** if you need f_dis itself: by construction its"
+        " output holds gravity, Coriolis and coupling, so on the paper's cases its error is"
+        f" {_span(found.decoupled_vs_ndo)} the NDO's (that number measures G, not its filter).",
         "- **Momentum observer** (K = 45, KDL's and libfranka's choice) when you want one"
         " bandwidth in every pose and every joint: after the step it settles in"
         f" {_seconds(found.momentum_settling)} on the two arms, while the NDO's"
@@ -155,4 +186,6 @@ def recommendation(found: Findings) -> str:
         f" {found.slowest_update:.1f} µs, is {100e-3 * found.slowest_update:.1f} % of a 1 kHz"
         " control period: at 1 kHz cost does not decide between them.",
     ]
+    if tracking is not None:
+        lines.insert(1, tracking_claim(tracking))
     return "\n".join(lines)
