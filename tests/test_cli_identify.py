@@ -44,7 +44,7 @@ def test_identify_writes_json_and_prints_the_report(logs, capsys):
     [
         (
             ["missing.csv", "--robot", "panda_arm"],
-            "expected a log file, missing.csv does not exist",
+            "missing.csv: no such log file",
         ),
         (["{fit}", "--robot", "nobot"], "nobot"),
         (["{fit}", "--robot", "panda_arm", "--friction", "stiction"], "'stiction'"),
@@ -62,3 +62,85 @@ def test_identify_bad_input_is_one_line_and_exit_2(logs, capsys, argv, message):
     assert status == 2
     assert len(err.strip().splitlines()) == 1 and message in err
     assert "Traceback" not in err and not (folder / "x.json").exists()
+
+
+@pytest.fixture(scope="module")
+def identified_file(logs):
+    folder, fit, _ = logs
+    out = folder / "identified.json"
+    if not out.exists():
+        assert main(["identify", str(fit), "--robot", "panda_arm", "--out", str(out)]) == 0
+    return out
+
+
+def test_estimate_with_identified_model_payload_and_contacts(logs, identified_file, capsys):
+    from _logs import push
+
+    from ndo_pin.sim import Payload
+
+    folder = logs[0]
+    true, friction = true_panda()
+    loaded = folder / "loaded.csv"
+    payload = Payload(2.0, "panda_hand_tcp", (0.02, -0.01, 0.06), (0.002,) * 3)
+    record(true, friction, 6.0, seed=11, payload=payload).write_csv(loaded)
+    pushed = folder / "pushed.parquet"
+    record(true, friction, 6.0, seed=5, contacts=[push(4, 4.0, seed=5)]).write_parquet(pushed)
+    common = ["--robot", "panda_arm", "--identified", str(identified_file), "--no-page"]
+    status = main(
+        [
+            "estimate",
+            str(loaded),
+            *common,
+            "--gain",
+            "100",
+            "--payload-frame",
+            "panda_hand_tcp",
+            "--out",
+            str(folder / "a"),
+        ]
+    )
+    printed = capsys.readouterr().out
+    assert status == 0, printed
+    line = next(x for x in printed.splitlines() if x.startswith("payload at panda_hand_tcp"))
+    mass = float(line.split("mass ")[1].split(" ")[0])
+    assert abs(mass - 2.0) < 0.06  # 3 %
+    status = main(
+        [
+            "estimate",
+            str(pushed),
+            *common,
+            "--gain",
+            "100",
+            "--contacts",
+            "--quiet",
+            "0.5",
+            "3.5",
+            "--out",
+            str(folder / "b"),
+        ]
+    )
+    printed = capsys.readouterr().out
+    assert status == 0, printed
+    assert "1 contact event(s)" in printed and "on the link of panda_joint4" in printed
+    assert (folder / "b" / "contacts.png").is_file()
+
+
+def test_estimate_refuses_an_unknown_payload_frame(logs, identified_file, capsys):
+    folder, fit, _ = logs
+    status = main(
+        [
+            "estimate",
+            str(fit),
+            "--robot",
+            "panda_arm",
+            "--identified",
+            str(identified_file),
+            "--payload-frame",
+            "nope",
+            "--out",
+            str(folder / "c"),
+        ]
+    )
+    err = capsys.readouterr().err
+    assert status == 2 and "--payload-frame: the robot has no frame 'nope'" in err
+    assert not (folder / "c").exists()

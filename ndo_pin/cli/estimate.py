@@ -17,6 +17,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from ndo_pin.cli import residual_options
 from ndo_pin.cli.args import fail, positive_float
 
 __all__ = ["OBSERVERS", "add_arguments", "run"]
@@ -50,6 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--ignore-extra-joints", action="store_true", help="ignore log joints the robot lacks"
     )
     parser.add_argument("--no-page", action="store_true", help="skip the meshcat page")
+    residual_options.add_arguments(parser)
 
 
 def _friction(path: str | None, nv: int):
@@ -110,6 +112,7 @@ def run(args: argparse.Namespace) -> int:
         fail(f"--out: expected a folder, but {out} is a file")
     model = ndo_pin.load_model(args.robot)
     friction = _friction(args.friction, model.nv)
+    model, friction = residual_options.apply_identified(args, model, friction)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LogCleaningWarning)  # printed below instead
         log = read_log(args.log, args.topic, clean=args.clean)
@@ -128,6 +131,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         observer = ndo_pin.NonlinearDisturbanceObserver(model, gain, friction=friction)
     estimate = ndo_pin.estimate(observer, log)
+    delay = 1.0 / gain if args.observer == "momentum" else 0.0  # f̂'s lag behind f_dis
+    found = residual_options.interpret(args, model, log, estimate, delay)
     written = _write(out, estimate, log, args, model)
 
     dt = np.diff(log.t) * 1e3
@@ -142,5 +147,6 @@ def run(args: argparse.Namespace) -> int:
     width = max(len(name) for name in log.joint_names)
     for name, value in zip(log.joint_names, rms, strict=True):
         print(f"  {name:<{width}}  {value:8.3f}")
+    written += residual_options.report(found, estimate, out)
     print(f"wrote {', '.join(written)} to {out}")
     return 0

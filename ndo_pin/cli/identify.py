@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ndo_pin.cli.args import fail, positive_float
 
-__all__ = ["add_arguments", "read_log", "run"]
+__all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -46,27 +46,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-inertia", action="store_true", help="keep the URDF's inertias")
 
 
-def read_log(path: str, topic: str | None = None):
-    """A JointLog from a CSV, Parquet or bag file (by its extension; a folder is a bag).
-
-    Raises:
-        LogNotFoundError: the path does not exist.
-        LogError: a file that cannot be read as a joint log.
-    """
-    from ndo_pin.errors import LogNotFoundError
-    from ndo_pin.logs import JointLog
-
-    file = Path(path)
-    if not file.exists():
-        raise LogNotFoundError(f"expected a log file, {path} does not exist")
-    suffix = file.suffix.lower()
-    if suffix == ".csv":
-        return JointLog.read_csv(file)
-    if suffix in (".parquet", ".pq"):
-        return JointLog.read_parquet(file)
-    return JointLog.read_bag(file, topic=topic)
-
-
 def _row(label: str, values) -> str:
     return f"  {label:<22}" + "".join(f"{v:8.3f}" for v in values)
 
@@ -74,6 +53,7 @@ def _row(label: str, values) -> str:
 def run(args: argparse.Namespace) -> int:
     """Fit, print the report, write the JSON."""
     from ndo_pin.identification import identify
+    from ndo_pin.logs import read_log
 
     if not args.logs:
         fail("expected at least one FREE_LOG file of free motion")

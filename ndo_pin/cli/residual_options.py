@@ -1,0 +1,97 @@
+"""The ``estimate`` command's options that read the residual (not a command of its own).
+
+``--identified FILE`` replaces the URDF's inertias, armature and (unless ``--friction`` is
+given) friction by those of an ``identify`` JSON; ``--payload-frame FRAME`` prints the mass
+and centre of mass of a load at FRAME (``estimate_payload``, from ``--payload-start`` on);
+``--contacts`` prints the contact events (``detect_contacts``, thresholds 6·RMS over the
+``--quiet`` segment, default the log's first second) and draws them into contacts.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from ndo_pin.cli.args import fail, non_negative_float
+
+__all__ = ["add_arguments", "apply_identified", "interpret", "report"]
+
+QUIET = 1.0  # [s]: the default contact-free segment at the start of the log
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add --identified, --payload-frame, --payload-start, --contacts and --quiet."""
+    parser.add_argument(
+        "--identified", metavar="FILE", help="an identify JSON: identified inertias and friction"
+    )
+    parser.add_argument("--payload-frame", metavar="FRAME", help="print the load's mass and COM")
+    parser.add_argument(
+        "--payload-start",
+        type=non_negative_float,
+        metavar="T",
+        help="use the log from T [s] on for the payload (when it was picked up)",
+    )
+    parser.add_argument(
+        "--contacts", action="store_true", help="print the contact events, plot contacts.png"
+    )
+    parser.add_argument(
+        "--quiet",
+        nargs=2,
+        type=non_negative_float,
+        metavar=("T0", "T1"),
+        help=f"contact-free segment for the thresholds [s] (default 0 {QUIET:g})",
+    )
+
+
+def apply_identified(args: argparse.Namespace, model, friction):
+    """(model, friction) with ``--identified`` applied."""
+    if args.identified is None:
+        return model, friction
+    from ndo_pin.identification import Identification
+
+    found = Identification.load(args.identified, model)
+    return found.model, friction if friction is not None else found.friction
+
+
+def interpret(args: argparse.Namespace, model, log, estimate, delay: float) -> dict:
+    """Payload and contacts from the estimate (before anything is written: errors stop)."""
+    from ndo_pin.residual import contact_thresholds, detect_contacts, estimate_payload
+
+    found = {}
+    if args.payload_frame is not None:
+        if not model.existFrame(args.payload_frame):
+            fail(f"--payload-frame: the robot has no frame {args.payload_frame!r}")
+        found["payload"] = estimate_payload(
+            model, log, estimate, args.payload_frame, start=args.payload_start, delay=delay
+        )
+    if args.contacts:
+        quiet = tuple(args.quiet) if args.quiet is not None else (log.t[0], log.t[0] + QUIET)
+        thresholds = contact_thresholds(estimate, quiet)
+        found["contacts"] = (detect_contacts(estimate, threshold=thresholds), thresholds)
+    return found
+
+
+def report(found: dict, estimate, out) -> list[str]:
+    """Print what ``interpret`` found; draw contacts.png into ``out``; the files written."""
+    written = []
+    if "payload" in found:
+        p = found["payload"]
+        com = ", ".join(f"{100 * c:.2f}" for c in p.com)
+        print(f"payload at {p.frame}: mass {p.mass:.3f} ± {p.mass_std:.3f} kg, COM ({com}) cm")
+        if p.unexcited:
+            print(f"  not excited by the poses: {', '.join(p.unexcited)}")
+    if "contacts" in found:
+        from ndo_pin.residual.figure import contacts_figure
+
+        events, thresholds = found["contacts"]
+        print(
+            f"{len(events)} contact event(s), thresholds [N·m]: "
+            + " ".join(f"{x:.2f}" for x in thresholds)
+        )
+        for e in events:
+            print(
+                f"  {e.start:9.3f} – {e.end:9.3f} s: on the link of {e.joint_name} or beyond,"
+                f" peak {abs(e.peak[e.joint]):.2f} N·m there"
+            )
+        contacts_figure(estimate, events, thresholds).savefig(out / "contacts.png", dpi=110)
+        written.append("contacts.png")
+    return written
