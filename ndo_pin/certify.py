@@ -137,8 +137,8 @@ def certify(
             f"expected dq_max as a positive finite scalar or shape ({nv},), got {dq_max!r}"
         )
     margin = finite_number("margin", margin)
-    if margin < 0:
-        raise InvalidInputError(f"expected a margin >= 0, got {margin!r}")
+    if not 0.0 <= margin <= 10.0:  # 1000 %: beyond, the certificate is meaningless
+        raise InvalidInputError(f"expected a margin >= 0 (at most 10), got {margin!r}")
     for name, value, low in (
         ("n_samples", n_samples, 1),
         ("n_refine", n_refine, 0),
