@@ -1,7 +1,7 @@
 """Stability certificate of the NDO: the correct condition Y + Yᵀ − Ṁ(q, q̇) ≻ 0, and its rate.
 
 With z = Y⁻¹ e and V = zᵀ M(q) z, the error dynamics ė = −Y M⁻¹ e give
-V̇ = −zᵀ (Y + Yᵀ − Ṁ(q, q̇)) z (``math.md``; Ṁ = C + Cᵀ). For a gain shape Y₀ scaled by s,
+V̇ = −zᵀ (Y + Yᵀ − Ṁ(q, q̇)) z (``docs/math.md``, section 4; Ṁ = C + Cᵀ). For a gain shape Y₀ scaled by s,
 stability over an operating set holds when s > s* = sup λ_max(B⁻¹ Ṁ(q, q̇)), B = Y₀ + Y₀ᵀ, a
 generalized eigenvalue. For the paper's shape Y₀ = X, B = I + 𝟙𝟙ᵀ ≻ 0 for every nv.
 
@@ -22,7 +22,8 @@ How the suprema are bounded (``ndo_pin.certificate``):
 
 The paper's own bound (22) rests on strict diagonal dominance of the matrix in (21), whose
 middle row has |−c| + |−c| = 2c, equal to its diagonal, so the argument fails even at
-q̇ = 0; ``eq22_bound`` evaluates (22) for comparison only.
+q̇ = 0 (``docs/math.md``, section 5); ``ndo_pin.models.arm3r.eq22_bound`` evaluates (22)
+for comparison only.
 """
 
 from __future__ import annotations

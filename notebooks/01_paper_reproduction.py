@@ -162,4 +162,4 @@ for c in (50.0, 200.0):
 # * The estimate starts at zero, so the first fraction of a second is a transient (the
 #   metrics skip the first 1 s); the paper does not discuss start-up.
 # * The paper's condition (22) on c rests on a diagonal-dominance argument that fails (see
-#   the project's notes on the mathematics); the simulations here do not depend on it.
+#   `docs/math.md`, section 5); the simulations here do not depend on it.

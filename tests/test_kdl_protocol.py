@@ -22,7 +22,7 @@ OBSERVERS = {
     # cases fail); c = 100 passes with margin.
     "NDO c=100": lambda model: NonlinearDisturbanceObserver(model, 100.0),
     "NDO c=10": lambda model: NonlinearDisturbanceObserver(model, 10.0),
-    # Same gain, implicit Euler on ψ (math.md: the ψ-form fails this protocol).
+    # Same gain, implicit Euler on ψ (docs/math.md, section 3: the ψ-form errs by ~(M − dt·Y)q̈).
     "NDO c=100 implicit": lambda model: NonlinearDisturbanceObserver(
         model, 100.0, method="implicit"
     ),
