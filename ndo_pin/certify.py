@@ -1,9 +1,9 @@
 """Stability certificate of the NDO: the correct condition Y + Yᵀ − Ṁ(q, q̇) ≻ 0, and its rate.
 
 With z = Y⁻¹ e and V = zᵀ M(q) z, the error dynamics ė = −Y M⁻¹ e give
-V̇ = −zᵀ (Y + Yᵀ − Ṁ(q, q̇)) z (``docs/math.md``, section 4; Ṁ = C + Cᵀ). For a gain shape Y₀ scaled by s,
-stability over an operating set holds when s > s* = sup λ_max(B⁻¹ Ṁ(q, q̇)), B = Y₀ + Y₀ᵀ, a
-generalized eigenvalue. For the paper's shape Y₀ = X, B = I + 𝟙𝟙ᵀ ≻ 0 for every nv.
+V̇ = −zᵀ (Y + Yᵀ − Ṁ(q, q̇)) z (``docs/math.md``, section 4; Ṁ = C + Cᵀ). For a gain shape
+Y₀ scaled by s, stability over an operating set holds when s > s* = sup λ_max(B⁻¹ Ṁ(q, q̇)),
+B = Y₀ + Y₀ᵀ, a generalized eigenvalue. For the paper's shape Y₀ = X, B = I + 𝟙𝟙ᵀ ≻ 0 for every nv.
 
 The decay rate is tight in the same sense: Y + Yᵀ − Ṁ ⪰ 2β M(q) gives V̇ ≤ −2βV, so
 ‖z‖_M = √(zᵀ M z) decays at least as e^(−βt), with
