@@ -63,7 +63,7 @@ BAD = {
     "NaN row": (
         lambda d, log: _nan_csv(d, log),
         [],
-        r"line 7: column 'q_joint2': expected a finite number, got 'nan'.*--clean",
+        r"log.csv: 1 rows with NaN or inf values; --clean drops them",
     ),
     "bad friction": (
         lambda d, log: _csv(d, log),

@@ -56,7 +56,7 @@ def test_messy_rows_are_dropped_and_counted():
         1,
     )
     assert len(log) == 15 and np.all(np.diff(log.t) > 0)
-    with pytest.raises(LogError, match="row 3 is absurd stamp"):
+    with pytest.raises(LogError, match=r"sample 3 \(counted from 0\) is absurd stamp"):
         JointLog.from_arrays(t, np.nan_to_num(q), tau, dq=dq, clean=False)
 
 

@@ -5,7 +5,9 @@ sensor_msgs/JointState), matches its joints to the robot's by name, runs the obs
 every sample and writes into --out: estimate.csv and estimate.parquet (t, f_hat_<joint>),
 estimate.png (f_hat per joint over time) and replay.html (the arm replaying the log, f_hat
 drawn as a tip force; offline meshcat page). Velocities missing from the log are made from
-the positions (Savitzky-Golay). Bad input stops before anything is written.
+the positions (Savitzky-Golay). Repeated samples, out-of-order or absurd stamps and
+unreadable rows (a truncated last line) are dropped and counted; rows with NaN values
+refuse the log unless --clean. Bad input stops before anything is written.
 """
 
 from __future__ import annotations
@@ -45,7 +47,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--clean",
         action="store_true",
-        help="drop malformed, NaN, out-of-order and repeated rows (counted) instead of refusing",
+        help="drop rows with NaN or inf values (counted) instead of refusing the log",
     )
     parser.add_argument(
         "--ignore-extra-joints", action="store_true", help="ignore log joints the robot lacks"
@@ -115,7 +117,11 @@ def run(args: argparse.Namespace) -> int:
     model, friction = residual_options.apply_identified(args, model, friction)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LogCleaningWarning)  # printed below instead
-        log = read_log(args.log, args.topic, clean=args.clean)
+        log = read_log(args.log, args.topic)
+    if log.cleaning.non_finite and not args.clean:
+        fail(
+            f"{args.log}: {log.cleaning.non_finite} rows with NaN or inf values; --clean drops them"
+        )
     log = log.for_model(model, drop_extra=args.ignore_extra_joints)
     if len(log) < 2:
         fail(f"{args.log}: expected at least two samples, got {len(log)}")

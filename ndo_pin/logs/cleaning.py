@@ -161,8 +161,8 @@ def clean_rows(
         bad = index[rule(index)] if index.size else index
         if strict and bad.size:
             raise LogError(
-                f"{source}: row {first_row + int(bad[0])} is {name.replace('_', ' ')}"
-                f" (stamp {t[bad[0]]!r}); clean=True (--clean) drops such rows"
+                f"{source}: sample {first_row + int(bad[0])} (counted from 0) is"
+                f" {name.replace('_', ' ')}; clean=True (--clean) drops such rows"
             )
         keep[bad] = False
         counts[name] = int(bad.size)
