@@ -229,3 +229,14 @@ def test_data_of_another_model_is_refused(arm3r):
 def test_every_error_here_is_an_ndo_error():
     for error in (InvalidInputError, GainError):
         assert issubclass(error, NdoError)
+
+
+def test_gain_tools_take_what_load_model_takes(arm3r):
+    from ndo_pin.gain.bandwidth import bandwidth
+
+    by_name = bandwidth("arm3r", 50.0, np.zeros(3))
+    np.testing.assert_allclose(
+        by_name.poles, bandwidth(arm3r, 50.0, np.zeros(3)).poles, rtol=0, atol=1e-12
+    )
+    with pytest.raises(InvalidInputError, match="pinocchio.Model, a robot name.*got NoneType"):
+        bandwidth(None, 50.0, np.zeros(3))

@@ -22,6 +22,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.models.source import as_model
 from ndo_pin.observers.gains import gain_matrix
 
 __all__ = ["Bandwidth", "bandwidth"]
@@ -51,7 +52,7 @@ class Bandwidth:
     eigenvector_condition: float
 
 
-def bandwidth(model: pin.Model, gain: float | ArrayLike, q_samples: ArrayLike) -> Bandwidth:
+def bandwidth(model: pin.Model | str, gain: float | ArrayLike, q_samples: ArrayLike) -> Bandwidth:
     """The observer's poles λ(Y M(q)⁻¹) at each pose and the settling times they imply.
 
     Args:
@@ -66,6 +67,7 @@ def bandwidth(model: pin.Model, gain: float | ArrayLike, q_samples: ArrayLike) -
         InvalidInputError: q_samples of the wrong shape or not finite.
         GainError: the gain is invalid.
     """
+    model = as_model(model)
     y = np.asarray(gain_matrix(model.nv, gain))
     qs = np.atleast_2d(np.asarray(q_samples, dtype=float))
     if qs.ndim != 2 or qs.shape[1] != model.nq or qs.shape[0] == 0 or not np.all(np.isfinite(qs)):

@@ -31,6 +31,7 @@ from ndo_pin.certificate.sampling import sobol_configurations
 from ndo_pin.certify import Certificate, certify
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.gain.units import per_joint, velocity_box
+from ndo_pin.models.source import as_model
 
 __all__ = ["SHAPES", "GainDesign", "design_gain"]
 
@@ -156,6 +157,7 @@ def design_gain(
         InvalidInputError: not exactly one of ``noise`` and ``rate``, a non-positive budget,
             an unknown shape, or bad ``dq_max`` / ``velocity_noise``.
     """
+    model = as_model(model)
     if (noise is None) == (rate is None):
         raise InvalidInputError(
             f"expected exactly one of noise= and rate=, got noise={noise!r}, rate={rate!r}"
