@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -13,7 +12,9 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.errors import LogError
 from ndo_pin.logs.cleaning import CleaningReport, clean_rows
+from ndo_pin.logs.files import LogFiles
 from ndo_pin.logs.model_order import column_order, model_joint_names
+from ndo_pin.logs.transforms import LogTransforms
 from ndo_pin.models.source import as_model
 
 __all__ = ["JointLog"]
@@ -35,7 +36,7 @@ def _matrix(name: str, value: ArrayLike, n: int, width: int | None) -> np.ndarra
 
 
 @dataclass(frozen=True, eq=False)
-class JointLog:
+class JointLog(LogFiles, LogTransforms):
     """N samples of n joints, in the order of ``joint_names``; arrays are read-only.
 
     Sample k is the state measured at t[k] and the torque commanded (or measured) at t[k],
@@ -214,47 +215,6 @@ class JointLog:
         kept = middle + np.rint(log.t * 1e9).astype(np.int64)
         return replace(log, t=(kept - kept[0]) / 1e9, start_ns=int(kept[0]))
 
-    @classmethod
-    def read_csv(cls, path, columns=None, **kwargs) -> JointLog:
-        """A log from a CSV file: ``ndo_pin.logs.csv_io.read_csv`` (default column names
-        ``t``, ``q_<joint>``, ``dq_<joint>``, ``tau_<joint>``; ``columns`` maps others)."""
-        from ndo_pin.logs.csv_io import read_csv
-
-        return read_csv(path, columns, **kwargs)
-
-    @classmethod
-    def read_parquet(cls, path, columns=None, **kwargs) -> JointLog:
-        """A log from a Parquet file: ``ndo_pin.logs.parquet_io.read_parquet``."""
-        from ndo_pin.logs.parquet_io import read_parquet
-
-        return read_parquet(path, columns, **kwargs)
-
-    @classmethod
-    def read_bag(cls, path, topic: str | None = None, **kwargs) -> JointLog:
-        """A log from a ROS 2 (sqlite3, MCAP) or ROS 1 bag of JointState messages:
-        ``ndo_pin.logs.bag_io.read_bag``."""
-        from ndo_pin.logs.bag_io import read_bag
-
-        return read_bag(path, topic, **kwargs)
-
-    def write_csv(self, path) -> None:
-        """Write a CSV file that ``read_csv`` reads back bit for bit."""
-        from ndo_pin.logs.csv_io import write_csv
-
-        write_csv(self, path)
-
-    def write_parquet(self, path) -> None:
-        """Write a Parquet file that ``read_parquet`` reads back bit for bit."""
-        from ndo_pin.logs.parquet_io import write_parquet
-
-        write_parquet(self, path)
-
-    def write_bag(self, path, topic: str = "/joint_states", format: str = "sqlite3") -> None:
-        """Write a bag (``"sqlite3"``, ``"mcap"`` or ``"ros1"``) of JointState messages."""
-        from ndo_pin.logs.bag_io import write_bag
-
-        write_bag(self, path, topic, format)
-
     @property
     def stamps_ns(self) -> np.ndarray:
         """The absolute stamps start_ns + round(t·1e9) [ns], (N,) int64."""
@@ -289,23 +249,6 @@ class JointLog:
         }
         return replace(self, **changes)
 
-    def cleaned(self) -> JointLog:
-        """The log with repeated samples dropped (and counted, with a warning), as a reader
-        would drop them; the report adds to the one the log already has."""
-        log = JointLog.from_arrays(
-            self.t,
-            self.q,
-            self.tau,
-            self.dq,
-            self.joint_names,
-            f_ext=self.f_ext,
-            f_dis=self.f_dis,
-            labels=self.labels,
-            start_ns=self.start_ns,
-            source=self.source,
-        )
-        return replace(log, cleaning=log.cleaning.after(self.cleaning))
-
     def for_model(self, model: pin.Model | str, drop_extra: bool = False) -> JointLog:
         """The log with its joints in the model's velocity order and names.
 
@@ -329,38 +272,3 @@ class JointLog:
             if getattr(self, name) is not None
         }
         return replace(self, joint_names=wanted, **changes)
-
-    def with_velocity_from_positions(self, window: int = 11, order: int = 2) -> JointLog:
-        """The log with q̇ from its positions by a centred Savitzky–Golay differentiator.
-
-        Zero delay (centred window; one-sided only at the first and last window//2
-        samples); noise gain g = σ_q̇/σ_q = 1/(h·√(Σ i²)) for order ≤ 2 on a grid of step h,
-        95.3 1/s for the defaults at 1 kHz; see ``ndo_pin.logs.velocity``. Uses each
-        sample's own stamp (no resampling).
-
-        Args:
-            window: odd number of samples per fit, ≥ 3.
-            order: polynomial degree, 1 ≤ order < window.
-        """
-        from ndo_pin.logs.velocity import velocity_from_positions
-
-        return replace(self, dq=velocity_from_positions(self.t, self.q, window, order))
-
-    def with_torque_from_current(self, current: ArrayLike, gains: ArrayLike) -> JointLog:
-        """The log with τ = K·i per joint, for arms that log motor currents.
-
-        Args:
-            current: motor currents [A], (N, n), in the log's joint order.
-            gains: torque constants times gear ratios K [N·m/A], a float or (n,).
-
-        Raises:
-            LogError: shapes that do not match the log, or non-finite values.
-        """
-        current = _matrix("current", current, len(self), self.n)
-        try:
-            gains = np.broadcast_to(np.array(gains, dtype=float), (self.n,))
-        except (TypeError, ValueError):
-            raise LogError(f"expected gains as a float or ({self.n},) [N·m/A]") from None
-        if not (np.all(np.isfinite(current)) and all(math.isfinite(g) for g in gains)):
-            raise LogError("expected finite currents and gains")
-        return replace(self, tau=current * gains)
