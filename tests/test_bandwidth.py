@@ -63,3 +63,10 @@ def test_measured_step_settling_lies_in_the_predicted_range(arm):
 def test_bad_poses(arm3r, q):
     with pytest.raises(ndo_pin.InvalidInputError, match=r"q_samples of shape \(P, 3\)"):
         ndo_pin.bandwidth(arm3r, 50.0, q)
+
+
+def test_model_by_name_and_bad_model():
+    by_name = ndo_pin.bandwidth("arm3r", 50.0, np.zeros(3))
+    assert by_name.poles.shape == (1, 3)
+    with pytest.raises(ndo_pin.InvalidInputError, match="int"):
+        ndo_pin.bandwidth(3, 50.0, np.zeros(3))

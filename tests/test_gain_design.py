@@ -133,3 +133,10 @@ def test_bad_arguments(arm3r, kwargs, match):
 def test_unreachable_rate_is_an_error(arm3r):
     with pytest.raises(ndo_pin.InvalidInputError, match="no diagonal gain reaches rate"):
         ndo_pin.design_gain(arm3r, 1.0, rate=1e9, shape="diagonal", **CHEAP)
+
+
+def test_model_by_name_and_bad_model():
+    with pytest.raises(ndo_pin.InvalidInputError, match="int"):
+        ndo_pin.design_gain(3, 1.0, noise=1.0)
+    d = ndo_pin.design_gain("arm3r", 1.0, noise=BUDGET, shape="paper", **CHEAP)
+    np.testing.assert_allclose(d.gain, 50.0 * X, rtol=1e-4)

@@ -56,7 +56,7 @@ def bandwidth(model: pin.Model | str, gain: float | ArrayLike, q_samples: ArrayL
     """The observer's poles λ(Y M(q)⁻¹) at each pose and the settling times they imply.
 
     Args:
-        model: nominal Pinocchio model.
+        model: nominal Pinocchio model, or anything ``load_model`` takes.
         gain: the paper's scalar c (Y = c·X) or an (nv, nv) matrix Y.
         q_samples: poses, (P, nq) or (nq,).
 

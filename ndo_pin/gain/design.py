@@ -13,7 +13,8 @@ low-pass part adds little on top at a 1 kHz sample rate; a test measures it).
    it finds a slower point, that configuration joins the samples and the SDP is solved again
    (the design backs off); for a required rate the target is raised by the shortfall.
 
-Why symmetric by default: only Y + Yᵀ enters the constraints, and a skew part only adds noise.
+Why symmetric by default: only Y + Yᵀ enters the constraints, and with equal σ per joint a
+skew part K only adds noise (‖S + K‖_F² = ‖S‖_F² + ‖K‖_F²; docs/gain.md).
 """
 
 from __future__ import annotations
@@ -119,7 +120,7 @@ def _slowest(box, terms, masses, gain, exact):
 
 
 def design_gain(
-    model: pin.Model,
+    model: pin.Model | str,
     dq_max: float | ArrayLike = 1.0,
     *,
     noise: float | None = None,
@@ -135,7 +136,7 @@ def design_gain(
     """Design the NDO gain Y: the fastest certified rate for a noise budget, or vice versa.
 
     Args:
-        model: nominal Pinocchio model.
+        model: nominal Pinocchio model, or anything ``load_model`` takes.
         dq_max: velocity box per joint [rad/s or m/s], scalar or (nv,), > 0.
         noise: budget of ‖Y Σ‖_F (see :class:`GainDesign`); give this or ``rate``.
         rate: the decay rate to certify [1/s]; the design then has the least noise.
