@@ -65,7 +65,9 @@ class Certificate:
         worst_dq: velocity (a box vertex) of ``c_found`` [rad/s], (nv,); NaN on the
             norm-bound path.
         margin: relative margin added to the search's supremum.
-        exact_in_velocity: True when every box vertex was evaluated (False: norm bound).
+        exact_in_velocity: True when every box vertex was evaluated at the refined points
+            and the reported extremes (the sample itself is screened exhaustively while
+            samples × 2^nv stays small, else by vertex ascent); False: the norm bound.
         mass_eigenvalue_bounds: (min, max) eigenvalue of M(q) over the sample [kg·m²], with
             the margin applied (for κ above).
         n_configurations: number of configurations evaluated over the box.
@@ -117,7 +119,8 @@ def certify(
         n_samples: Sobol configurations searched (rounded up to a power of two).
         n_refine: worst samples refined by local optimisation.
         margin: relative margin added to the supremum found, for what the search misses.
-        max_vertex_dof: evaluate every velocity-box vertex up to this nv; above, a norm bound.
+        max_vertex_dof: evaluate every velocity-box vertex up to this nv (at the refined
+            points); above, a norm bound.
         seed: seed of the scrambled Sobol sample.
 
     Returns:
