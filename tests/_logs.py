@@ -7,20 +7,27 @@ joint, kp = ω²·(M_jj + 0.3)/M_jj and kd = 2ω·(M_jj + 0.3)/M_jj with ω = 20
 the URDF's mass matrix at MID: the URDF's wrist is up to 30× lighter than the true one with
 its rotors (0.05–0.3 kg·m²), and gains in acceleration units scaled by the URDF's M would
 otherwise let the wrist stick in its Coulomb friction. Velocity noise (2e-3 rad/s) is in the
-controller's feedback and in the log; the log adds what a driver does: encoder quantisation
-(1e-5 rad) and torque noise (0.05 N·m).
+controller's feedback; the log is the realistic recorder's (``ndo_pin.logs.record``, 1 kHz):
+velocity noise 2e-3 rad/s, encoder quantum 1e-5 rad, torque noise 0.05 N·m (as current),
+torque offsets U(−0.2, 0.2) N·m (the robot's: the same in every log), 0.2 % of the
+messages repeated (dropped by ``cleaned``).
 """
 
 from __future__ import annotations
+
+import warnings
 
 import numpy as np
 import pinocchio as pin
 from _robots import panda
 
 import ndo_pin
+from ndo_pin.logs import LogCleaningWarning
+from ndo_pin.logs import record as record_log
 from ndo_pin.sim import ContactForce, MultiSineReference, Scenario, simulate
 
 MID = (0.0, -0.3, 0.0, -1.9, 0.0, 1.7, 0.8)
+TORQUE_OFFSET = np.random.default_rng(0).uniform(-0.2, 0.2, 7)  # [N·m]: the robot's, every log
 
 
 def multisine(seed: int, base: float = 0.2, harmonics: int = 5, amplitude: float = 0.3):
@@ -55,9 +62,11 @@ def record(
     dq_noise=2e-3,
     tau_noise=0.05,
     quantum=1e-5,
+    repeats=0.002,
 ):
-    """A closed-loop run of the true robot, logged as a JointLog (with f_ext)."""
+    """A closed-loop run of the true robot, logged by ``ndo_pin.logs.record`` and cleaned."""
     nominal = panda()
+    kp, kd = _gains()
     scenario = Scenario(
         name="test",
         robot=nominal,
@@ -66,8 +75,8 @@ def record(
         payload=payload,
         contacts=tuple(contacts),
         reference=multisine(seed),
-        kp=_gains()[0],
-        kd=_gains()[1],
+        kp=kp,
+        kd=kd,
         dt=1e-3,
         duration=duration,
         transient=0.0,
@@ -75,17 +84,19 @@ def record(
         seed=seed,
     )
     run = simulate(scenario, compensate=False, observers=[])
-    rng = np.random.default_rng(seed + 1000)
-    q = np.round(run.q / quantum) * quantum if quantum else run.q
-    return ndo_pin.JointLog.from_arrays(
-        run.time,
-        q,
-        run.tau + tau_noise * rng.standard_normal(run.tau.shape),
-        dq=run.dq_measured,
-        joint_names=list(nominal.names)[1:],
-        f_ext=run.f_ext,
-        f_dis=run.f_dis,
-    )
+    offset = TORQUE_OFFSET if tau_noise else 0.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LogCleaningWarning)  # the repeats, dropped on purpose
+        return record_log(
+            run,
+            nominal,
+            encoder_resolution=quantum,
+            velocity_noise=dq_noise,
+            torque_offset=offset,
+            current_noise=tau_noise,
+            repeat_probability=repeats,
+            seed=seed,
+        ).cleaned()
 
 
 def observe(model, log, friction=None, gain=100.0):

@@ -110,7 +110,7 @@ def test_payload_refuses_bad_inputs(truth):
         ndo_pin.InvalidInputError, match="expected a frame of the model, got 'nope'"
     ):
         estimate_payload(model, log, np.zeros_like(log.tau), "nope")
-    with pytest.raises(ndo_pin.InvalidInputError, match=r"expected f_hat .* \(1001, 7\)"):
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"expected f_hat .* \(\d+, 7\)"):
         estimate_payload(model, log, np.zeros((5, 7)), FRAME)
 
 
