@@ -1,0 +1,277 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Making the residual mean something: identify, then weigh the payload and find the contacts
+#
+# On a real arm, an observer built on the vendor's URDF mostly estimates the URDF's errors:
+# friction, rotor inertia, wrong masses. This notebook identifies a Panda from a recording
+# of free motion, then uses the identified model to answer the two questions users ask of
+# the residual: *what am I carrying?* and *did I touch something, where?*
+#
+# There is no real Panda here. The "true" robot below differs from the URDF by stated
+# amounts (masses ±15 %, centres of mass ±2 cm, inertias ±20 %, a rotor inertia and
+# Coulomb + viscous friction + an offset per joint); the closed-loop engine simulates it
+# and the realistic recorder logs it as a 1 kHz driver would (velocity noise, encoder
+# quantisation, torque from current with noise and a bias, repeated messages).
+
+# %%
+import numpy as np
+import pinocchio as pin
+from IPython.display import display
+
+import ndo_pin
+import ndo_pin.sim as sim
+from ndo_pin.logs import record
+from ndo_pin.residual import contact_thresholds
+from ndo_pin.residual.figure import contacts_figure
+
+nominal = ndo_pin.load_model("panda_arm")  # the URDF, fingers locked: 7 joints
+rng = np.random.default_rng(7)
+true = pin.Model(nominal)
+for i in range(1, true.njoints):
+    body = nominal.inertias[i]
+    true.inertias[i] = pin.Inertia(
+        body.mass * (1 + rng.uniform(-0.15, 0.15)),
+        body.lever + rng.uniform(-0.02, 0.02, 3),
+        body.inertia * (1 + rng.uniform(-0.2, 0.2)),
+    )
+true.armature = rng.uniform(0.05, 0.3, 7)
+friction = ndo_pin.JointFriction(
+    rng.uniform(0.5, 2.0, 7),
+    rng.uniform(0.2, 1.0, 7),
+    rng.uniform(-0.3, 0.3, 7),
+    velocity_scale=0.01,
+)
+bias = rng.uniform(-0.2, 0.2, 7)  # the torque sensors' offset [N·m]
+
+# %% [markdown]
+# ## A free-motion recording
+#
+# Identification needs motion that excites the parameters: five sines per joint (0.2 to
+# 1 Hz) around a mid pose, tracked by computed torque on the URDF. The URDF's wrist is up
+# to 30× lighter than the true one with its rotors, so the gains are scaled per joint by
+# (M_jj + 0.3)/M_jj to keep the wrist from sticking in its friction.
+
+# %%
+mid = np.array([0.0, -0.3, 0.0, -1.9, 0.0, 1.7, 0.8])
+harmonics = np.arange(1, 6)
+M = np.diag(pin.crba(nominal, nominal.createData(), mid))
+scale = (M + 0.3) / M
+logs = {}
+for name, seed, duration in (("fit", 1, 20.0), ("held_out", 2, 10.0)):
+    phases = np.random.default_rng(seed).uniform(0, 2 * np.pi, (7, 5))
+    reference = sim.MultiSineReference(
+        offset=tuple(mid),
+        amplitude=tuple(map(tuple, np.tile(0.25 / harmonics, (7, 1)))),
+        frequency=tuple(map(tuple, np.tile(0.2 * harmonics, (7, 1)))),
+        phase=tuple(map(tuple, phases)),
+    )
+    scenario = sim.Scenario(
+        name=name,
+        robot=nominal,
+        plant_model=true,
+        friction=friction,
+        reference=reference,
+        kp=tuple(400 * scale),
+        kd=tuple(40 * scale),
+        dt=1e-3,
+        duration=duration,
+        transient=0.0,
+        velocity_noise=2e-3,
+        seed=seed,
+    )
+    run = sim.simulate(scenario, compensate=False, observers=[])
+    logs[name] = record(
+        run,
+        nominal,
+        velocity_noise=2e-3,
+        encoder_resolution=1e-5,
+        torque_offset=bias,
+        current_noise=0.05,
+        repeat_probability=0.002,
+        seed=seed,
+    ).cleaned()
+print({name: f"{len(log)} samples, {log.duration:.1f} s" for name, log in logs.items()})
+
+# %% [markdown]
+# ## Identification
+#
+# `identify` builds Pinocchio's joint-torque regressor for every sample, adds a column per
+# joint for the rotor inertia (q̈), viscous (q̇), smooth Coulomb (tanh(q̇/0.01)) and offset
+# terms, filters both sides with the same zero-phase 10 Hz low-pass, and solves one
+# semidefinite program: least squares on the torques, every body's pseudo-inertia positive
+# (physically realisable, Wensing et al. 2017), a light pull toward the URDF where the data
+# cannot tell.
+
+# %%
+found = ndo_pin.identify(nominal, logs["fit"], validate=[logs["held_out"]], velocity_scale=0.01)
+report = found.report
+coulomb_error = np.array(found.friction.coulomb) / friction.coulomb - 1
+viscous_error = np.array(found.friction.viscous) / friction.viscous - 1
+reduction = np.array(report.rms_validate_nominal) / np.array(report.rms_validate)
+print("held-out RMS torque error [N·m], URDF      :", np.round(report.rms_validate_nominal, 3))
+print("held-out RMS torque error [N·m], identified:", np.round(report.rms_validate, 3))
+print("reduction:", np.round(reduction, 1))
+print("Coulomb error [%]:", np.round(100 * coulomb_error, 2))
+print("viscous error [%]:", np.round(100 * viscous_error, 2))
+
+# %%
+assert np.abs(coulomb_error).max() < 0.05 and np.abs(viscous_error).max() < 0.05
+assert reduction.min() > 5
+
+# %% [markdown]
+# ## What the data could not tell
+#
+# Of the 98 parameters, only the *base* parameters move the joint torques independently;
+# the rest enter in combinations (the first body turns about a vertical axis: only its
+# I_zz, together with the first rotor's inertia, shows). Those are listed as unexcited and
+# stay near the URDF. They do not matter for the torques of any motion — but a single
+# body's identified mass is not a measurement of that body's mass.
+
+# %%
+print(
+    f"{report.rank} base parameters of {report.parameters},"
+    f" condition number {report.condition_number:.0f}"
+)
+print(f"{len(report.unexcited)} not fixed by the data, e.g.:", ", ".join(report.unexcited[:8]))
+error_armature = np.array(found.model.armature) - true.armature
+print("armature error [kg·m²]:", np.round(error_armature, 3), "(joint 1: with body 1's I_zz)")
+assert "panda_joint1.m" in report.unexcited and report.rank < report.parameters
+
+# %% [markdown]
+# ## What am I carrying?
+#
+# The arm picks up a 2 kg box (a 10 cm cube, its centre 6 cm beyond the tool point) at
+# t = 2 s. The momentum observer on the identified model, told the identified friction,
+# sees only the load; `estimate_payload` fits its mass and centre of mass to the residual
+# by least squares on the tool frame's body regressor.
+
+# %%
+box = sim.Payload(
+    2.0, "panda_hand_tcp", (0.02, -0.01, 0.06), (2.0 * 0.1**2 / 6,) * 3, attach_time=2.0
+)
+scenario = sim.Scenario(
+    name="payload",
+    robot=nominal,
+    plant_model=true,
+    friction=friction,
+    payload=box,
+    reference=reference,
+    kp=tuple(400 * scale),
+    kd=tuple(40 * scale),
+    dt=1e-3,
+    duration=12.0,
+    transient=0.0,
+    velocity_noise=2e-3,
+    seed=3,
+)
+run = sim.simulate(scenario, compensate=False, observers=[])
+loaded = record(
+    run,
+    nominal,
+    velocity_noise=2e-3,
+    encoder_resolution=1e-5,
+    torque_offset=bias,
+    current_noise=0.05,
+    seed=3,
+)
+observer = ndo_pin.MomentumObserver(found.model, gain=100.0, friction=found.friction)
+estimate = ndo_pin.estimate(observer, loaded)
+payload = ndo_pin.estimate_payload(
+    found.model, loaded, estimate, "panda_hand_tcp", start=2.5, delay=1 / 100.0
+)
+com_error = np.linalg.norm(payload.com - box.com)
+print(
+    f"mass {payload.mass:.3f} ± {payload.mass_std:.3f} kg (true 2.000),"
+    f" COM {np.round(100 * payload.com, 2)} cm (true {100 * np.array(box.com)} cm)"
+)
+assert abs(payload.mass / 2.0 - 1) < 0.03 and com_error < 0.01
+
+# %% [markdown]
+# The same question asked of the URDF (no identification) gives the friction and the
+# model's errors as part of the load:
+
+# %%
+raw = ndo_pin.estimate(ndo_pin.MomentumObserver(nominal, gain=100.0), loaded)
+with_urdf = ndo_pin.estimate_payload(
+    nominal, loaded, raw, "panda_hand_tcp", start=2.5, delay=1 / 100.0
+)
+print(f"URDF: mass {with_urdf.mass:.2f} kg, COM {np.round(100 * with_urdf.com, 1)} cm")
+
+# %% [markdown]
+# ## Did I touch something, where?
+#
+# Pushes of 60 N on link 3 and then on link 6, 8 cm off their joint axes. Thresholds are
+# 6× each joint's RMS residual over a quiet second; an event lasts while some joint stays
+# above half its threshold. The most distal joint that saw the push bounds where it was:
+# on that joint's link or beyond.
+
+# %%
+contacts = []
+for link, start in ((3, 4.0), (6, 7.0)):
+    name = f"push_link{link}"
+    parent = nominal.getFrameId(f"panda_link{link}")
+    frame = nominal.frames[parent]
+    placement = frame.placement * pin.SE3(np.eye(3), np.array([0.08, 0.08, 0.0]))
+    nominal.addFrame(pin.Frame(name, frame.parentJoint, parent, placement, pin.FrameType.OP_FRAME))
+    data = nominal.createData()
+    q_start = reference.sample(start)[0]
+    pin.framesForwardKinematics(nominal, data, q_start)
+    joint = data.oMi[frame.parentJoint]
+    direction = np.cross(joint.rotation[:, 2], data.oMf[-1].translation - joint.translation)
+    force = 60.0 * direction / np.linalg.norm(direction)
+    contacts.append(sim.ContactForce(name, (*force, 0, 0, 0), start, start + 0.3))
+true_pushed = pin.Model(nominal)
+for i in range(1, true.njoints):
+    true_pushed.inertias[i] = true.inertias[i]
+true_pushed.armature = true.armature
+scenario = sim.Scenario(
+    name="pushes",
+    robot=nominal,
+    plant_model=true_pushed,
+    friction=friction,
+    contacts=tuple(contacts),
+    reference=reference,
+    kp=tuple(400 * scale),
+    kd=tuple(40 * scale),
+    dt=1e-3,
+    duration=9.0,
+    transient=0.0,
+    velocity_noise=2e-3,
+    seed=4,
+)
+run = sim.simulate(scenario, compensate=False, observers=[])
+pushed = record(
+    run,
+    nominal,
+    velocity_noise=2e-3,
+    encoder_resolution=1e-5,
+    torque_offset=bias,
+    current_noise=0.05,
+    seed=4,
+)
+estimate = ndo_pin.estimate(observer, pushed)
+events = ndo_pin.detect_contacts(estimate, quiet=(0.5, 3.5))
+for event in events:
+    print(f"{event.start:.3f}–{event.end:.3f} s: on the link of {event.joint_name} or beyond")
+thresholds = contact_thresholds(estimate, (0.5, 3.5))
+display(contacts_figure(estimate, events, thresholds))
+assert [e.joint_name for e in events] == ["panda_joint3", "panda_joint6"]
+assert all(0 <= e.start - c.start <= 0.02 for e, c in zip(events, contacts, strict=True))
+
+# %% [markdown]
+# What it could not tell: a force's line through a joint's axis leaves that joint silent,
+# so isolation gives a bound ("this link or beyond"), not the link itself; and the wrench
+# at a frame is only as observable as the Jacobian's rank there (`estimate_wrench` says
+# which directions the joints cannot see).
