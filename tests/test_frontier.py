@@ -31,7 +31,7 @@ def test_designed_gain_is_faster_at_the_paper_noise(rows):
 def test_paper_shape_at_the_designed_rate_costs_noise(rows):
     matched = next(r for k, r in rows.items() if k.endswith("·X") and k != "paper")
     assert matched.decay_rate >= rows["designed"].decay_rate * 0.99
-    assert matched.noise > 2.5 * rows["designed"].noise  # measured 2.61 vs 0.85 N·m
+    assert matched.noise > 2.5 * rows["designed"].noise  # measured 2.61 vs 0.85 N·m (c = 170)
 
 
 def test_momentum_at_the_same_settling_has_the_designed_noise(rows):

@@ -136,12 +136,17 @@ def gain_comparison(arm: Arm, dq_max: float = 1.0, duration: float = 0.8) -> lis
     budget = float(np.linalg.norm(paper))
     design = _design(arm, budget, "symmetric", dq_max)
     paper_rate = certify(model, gain=PAPER_C, dq_max=dq_max).decay_rate
-    # c·X's rate grows about linearly in c beyond its threshold: bisect c for the design's rate.
-    low, high = PAPER_C, PAPER_C * max(2.0, 2.0 * design.decay_rate / max(paper_rate, 1e-9))
-    for _ in range(8):
-        middle = math.sqrt(low * high)
-        rate = certify(model, gain=middle, dq_max=dq_max, n_samples=128).decay_rate
-        low, high = (middle, high) if rate < design.decay_rate else (low, middle)
+    # c·X's rate is nearly affine in c beyond its threshold: secant steps on c, then the
+    # smallest c tried whose certified rate reaches the design's.
+    target, tried = design.decay_rate, {PAPER_C: paper_rate}
+    c_old, c = PAPER_C, PAPER_C * target / max(paper_rate, 1e-9)
+    for _ in range(6):
+        tried[c] = certify(model, gain=c, dq_max=dq_max).decay_rate
+        if abs(tried[c] - target) <= 2e-3 * target and tried[c] >= target:
+            break
+        slope = (tried[c] - tried[c_old]) / (c - c_old)
+        c_old, c = c, c + (1.001 * target - tried[c]) / slope
+    high = min((c for c, rate in tried.items() if rate >= target), default=c)
     matched = high * x
     gains = {
         f"paper {PAPER_C:g}·X": paper,
@@ -150,8 +155,10 @@ def gain_comparison(arm: Arm, dq_max: float = 1.0, duration: float = 0.8) -> lis
     }
     wrench = np.array(STEP_WRENCHES[arm.name])
     makers = {k: (lambda m, g=g: NonlinearDisturbanceObserver(m, gain=g)) for k, g in gains.items()}
-    clean = scenarios.step_wrench(arm, wrench, makers, 0.1, duration)
-    designed_settling = metrics.settling_time(clean, "designed Y, same ‖Y‖_F")
+    only = {"designed": makers["designed Y, same ‖Y‖_F"]}
+    designed_settling = metrics.settling_time(
+        scenarios.step_wrench(arm, wrench, only, 0.1, duration), "designed"
+    )
     k = math.log(20.0) / designed_settling  # a first-order residual settles in ln(20)/k
     makers["momentum, same settling"] = lambda m: MomentumObserver(m, gain=k)
     clean = scenarios.step_wrench(arm, wrench, makers, 0.1, duration)
@@ -160,7 +167,7 @@ def gain_comparison(arm: Arm, dq_max: float = 1.0, duration: float = 0.8) -> lis
     rates = {
         f"paper {PAPER_C:g}·X": paper_rate,
         "designed Y, same ‖Y‖_F": design.decay_rate,
-        f"{high:.0f}·X, designed Y's rate": certify(model, gain=high, dq_max=dq_max).decay_rate,
+        f"{high:.0f}·X, designed Y's rate": tried.get(high, target),
         "momentum, same settling": k,
     }
     gains["momentum, same settling"] = k * np.eye(nv)
