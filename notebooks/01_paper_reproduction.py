@@ -65,8 +65,22 @@ for scenario in scenarios.SCENARIOS.values():
 # %%
 out_dir = Path(tempfile.mkdtemp(prefix="ndo-repro-"))
 result = reproduce(out_dir, progress=False)
-print(format_table(result.cases, result.sweep))
+printed = format_table(result.cases, result.sweep)
+print(printed)
 print(f"\n{len(result.files)} files in {result.elapsed_s:.1f} s")
+
+# %% [markdown]
+# The claims below rest on this table: with the NDO the tracking RMSE falls by more than 10×
+# on every joint of both cases. The README quotes the table; this cell also checks that the
+# README's copy is what the code prints (the runs are seeded: the same on every machine).
+
+# %%
+for name, case in result.cases.items():
+    assert min(case.improvement) > 10.0, (name, case.improvement)
+folders = (Path.cwd(), *Path.cwd().parents)
+readme = next(p / "README.md" for p in folders if (p / "README.md").is_file())
+main_job = readme.read_text().split("## Main job", 1)[1]
+assert printed + "\n" == main_job.split("```text\n", 1)[1].split("```", 1)[0], "README table"
 
 # %% [markdown]
 # ## Case 1: torque ripple (the paper's Figs. 2–5)
@@ -114,6 +128,7 @@ display(Image(str(out_dir / "friction_payload_tracking_error.png")))
 display(Image(str(out_dir / "payload_sweep.png")))
 ratios = [row.improvement for row in result.sweep]
 print("improvement per payload:", ", ".join(f"{r:.0f}x" for r in ratios))
+assert min(ratios) >= 19.0 and all(b > a for a, b in zip(ratios[1:], ratios[2:]))  # 0–5 kg
 
 # %% [markdown]
 # ## Where the observer stops helping: ripple frequency
@@ -126,11 +141,15 @@ print("improvement per payload:", ", ".join(f"{r:.0f}x" for r in ratios))
 
 # %%
 print(f"{'ripple [Hz]':>11} {'c':>5}  improvement per joint")
+worst = {}
 for c in (50.0, 200.0):
     for frequency in (0.25, 0.5, 1.0, 2.0):
         ripple = SinusoidalRipple((3.0, 5.0, 2.0), (frequency,) * 3, (0.0, 1.0, 2.0))
         case = run_case(dataclasses.replace(scenarios.RIPPLE, ripples=(ripple,), gain=c), 5.0)
         print(f"{frequency:11.2f} {c:5.0f}  " + "  ".join(f"{r:5.1f}x" for r in case.improvement))
+        worst[c, frequency] = min(case.improvement)
+# At c = 50 the 5× improvement holds up to 0.5 Hz and is lost by 1 Hz; c = 200 keeps it at 1 Hz.
+assert worst[50.0, 0.5] > 5.0 > worst[50.0, 1.0] and worst[200.0, 1.0] > 5.0, worst
 
 # %% [markdown]
 # ## What agrees with the paper, and what does not

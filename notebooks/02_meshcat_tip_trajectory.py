@@ -78,10 +78,13 @@ scene.jupyter_cell(height=360, title="arm3r at q = (0, 0.6, −1.4) rad")
 case = run_case(sim.FRICTION_PAYLOAD, duration=4.0)
 with_ndo, without = case.with_ndo, case.without
 print(case.scenario.title)
+misses = {}
 for label, run in (("with NDO", with_ndo), ("without NDO", without)):
     miss = np.linalg.norm(run.tip - run.tip_desired, axis=1)
     rms = np.sqrt(np.mean(miss[1000:] ** 2))
     print(f"{label:12} tip error after 1 s: RMS {1e3 * rms:6.1f} mm")
+    misses[label] = rms
+assert misses["without NDO"] > 10 * misses["with NDO"]  # the NDO keeps the tip on its path
 
 # %% [markdown]
 # The scene: the arm with the NDO solid, the arm without it as a see-through ghost, the
