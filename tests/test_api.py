@@ -42,3 +42,96 @@ def test_py_typed_is_shipped():
     from importlib import resources
 
     assert (resources.files("ndo_pin") / "py.typed").is_file()
+
+
+# -- documentation that cannot drift from the code -----------------------------------------
+def _documented(doc: str, section: str) -> list[str] | None:
+    """Names listed in a Google-style section ("Args", "Attributes"), in order."""
+    import inspect as _inspect
+
+    doc = _inspect.cleandoc(doc)
+    match = re.search(rf"^{section}:\n(.*?)(?=^\S|\Z)", doc + "\n", re.S | re.M)
+    if match is None:
+        return None
+    lines = [line for line in match.group(1).splitlines() if line.strip()]
+    indent = min(len(line) - len(line.lstrip()) for line in lines)
+    names = []
+    for line in lines:
+        if len(line) - len(line.lstrip()) == indent:
+            head = re.match(r"\s*\**([\w, *]+?)(?: \(.*?\))?:", line)
+            assert head, f"cannot read the entry {line.strip()!r} of {section}"
+            names += [n.strip().lstrip("*") for n in head.group(1).split(",")]
+    return names
+
+
+def _exported():
+    import inspect
+
+    for name in ndo_pin.__all__:
+        obj = getattr(ndo_pin, name)
+        if inspect.isclass(obj) and issubclass(obj, BaseException | Warning):
+            continue
+        yield name, obj
+
+
+def test_every_exported_name_is_documented():
+    import inspect
+
+    for name, obj in _exported():
+        if inspect.isclass(obj) or inspect.isfunction(obj) or inspect.ismodule(obj):
+            assert (obj.__doc__ or "").strip(), f"ndo_pin.{name} has no docstring"
+
+
+def test_documented_arguments_and_fields_are_the_real_ones():
+    import dataclasses
+    import inspect
+
+    for name, obj in _exported():
+        if inspect.ismodule(obj):
+            continue
+        doc = obj.__doc__ or ""
+        fields = None
+        if dataclasses.is_dataclass(obj):
+            fields = [f.name for f in dataclasses.fields(obj)]
+        elif inspect.isclass(obj) and hasattr(obj, "_fields"):  # NamedTuple
+            fields = list(obj._fields)
+        if fields is not None:  # fields documented as Attributes (or as Args of the constructor)
+            listed = _documented(doc, "Attributes") or _documented(doc, "Args")
+            assert listed == fields, f"ndo_pin.{name}: documents {listed}, fields {fields}"
+            continue
+        signature = inspect.signature(obj)
+        params = [
+            p.name
+            for p in signature.parameters.values()
+            if p.name not in ("self", "cls") and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)
+        ]
+        listed = _documented(doc, "Args")
+        if params:
+            assert listed == params, f"ndo_pin.{name}{signature}: Args lists {listed}"
+
+
+def test_readme_calls_match_the_signatures():
+    """Every ``name(a, b, ...)`` the README shows for an exported callable (or ``update``)
+    uses its parameters: a bare name at position i is parameter i, ``key=...`` a parameter."""
+    import inspect
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    callables = {name: obj for name, obj in _exported() if callable(obj)}
+    callables["update"] = ndo_pin.NonlinearDisturbanceObserver.update
+    checked = set()
+    for name, inside in re.findall(r"`(\w+)\(([^`()]*)\)`", readme):
+        if name not in callables:
+            continue
+        params = [p for p in inspect.signature(callables[name]).parameters if p != "self"]
+        for i, argument in enumerate(a.strip() for a in inside.split(",") if a.strip()):
+            key = argument.split("=")[0].strip()
+            if "=" in argument:
+                assert key in params, f"README shows {name}({inside}), code has {params}"
+            elif key.isidentifier():
+                assert i < len(params) and params[i] == key, (
+                    f"README shows {name}({inside}), code has {params}"
+                )
+        checked.add(name)
+    expected = {"certify", "estimate_wrench", "update", "NonlinearDisturbanceObserver"}
+    assert expected <= checked, checked

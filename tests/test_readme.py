@@ -45,3 +45,54 @@ def test_robot_log_section_prints_what_readme_shows(tmp_path, monkeypatch, capsy
     namespace["arm"] = namespace["ndo_pin"].load_model("panda_arm")
     exec(blocks[-1][1], namespace)  # the Python equivalent runs too
     assert namespace["estimate"].f_hat.shape[1] == 7
+
+
+def _block_after(marker: str) -> str:
+    """The first ```text block after ``marker`` in the README."""
+    text = README.read_text()
+    return text[text.index(marker) :].split("```text\n", 1)[1].split("```", 1)[0]
+
+
+def test_demo_block_is_what_the_demo_prints(capsys):
+    from ndo_pin.cli import main
+
+    assert main(["demo"]) == 0
+    assert capsys.readouterr().out == _block_after("python -m ndo_pin demo")
+
+
+def test_certificate_table_is_what_certify_computes():
+    """The README's stability table, recomputed (about 3 s)."""
+    import ndo_pin
+    from ndo_pin.models.arm3r import eq22_bound
+
+    text = README.read_text()
+    section = text[text.index("## Stability certificate") :]
+    rows = re.findall(r"^\| (\d+) rad/s \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|$", section, re.M)
+    assert len(rows) == 3
+    model = ndo_pin.load_model("arm3r")
+    for box, c_min, found, bound in rows:
+        d = float(box)
+        cert = ndo_pin.certify(model, gain=50.0, dq_max=[d, d, d])
+        assert (f"{cert.c_min:.2f}", f"{cert.c_found:.2f}") == (c_min, found), box
+        assert f"{eq22_bound((d, d, d)):.2f}" == bound, box
+    per_rad = float(rows[0][1])  # c_min is linear in the velocity bound
+    claim = re.search(r"c = 50 is certified up to about (\d+) rad/s", section)
+    assert claim and int(claim.group(1)) == round(50.0 / per_rad)
+
+
+def test_benchmark_table_is_bench_output_and_its_ratios_add_up():
+    """The timings come from one ``python -m ndo_pin bench`` run: same columns as the
+    command prints, and each ratio is the quotient of the row's own timings."""
+    from ndo_pin.bench import BenchRow, format_table
+
+    text = README.read_text()
+    section = text[text.index("## Benchmark") :]
+    header = format_table([]).splitlines()
+    assert "\n".join(header) in section
+    number, ratio = r"([\d.]+)", r"[\d.]+×"
+    cells = [r"(\w+)", r"(\d+)", number, number, ratio, number, number, ratio]
+    rows = re.findall(r"^\| " + r" \| ".join(cells) + r" \|$", section, re.M)
+    assert len(rows) >= 3
+    table = [BenchRow(name, int(nv), *(float(v) for v in values)) for name, nv, *values in rows]
+    assert "\n".join(format_table(table).splitlines()[2:]) in section  # ratios recomputed
+    assert re.search(r"from one run of `python -m ndo_pin bench`", section)
