@@ -204,13 +204,13 @@ def frontier_figure(
             line = sorted((p.noise, p.decay_rate) for p in points if p.shape == shape)
             color, style = styles[shape]
             ax.plot(*zip(*line, strict=True), style, color=color, label=names[shape])
-        for row in compared.get(arm, []):
+        for i, row in enumerate(compared.get(arm, [])):
             ax.plot(row.feedthrough, row.decay_rate, "k*", markersize=9)
             ax.annotate(
                 f"{row.label}\n{row.decay_rate:.1f} 1/s, σ(f̂) {row.noise:.2f} N·m",
                 (row.feedthrough, row.decay_rate),
                 textcoords="offset points",
-                xytext=(6, -4),
+                xytext=(6, (-4, -14, -4, 6)[i % 4]),
                 fontsize=7,
             )
         ax.set_xscale("log")
