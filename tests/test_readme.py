@@ -28,7 +28,7 @@ def test_robot_log_section_prints_what_readme_shows(tmp_path, monkeypatch, capsy
     from ndo_pin.cli import main
 
     text = README.read_text()
-    section = text[text.index("## Your robot's log") : text.index("## The observer family")]
+    section = text[text.index("## Your robot's log") : text.index("### Identification, payload")]
     blocks = re.findall(r"```(\w+)\n(.*?)```", section, re.S)
     commands = [code for kind, code in blocks if kind == "bash"]
     outputs = [code for kind, code in blocks if kind == "text"]

@@ -82,7 +82,8 @@ def run(args: argparse.Namespace) -> int:
     found.save(out)
     report = found.report
     print(f"identified {args.robot} from {len(logs)} log(s), {report.samples} samples")
-    print(f"  {'RMS torque error [N·m]':<22}" + "".join(f"{n[-8:]:>8}" for n in report.joint_names))
+    short = [name.rsplit("_", 1)[-1][-7:] for name in report.joint_names]
+    print(f"  {'RMS torque error [N·m]':<22}" + "".join(f"{n:>8}" for n in short))
     print(_row("fit, URDF", report.rms_fit_nominal))
     print(_row("fit, identified", report.rms_fit))
     if report.rms_validate is not None:

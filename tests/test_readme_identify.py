@@ -1,0 +1,33 @@
+"""The README's "Identification, payload and contacts" commands print what it shows."""
+
+from __future__ import annotations
+
+import re
+import shlex
+from pathlib import Path
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def section_blocks() -> list[tuple[str, str]]:
+    text = README.read_text()
+    start = text.index("### Identification, payload and contacts")
+    section = text[start : text.index("## The observer family", start)]
+    return re.findall(r"```(\w+)\n(.*?)```", section, re.S)
+
+
+def test_identification_section_prints_what_readme_shows(tmp_path, monkeypatch, capsys):
+    from ndo_pin.cli import main
+
+    blocks = section_blocks()
+    commands = [code for kind, code in blocks if kind == "bash"]
+    outputs = [code for kind, code in blocks if kind == "text"]
+    monkeypatch.chdir(tmp_path)
+    exec(blocks[0][1], {})  # records free.csv, held.csv, loaded.csv, pushed.csv
+    capsys.readouterr()
+    assert len(commands) == len(outputs) == 3
+    for command, expected in zip(commands, outputs, strict=True):
+        argv = shlex.split(command)
+        assert argv[:3] == ["python", "-m", "ndo_pin"]
+        assert main(argv[3:]) == 0
+        assert capsys.readouterr().out == expected
