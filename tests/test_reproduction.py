@@ -17,6 +17,7 @@ from ndo_pin.errors import InvalidInputError
 from ndo_pin.reproduction import (
     FIGURE_FORMATS,
     FigureFormat,
+    compared_observers,
     comparison_writer,
     reproduce,
     standard_writers,
@@ -91,19 +92,51 @@ def test_figure_format_saves_that_file_type(tmp_path, fmt):
     assert path == tmp_path / f"x.{fmt}" and path.read_bytes().startswith(SIGNATURES[fmt])
 
 
-def test_the_comparison_figure_runs_its_paper_cases_as_long_as_reproduce(tmp_path, monkeypatch):
+QUICK = {"step_duration": 0.5, "cost_number": 20, "cost_repeat": 1, "sweep": False}
+
+
+def test_the_comparison_figure_reuses_reproduces_runs(tmp_path, monkeypatch):
+    """With the compared observers in reproduce's runs without NDO, the comparison's paper
+    cases are not run again, and their numbers are those of its own runs of that length."""
+    from ndo_pin.comparison import scenarios
+
+    cases = reproduce(
+        None, duration=1.6, payloads=(0.0,), progress=False, observers=compared_observers()
+    ).cases
+    own = ndo_pin.comparison.study.run_comparison(paper_duration=1.6, **QUICK)
     seen = {}
     real = ndo_pin.comparison.study.run_comparison
 
     def recorded(**kwargs):
         seen.update(kwargs)
-        return real(**dict(kwargs, step_duration=0.5, cost_number=20, cost_repeat=1, sweep=False))
+        return real(**dict(kwargs, **QUICK))
+
+    def not_again(*_args, **_kwargs):
+        raise AssertionError("a paper case ran again")
+
+    monkeypatch.setattr(ndo_pin.comparison.study, "run_comparison", recorded)
+    monkeypatch.setattr(scenarios, "paper_case", not_again)
+    (path,) = comparison_writer(FigureFormat("svg", 50))(cases, [], tmp_path)
+    assert path == tmp_path / "observer_comparison.svg"
+    assert set(seen["paper_runs"]) == {"ripple", "friction_payload"}
+    reused = recorded(paper_runs=seen["paper_runs"])
+    for case, rows in own.paper_rms.items():
+        for label, rms in rows.items():
+            np.testing.assert_allclose(reused.paper_rms[case][label], rms, rtol=1e-12, atol=0)
+
+
+def test_without_the_observers_the_comparison_runs_as_long_as_reproduce(tmp_path, monkeypatch):
+    seen = {}
+    real = ndo_pin.comparison.study.run_comparison
+
+    def recorded(**kwargs):
+        seen.update(kwargs)
+        return real(**dict(kwargs, **QUICK))
 
     monkeypatch.setattr(ndo_pin.comparison.study, "run_comparison", recorded)
     cases = reproduce(None, duration=1.6, payloads=(0.0,), progress=False).cases
-    (path,) = comparison_writer(FigureFormat("svg", 50))(cases, [], tmp_path)
-    assert seen["paper_duration"] == pytest.approx(1.6)
-    assert path == tmp_path / "observer_comparison.svg"
+    comparison_writer()(cases, [], tmp_path)
+    assert seen["paper_duration"] == pytest.approx(1.6) and seen["paper_runs"] == {}
 
 
 def test_standard_writers():

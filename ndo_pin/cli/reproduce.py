@@ -52,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
     from ndo_pin.reproduction import (
         FigureFormat,
         check_duration,
+        compared_observers,
         format_table,
         reproduce,
         standard_writers,
@@ -65,6 +66,8 @@ def run(args: argparse.Namespace) -> int:
     out = output_dir(args.out, "--out")
     extras = [] if args.no_figures else standard_writers(not args.no_viewer, style)
     options = {"figures": not args.no_figures, "extras": extras, "style": style}
+    if extras:  # the comparison figure reads the other observers from the runs without NDO
+        options["observers"] = compared_observers()
     if args.jobs > 1:
         with ProcessPoolExecutor(max_workers=args.jobs) as pool:
             result = reproduce(out, duration, executor=pool, **options)

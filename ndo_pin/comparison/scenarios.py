@@ -28,7 +28,7 @@ from ndo_pin.sim.results import SimulationResult
 from ndo_pin.sim.scenarios import SCENARIOS, Scenario
 from ndo_pin.sim.simulate import simulate
 
-__all__ = ["HOLD_POSES", "EstimationRun", "paper_case", "step_wrench"]
+__all__ = ["HOLD_POSES", "EstimationRun", "estimation_run", "paper_case", "step_wrench"]
 
 # Poses held in the step-wrench scenario: away from singularities, arm raised.
 HOLD_POSES = {
@@ -66,9 +66,17 @@ class EstimationRun:
         return self.estimates[label] - self.f_dis
 
 
-def _estimation_run(
-    name: str, result: SimulationResult, event: float, velocity_noise: float
+def estimation_run(
+    name: str, result: SimulationResult, event: float = 0.0, velocity_noise: float = 0.0
 ) -> EstimationRun:
+    """A simulated run's samples and every observer's estimates as an ``EstimationRun``.
+
+    Args:
+        name: the run's label.
+        result: an uncompensated run (``simulate(..., compensate=False, observers=...)``).
+        event: time of a step in the scenario [s], else 0.
+        velocity_noise: σ of the noise the run added to q̇ [rad/s].
+    """
     return EstimationRun(
         name,
         result.dt,
@@ -105,7 +113,7 @@ def paper_case(
         raise InvalidInputError(f"expected velocity_noise >= 0, got {velocity_noise!r}")
     scenario = dataclasses.replace(SCENARIOS[case], velocity_noise=velocity_noise, seed=seed)
     result = simulate(scenario, False, duration=duration, model=model, observers=observers)
-    return _estimation_run(scenario.title, result, 0.0, velocity_noise)
+    return estimation_run(scenario.title, result, 0.0, velocity_noise)
 
 
 def step_wrench(
@@ -158,4 +166,4 @@ def step_wrench(
         tip_frame=arm.frame,
     )
     result = simulate(scenario, False, observers=observers)
-    return _estimation_run(name, result, t_step, velocity_noise)
+    return estimation_run(name, result, t_step, velocity_noise)

@@ -140,6 +140,7 @@ def run_comparison(
     cost_number: int = 1000,
     cost_repeat: int = 7,
     sweep: bool = True,
+    paper_runs: Mapping[str, scenarios.EstimationRun] | None = None,
 ) -> ComparisonResult:
     """Run every scenario (about 10 s of computing at the defaults on one core).
 
@@ -151,9 +152,14 @@ def run_comparison(
         cost_number: updates per timed batch.
         cost_repeat: timed batches per observer; the best counts.
         sweep: also run the gain sweeps.
+        paper_runs: case -> a run of that paper case that already carries every observer of
+            ``observers_for("arm3r", decoupled=True, matched=True)`` (uncompensated, e.g.
+            ``reproduce``'s run without NDO); those cases are not run again and
+            ``paper_duration`` does not apply to them.
 
     Raises:
-        InvalidInputError: a duration too short for its measures.
+        InvalidInputError: a duration too short for its measures, or a given paper run
+            that lacks an observer.
     """
     if not (paper_duration > 1.0 and step_duration > 0.4):
         raise InvalidInputError(
@@ -164,7 +170,15 @@ def run_comparison(
     paper_rms, paper_f = {}, {}
     for case in ("ripple", "friction_payload"):
         chosen = observers_for(three.name, decoupled=True, matched=True)
-        run = scenarios.paper_case(case, three.model, chosen, paper_duration)
+        if paper_runs is not None and case in paper_runs:
+            run = paper_runs[case]
+            missing = [label for label in chosen if label not in run.estimates]
+            if missing:
+                raise InvalidInputError(
+                    f"expected the {case} run to carry every compared observer, missing {missing}"
+                )
+        else:
+            run = scenarios.paper_case(case, three.model, chosen, paper_duration)
         paper_rms[case] = {label: metrics.rms_error(run, label, 1.0) for label in chosen}
         paper_f[case] = np.sqrt(np.mean(run.f_dis[run.time >= 1.0] ** 2, axis=0))
     settling, noise, cost, aba, sweeps, runs = {}, {}, {}, {}, {}, {}

@@ -16,6 +16,7 @@ from ndo_pin.reproduction.writers import (
     FIGURE_FORMATS,
     FigureFormat,
     OutputWriter,
+    compared_observers,
     comparison_writer,
     standard_writers,
 )
@@ -27,6 +28,7 @@ __all__ = [
     "OutputWriter",
     "ReproductionResult",
     "check_duration",
+    "compared_observers",
     "comparison_writer",
     "format_table",
     "metrics_document",

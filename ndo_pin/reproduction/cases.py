@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ndo_pin.sim.metrics import RunMetrics, run_metrics
 from ndo_pin.sim.results import SimulationResult
 from ndo_pin.sim.scenarios import Scenario
-from ndo_pin.sim.simulate import simulate
+from ndo_pin.sim.simulate import ObserverSpec, simulate
 
 __all__ = ["CaseResult", "run_case"]
 
@@ -48,14 +49,22 @@ class CaseResult:
         return float(self.with_ndo.time[-1])
 
 
-def run_case(scenario: Scenario, duration: float | None = None) -> CaseResult:
+def run_case(
+    scenario: Scenario,
+    duration: float | None = None,
+    observers: Mapping[str, ObserverSpec] | None = None,
+) -> CaseResult:
     """Simulate ``scenario`` without and with NDO compensation and compute the metrics.
 
     Args:
         scenario: the case.
         duration: simulated time [s]; ``None`` for the scenario's own.
+        observers: label -> observer spec to run, estimation only, in the run without
+            compensation (all read its samples; its ``estimates`` keep them), the first
+            being the scenario's NDO; ``None`` runs that NDO alone. The control does not
+            depend on them, so neither do the metrics.
     """
-    without = simulate(scenario, compensate=False, duration=duration)
+    without = simulate(scenario, compensate=False, duration=duration, observers=observers)
     with_ndo = simulate(scenario, compensate=True, duration=duration)
     return CaseResult(
         scenario=scenario,

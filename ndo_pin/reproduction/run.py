@@ -18,7 +18,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +31,7 @@ from ndo_pin.reproduction.cases import CaseResult, run_case
 from ndo_pin.reproduction.report import metrics_document
 from ndo_pin.reproduction.writers import PNG, FigureFormat, OutputWriter, write_paper_figures
 from ndo_pin.sim.scenarios import SCENARIOS
+from ndo_pin.sim.simulate import ObserverSpec
 from ndo_pin.sim.sweep import DEFAULT_PAYLOADS, SweepRow, payload_sweep
 
 __all__ = ["MIN_WINDOW", "ReproductionResult", "check_duration", "reproduce"]
@@ -99,6 +100,7 @@ def reproduce(
     progress: bool = True,
     extras: Sequence[OutputWriter] = (),
     style: FigureFormat = PNG,
+    observers: Mapping[str, ObserverSpec] | None = None,
 ) -> ReproductionResult:
     """Run both cases and the payload sweep; write metrics.json and the figures.
 
@@ -113,6 +115,9 @@ def reproduce(
         extras: further writers called as ``writer(cases, sweep, out_dir)`` after the
             figures (skipped when ``out_dir`` is ``None``).
         style: figure format and dpi.
+        observers: label -> observer spec run, estimation only, in each case's run without
+            NDO (``run_case``); ``writers.compared_observers()`` lets the comparison figure
+            reuse those runs.
 
     Returns:
         The runs, the sweep and the list of files.
@@ -127,7 +132,7 @@ def reproduce(
     out = None if out_dir is None else output_folder(out_dir)
     cases = {}
     for scenario in tqdm(list(SCENARIOS.values()), desc="cases", unit="case", disable=not progress):
-        cases[scenario.name] = run_case(scenario, duration)
+        cases[scenario.name] = run_case(scenario, duration, observers)
     sweep = payload_sweep(masses, executor=executor, duration=duration, progress=progress)
     files: list[Path] = []
     if out is not None:

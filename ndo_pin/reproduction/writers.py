@@ -20,6 +20,7 @@ __all__ = [
     "PNG",
     "FigureFormat",
     "OutputWriter",
+    "compared_observers",
     "comparison_writer",
     "frontier_writer",
     "standard_writers",
@@ -95,8 +96,10 @@ def comparison_writer(
 ) -> OutputWriter:
     """A writer of ``observer_comparison.<format>``.
 
-    The comparison's paper cases run as long as the cases handed to the writer (so
-    ``reproduce --duration`` holds for them too); its step-wrench scenarios are its own.
+    The comparison's paper-case measures come from the runs handed to the writer when those
+    carry every compared observer (``reproduce(observers=COMPARED)``, as the command line
+    does): nothing is run twice and ``--duration`` holds. Otherwise its paper cases run as
+    long as the given cases. Its step-wrench scenarios are its own.
 
     Args:
         style: format and resolution.
@@ -106,12 +109,22 @@ def comparison_writer(
 
     def write(cases: Mapping[str, CaseResult], sweep: list[SweepRow], out_dir: Path) -> list[Path]:
         from ndo_pin.comparison.figure import comparison_figure
+        from ndo_pin.comparison.scenarios import estimation_run
         from ndo_pin.comparison.study import run_comparison
 
         del sweep
         chosen = dict(COMPARISON_SETTINGS if settings is None else settings)
         if cases:
             chosen.setdefault("paper_duration", min(case.duration for case in cases.values()))
+            labels = set(compared_observers())
+            chosen.setdefault(
+                "paper_runs",
+                {
+                    name: estimation_run(case.scenario.title, case.without)
+                    for name, case in cases.items()
+                    if labels <= set(case.without.estimates)
+                },
+            )
         figure = comparison_figure(run_comparison(**chosen))
         return [style.save(figure, out_dir, "observer_comparison")]
 
@@ -137,6 +150,15 @@ def frontier_writer(style: FigureFormat = PNG) -> OutputWriter:
         return [style.save(frontier_figure(frontiers, compared), out_dir, "gain_frontier")]
 
     return write
+
+
+def compared_observers() -> dict[str, Any]:
+    """Label -> factory of the observers the comparison figure measures on the paper cases
+    (``ndo_pin.comparison.study.observers_for("arm3r", decoupled=True, matched=True)``); the
+    paper's NDO at c = 50 first, so it is the run's own NDO."""
+    from ndo_pin.comparison.study import observers_for
+
+    return observers_for("arm3r", decoupled=True, matched=True)
 
 
 def standard_writers(viewer: bool = True, style: FigureFormat = PNG) -> list[OutputWriter]:
