@@ -7,7 +7,8 @@ implicit steps, the momentum observer with a diagonal K, the DOB), the rigid-bod
 whole chunk are computed at once and only the small filter runs sample by sample, compiled;
 elsewhere (the NDO's explicit step, other observers) it is the loop itself. Both give the
 loop's numbers (tested to 1e-12 N·m) and leave the observer in the loop's final state, so a
-log read in pieces (``estimate_chunks``) gives the same estimate as the whole log.
+log read in pieces (``estimate_chunks``) gives the same estimate as the whole log. Why
+the two agree, and the timing convention: docs/logs.md.
 """
 
 from __future__ import annotations

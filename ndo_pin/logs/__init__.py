@@ -8,7 +8,7 @@
 
 Readers and writers are ``JointLog`` methods (``read_csv``, ``read_parquet``, ``read_bag``,
 ``write_*``), implemented in ``csv_io``, ``parquet_io`` and ``bag_io``; ``read_log(path)``
-picks one by the path.
+picks one by the path. Conventions (timing, cleaning, velocity filter): docs/logs.md.
 """
 
 from ndo_pin.logs.cleaning import CleaningReport, LogCleaningWarning
