@@ -107,3 +107,17 @@ def test_torque_from_current_and_rows():
     part = log.rows(5, 9)
     np.testing.assert_array_equal(part.t, t[5:9])
     assert part.dq.shape == (4, 3)
+
+
+def test_continuous_joints_round_trip_between_angles_and_configuration():
+    model = pin.Model()
+    joint = model.addJoint(0, pin.JointModelRUBZ(), pin.SE3.Identity(), "spin")
+    model.appendBodyToJoint(joint, pin.Inertia.FromSphere(1.0, 0.1), pin.SE3.Identity())
+    model.addJoint(joint, pin.JointModelRY(), pin.SE3.Identity(), "tilt")
+    angles = np.array([[0.3, -0.2], [3.0, 0.1]])
+    q = ndo_pin.logs.configuration(model, angles)
+    np.testing.assert_allclose(
+        q[:, :2], np.column_stack([np.cos(angles[:, 0]), np.sin(angles[:, 0])])
+    )
+    np.testing.assert_allclose(ndo_pin.logs.positions(model, q), angles, atol=1e-15)
+    assert ndo_pin.logs.model_joint_names("arm3r") == ("joint1", "joint2", "joint3")

@@ -6,17 +6,20 @@ import numpy as np
 import pinocchio as pin
 
 from ndo_pin.errors import LogError
+from ndo_pin.models.source import as_model
 
 __all__ = ["column_order", "configuration", "model_joint_names", "positions"]
 
 
-def model_joint_names(model: pin.Model) -> tuple[str, ...]:
-    """The names of the model's joints that move, in velocity order (one per DOF).
+def model_joint_names(model: pin.Model | str) -> tuple[str, ...]:
+    """The names of the model's joints that move, in velocity order (one per DOF); the
+    model may be anything ``ndo_pin.load_model`` accepts.
 
     Raises:
         LogError: a joint with more than one DOF (free-flyer, spherical): a log holds one
             position per joint, so such a model cannot be matched to it.
     """
+    model = as_model(model)
     names = []
     for index in range(1, model.njoints):
         joint = model.joints[index]
@@ -52,13 +55,13 @@ def column_order(
     return np.array([position[name] for name in wanted], dtype=int)
 
 
-def configuration(model: pin.Model, positions: np.ndarray) -> np.ndarray:
+def configuration(model: pin.Model | str, positions: np.ndarray) -> np.ndarray:
     """Pinocchio configurations (N, nq) from one position per joint (N, nv) [rad or m].
 
     Revolute and prismatic joints take the position as it is; an unbounded (continuous)
     revolute joint, whose configuration is (cos θ, sin θ), takes it from the angle θ.
     """
-    positions = np.asarray(positions, dtype=float)
+    model, positions = as_model(model), np.asarray(positions, dtype=float)
     if model.nq == model.nv:
         return positions
     q = np.empty((len(positions), model.nq))
@@ -73,10 +76,10 @@ def configuration(model: pin.Model, positions: np.ndarray) -> np.ndarray:
     return q
 
 
-def positions(model: pin.Model, q: np.ndarray) -> np.ndarray:
+def positions(model: pin.Model | str, q: np.ndarray) -> np.ndarray:
     """One position per joint (N, nv) from Pinocchio configurations (N, nq): the inverse of
     :func:`configuration` (a continuous joint's angle is atan2(sin, cos))."""
-    q = np.asarray(q, dtype=float)
+    model, q = as_model(model), np.asarray(q, dtype=float)
     if model.nq == model.nv:
         return q
     out = np.empty((len(q), model.nv))
