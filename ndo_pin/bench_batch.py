@@ -4,8 +4,9 @@ The log: N samples at 1 kHz of the Panda with its fingers locked (nv = 7), each 
 sinusoid inside its limits with its exact velocity, and smooth torques; the numbers do not
 depend on the physics, only on N and nv. "loop" is what a user writes without
 ``estimate``: reset at the first sample, then ``update(q[k], dq[k], tau[k−1], dt[k])`` for
-every k. Both run once, one after the other, after a warm-up (numba's compiled filters are
-loaded from their cache, or compiled, by a short run first); they must agree to 1e-12.
+every k. After a warm-up (numba's compiled filters are loaded from their cache, or compiled,
+by a short run first) the two run alternately ``repeat`` times and the best time of each is
+kept, so a burst of load on the machine does not decide the ratio; they must agree to 1e-12.
 """
 
 from __future__ import annotations
@@ -72,7 +73,10 @@ def _loop(observer, log: JointLog) -> np.ndarray:
 
 
 def bench_batch(
-    samples: int = 10**6, robot: str = "panda_arm", observers=("ndo", "momentum")
+    samples: int = 10**6,
+    robot: str = "panda_arm",
+    observers=("ndo", "momentum"),
+    repeat: int = 2,
 ) -> list[BatchBench]:
     """Time ``estimate`` and the update loop on one synthetic log (module docstring)."""
     model = load_model(robot)
@@ -80,19 +84,22 @@ def bench_batch(
     rows = []
     for name in observers:
         estimate(OBSERVERS[name](model), log.rows(0, 2000))  # warm-up: numba cache
-        start = time.perf_counter()
-        reference = _loop(OBSERVERS[name](model), log)
-        middle = time.perf_counter()
-        batch = estimate(OBSERVERS[name](model), log).f_hat
-        end = time.perf_counter()
+        loop_s = batch_s = np.inf
+        for _ in range(max(1, int(repeat))):
+            start = time.perf_counter()
+            reference = _loop(OBSERVERS[name](model), log)
+            middle = time.perf_counter()
+            batch = estimate(OBSERVERS[name](model), log).f_hat
+            end = time.perf_counter()
+            loop_s, batch_s = min(loop_s, middle - start), min(batch_s, end - middle)
         difference = float(np.abs(batch - reference).max())
-        rows.append(BatchBench(name, samples, model.nv, middle - start, end - middle, difference))
+        rows.append(BatchBench(name, samples, model.nv, loop_s, batch_s, difference))
     return rows
 
 
 def format_batch(rows: list[BatchBench], robot: str = "panda_arm") -> str:
     """A few lines for the bench output."""
-    lines = [f"batch estimate vs update loop, {rows[0].samples:,} samples, {robot}:"]
+    lines = [f"batch estimate vs update loop, {rows[0].samples:,} samples, {robot} (best of each):"]
     for r in rows:
         lines.append(
             f"  {r.observer:<9} loop {r.loop_s:7.2f} s | estimate {r.batch_s:6.2f} s |"

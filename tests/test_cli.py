@@ -75,7 +75,7 @@ def test_bench_command_prints_one_row_per_model(capsys):
     )
     assert (code, err) == (0, "")
     assert out.count("| arm3r | 3 |") == 1
-    assert "batch estimate vs update loop, 2,000 samples, panda_arm:" in out
+    assert "batch estimate vs update loop, 2,000 samples, panda_arm (best of each):" in out
 
 
 def test_demo_command_prints_the_instants_within_its_duration(capsys):
