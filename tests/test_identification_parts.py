@@ -136,3 +136,24 @@ def test_normal_equations_rms_matches_the_direct_residual():
     R, z = equations.factor()
     np.testing.assert_allclose(R.T @ R, W.T @ W, rtol=1e-10, atol=1e-10)
     np.testing.assert_allclose(R.T @ z, W.T @ y, rtol=1e-10, atol=1e-10)
+
+
+def test_rows_without_logged_velocities_follow_the_positions():
+    from ndo_pin.identification.parallel import filtered_rows
+
+    model = panda()
+    t = np.arange(3000) * 1e-3
+    w = 2 * np.pi * np.arange(1, 8) * 0.15
+    q = 0.3 * np.sin(w * t[:, None]) + np.array([0, -0.3, 0, -1.9, 0, 1.7, 0.8])
+    dq = 0.3 * w * np.cos(w * t[:, None])
+    tau = np.zeros_like(q)
+    terms = Terms(friction=("viscous",))
+    data = model.createData()
+    rows = [
+        filtered_rows(model, data, terms, t, q, v, tau, edge=e) for v, e in ((dq, 0.4), (None, 0.2))
+    ]
+    logged, derived = (np.vstack([W for W, _ in chunks]) for chunks in rows)
+    # central differences of filtered 0.15-1 Hz sines: O((ω dt)²) from the logged velocity;
+    # without it twice the edge is dropped (the positions' filter has its own start-up)
+    assert derived.shape == logged.shape
+    np.testing.assert_allclose(derived, logged, atol=1e-3 * np.abs(logged).max())

@@ -166,3 +166,14 @@ def test_detect_contacts_on_a_synthetic_residual():
     np.testing.assert_allclose(event.peak, [2.0, -3.0, 0.0])
     with pytest.raises(ndo_pin.InvalidInputError, match="exactly one of threshold"):
         detect_contacts(SimpleNamespace(t=t, f_hat=f_hat))
+
+
+def test_contact_thresholds_need_a_real_quiet_segment():
+    t = np.arange(100) * 1e-3
+    estimate = SimpleNamespace(t=t, f_hat=np.zeros((100, 2)))
+    with pytest.raises(ndo_pin.InvalidInputError, match="at least 10 samples in the quiet"):
+        detect_contacts(estimate, quiet=(5.0, 6.0))
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"thresholds > 0 \[N·m\], got \[-1.0"):
+        detect_contacts(estimate, threshold=[-1.0, 1.0])
+    with pytest.raises(ndo_pin.InvalidInputError, match="model, log and frame together"):
+        detect_contacts(estimate, threshold=1.0, frame="tip")

@@ -148,6 +148,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {note}")
     label = "momentum observer, K" if args.observer == "momentum" else "NDO, c"
     told = "with the given friction" if friction is not None else "no friction model"
+    if args.identified is not None:
+        told = "identified model" + (
+            " and friction" if args.friction is None else ", given friction"
+        )
     print(f"{label} = {gain:g}, {told}: RMS f_hat per joint [N·m]")
     rms = np.sqrt(np.mean(estimate.f_hat**2, axis=0))
     width = max(len(name) for name in log.joint_names)

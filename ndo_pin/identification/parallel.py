@@ -66,7 +66,7 @@ def filtered_rows(
         dq: velocities [rad/s], (N, nv); None to differentiate the low-passed positions.
         tau: motor torques held over [t_k, t_k+1] [N·m], (N, nv).
         cutoff: the low-pass cut-off [Hz].
-        edge: seconds dropped at each end (filter start-up) [s].
+        edge: seconds dropped at each end (filter start-up) [s]; twice that without dq.
         stride: keep every stride-th filtered sample; None for ≥ 10 per cut-off period.
 
     Raises:
@@ -75,8 +75,9 @@ def filtered_rows(
     t = np.asarray(t, dtype=float)
     rate = log_rate(t, cutoff)
     sos = signal.butter(ORDER, cutoff, fs=rate, output="sos")
-    if dq is None:
+    if dq is None:  # filtered twice (positions, then rows): twice the start-up to drop
         dq = np.gradient(signal.sosfiltfilt(sos, positions, axis=0), t, axis=0)
+        edge = 2.0 * edge
     ddq = np.gradient(dq, t, axis=0)
     held = np.array(tau, dtype=float)
     held[1:] = 0.5 * (held[1:] + held[:-1])
