@@ -12,6 +12,7 @@ __all__ = [
     "InvalidInputError",
     "LogError",
     "LogNotFoundError",
+    "MissingDependencyError",
     "ModelError",
     "ModelNotFoundError",
     "NdoError",
@@ -55,6 +56,10 @@ class LogError(NdoError, ValueError):
 
 class LogNotFoundError(NdoError, FileNotFoundError):
     """A log file that does not exist."""
+
+
+class MissingDependencyError(NdoError, ImportError):
+    """An optional dependency (an extra such as ``ndo_pin[dask]``) that is not installed."""
 
 
 class UnknownRobotError(NdoError, KeyError):

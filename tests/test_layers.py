@@ -25,7 +25,7 @@ RANKS = {
     "ndo_pin.__main__": 70,
     "ndo_pin.cli": 60,
     # studies and the reproduction of the paper: combine the floor below
-    "ndo_pin.study": 50,
+    "ndo_pin.study": 45,  # below reproduction: reproduce's payload sweep runs on its schedulers
     "ndo_pin.reproduction": 50,
     "ndo_pin.demo": 50,
     # built on the simulation

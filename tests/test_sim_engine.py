@@ -185,3 +185,22 @@ def test_unchecked_update_is_update_without_the_checks():
     with pytest.raises(InvalidInputError, match="finite values in tau"):
         lean.update_unchecked(q, dq, np.array([np.nan, 0.0, 0.0]), 1e-3)
     np.testing.assert_array_equal(lean.estimate, before)
+
+
+def test_mujoco_plant_agrees_loosely_with_the_rk4_plant():
+    pytest.importorskip("mujoco")
+    from ndo_pin.sim.metrics import run_metrics
+
+    runs = {}
+    for plant in ("pinocchio", "mujoco"):
+        scenario = dataclasses.replace(FRICTION_PAYLOAD, plant=plant, duration=2.0)
+        runs[plant] = simulate(scenario, compensate=True)
+    a, b = (run_metrics(runs[p], 1.0) for p in ("pinocchio", "mujoco"))
+    # Implicit Euler with ideal Coulomb friction against RK4 with tanh friction: measured
+    # 0.2–9 % apart in tracking (joint 1's 0.4 mrad error the most), 0.2–1 % in the
+    # disturbance, 0.6 mrad in q.
+    np.testing.assert_allclose(b.tracking_rmse_rad, a.tracking_rmse_rad, rtol=0.15)
+    np.testing.assert_allclose(b.disturbance_rms, a.disturbance_rms, rtol=0.05)
+    np.testing.assert_allclose(runs["mujoco"].q, runs["pinocchio"].q, atol=5e-3)
+    with pytest.raises(InvalidInputError, match="expected robot 'arm3r' for plant='mujoco'"):
+        simulate(Scenario(robot="ur5", plant="mujoco", duration=0.1))

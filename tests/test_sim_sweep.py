@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from ndo_pin.errors import InvalidInputError
-from ndo_pin.sim.sweep import DEFAULT_PAYLOADS, payload_sweep
+from ndo_pin.sim.sweep import DEFAULT_PAYLOADS, sweep_row
+from ndo_pin.study.sweep import payload_sweep
 
 
 def test_ndo_improves_tracking_at_every_payload():
@@ -29,10 +30,14 @@ def test_process_pool_gives_the_serial_result():
     payloads, duration = (0.5, 4.0), 1.5
     serial = payload_sweep(payloads, duration=duration)
     with ProcessPoolExecutor(max_workers=2) as pool:
-        pooled = payload_sweep(payloads, executor=pool, duration=duration)
+        pooled = payload_sweep(payloads, scheduler=pool, duration=duration)
+    processes = payload_sweep(payloads, scheduler="processes", duration=duration)
+    assert [row.to_dict() for row in processes] == [row.to_dict() for row in serial]
     assert [row.to_dict() for row in pooled] == [row.to_dict() for row in serial]
 
 
 def test_sweep_rejects_negative_payloads():
     with pytest.raises(InvalidInputError, match="payload masses >= 0"):
         payload_sweep([1.0, -2.0])
+    with pytest.raises(InvalidInputError, match="payload mass >= 0"):
+        sweep_row(-1.0)

@@ -24,7 +24,8 @@ __all__ = ["COMMANDS", "OneLineParser", "build_parser", "main"]
 
 PROG = "python -m ndo_pin"
 DESCRIPTION = (
-    "Disturbance observers for robot manipulators: reproduce the paper, demo, bench, estimate."
+    "Disturbance observers for robot manipulators: reproduce the paper, demo, bench, estimate,"
+    " study."
 )
 
 COMMANDS: dict[str, str] = {  # command -> module; keep sorted
@@ -33,6 +34,7 @@ COMMANDS: dict[str, str] = {  # command -> module; keep sorted
     "estimate": "ndo_pin.cli.estimate",
     "identify": "ndo_pin.cli.identify",
     "reproduce": "ndo_pin.cli.reproduce",
+    "study": "ndo_pin.cli.study",
 }
 
 

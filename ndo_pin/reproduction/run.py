@@ -32,7 +32,8 @@ from ndo_pin.reproduction.report import metrics_document
 from ndo_pin.reproduction.writers import PNG, FigureFormat, OutputWriter, write_paper_figures
 from ndo_pin.sim.scenarios import SCENARIOS
 from ndo_pin.sim.simulate import ObserverSpec
-from ndo_pin.sim.sweep import DEFAULT_PAYLOADS, SweepRow, payload_sweep
+from ndo_pin.sim.sweep import DEFAULT_PAYLOADS, SweepRow
+from ndo_pin.study.sweep import payload_sweep
 
 __all__ = ["MIN_WINDOW", "ReproductionResult", "check_duration", "reproduce"]
 
@@ -133,7 +134,7 @@ def reproduce(
     cases = {}
     for scenario in tqdm(list(SCENARIOS.values()), desc="cases", unit="case", disable=not progress):
         cases[scenario.name] = run_case(scenario, duration, observers)
-    sweep = payload_sweep(masses, executor=executor, duration=duration, progress=progress)
+    sweep = payload_sweep(masses, scheduler=executor, duration=duration, progress=progress)
     files: list[Path] = []
     if out is not None:
         metrics_path = out / "metrics.json"

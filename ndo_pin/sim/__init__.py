@@ -10,7 +10,7 @@ importing the package does not import matplotlib):
   ``sinusoids_within_limits``, ``multisine_within_limits``;
 * ``simulate`` → ``SimulationResult`` (on the engine, ``run_loop`` → ``LoopRecord``);
   ``run_metrics`` → ``RunMetrics``;
-* ``payload_sweep`` → ``[SweepRow]``.
+* ``sweep_row`` → ``SweepRow`` (one payload; the sweep is ``ndo_pin.study.payload_sweep``).
 
 Running the paper's cases and writing their files is ``ndo_pin.reproduction``, a layer up.
 """
@@ -27,7 +27,7 @@ from ndo_pin.sim.results import SimulationResult
 from ndo_pin.sim.ripple import CoggingRipple, SinusoidalRipple
 from ndo_pin.sim.scenarios import FRICTION_PAYLOAD, RIPPLE, SCENARIOS, Scenario
 from ndo_pin.sim.simulate import simulate
-from ndo_pin.sim.sweep import SweepRow, payload_sweep
+from ndo_pin.sim.sweep import SweepRow, sweep_row
 
 __all__ = [
     "FRICTION_PAYLOAD",
@@ -48,11 +48,11 @@ __all__ = [
     "SweepRow",
     "TrajectoryReference",
     "multisine_within_limits",
-    "payload_sweep",
     "run_loop",
     "run_metrics",
     "sample_count",
     "simulate",
     "sinusoids_within_limits",
+    "sweep_row",
     "with_payload",
 ]

@@ -108,7 +108,9 @@ class Scenario:
         seed: seed of the noise.
         tip_frame: frame whose path is recorded; ``None`` for ``"tip"`` or else the last
             frame of the model.
-        plant: ``"pinocchio"`` (RK4 on ABA) or ``"mujoco"`` (``sim.mujoco_plant``).
+        plant: the integrator of the true robot, one of ``PLANTS``: ``"pinocchio"`` (RK4
+            on ABA) or ``"mujoco"`` (the bundled arm in MuJoCo, ``sim.mujoco_plant``: a
+            different integrator, for exploratory runs).
     """
 
     name: str = "custom"

@@ -1,16 +1,13 @@
-"""Payload sweep: case 2 (friction + payload) at several payload masses, with and without NDO.
+"""Payload sweep rows: case 2 (friction + payload) at one payload mass, with and without NDO.
 
-Each payload is an independent task, so the sweep maps over any
-``concurrent.futures.Executor`` (a ``ProcessPoolExecutor`` here, a Dask or Ray executor on a
-cluster); the runs are deterministic, so the results equal the serial ones exactly.
+Each payload is an independent task (``sweep_row``); ``ndo_pin.study.payload_sweep`` runs
+several on any of the study's schedulers (serial, processes, Dask). The runs are
+deterministic, so the results equal the serial ones exactly.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-from concurrent.futures import Executor
 from dataclasses import dataclass
-from functools import partial
 
 import numpy as np
 
@@ -19,7 +16,7 @@ from ndo_pin.sim.metrics import RunMetrics, run_metrics
 from ndo_pin.sim.scenarios import FRICTION_PAYLOAD, Scenario
 from ndo_pin.sim.simulate import ObserverSpec, simulate
 
-__all__ = ["DEFAULT_PAYLOADS", "SweepRow", "payload_sweep"]
+__all__ = ["DEFAULT_PAYLOADS", "SweepRow", "sweep_row"]
 
 DEFAULT_PAYLOADS = (0.0, 1.0, 2.0, 3.0, 4.0, 5.0)
 """Payload masses of the default sweep [kg]: 0 to 2.5 times one link's mass."""
@@ -66,50 +63,28 @@ class SweepRow:
         }
 
 
-def _sweep_task(
+def sweep_row(
     mass: float,
-    scenario: Scenario,
-    observer: ObserverSpec | None,
-    duration: float | None,
+    scenario: Scenario = FRICTION_PAYLOAD,
+    observer: ObserverSpec | None = None,
+    duration: float | None = None,
 ) -> SweepRow:
-    """Both runs for one payload (module level so that process pools can pickle it)."""
+    """Both runs (without, with NDO) of ``scenario`` at payload ``mass`` [kg], ≥ 0.
+
+    Module level, so that process pools and clusters can pickle it; the sweep over several
+    masses on any scheduler is ``ndo_pin.study.payload_sweep``.
+
+    Args:
+        mass: the payload mass [kg]; the payload's frame and shape are kept.
+        scenario: the case to vary (default case 2).
+        observer: an observer spec (class or ``factory(model)``); ``None`` for the NDO.
+        duration: simulated time per run [s]; ``None`` for the scenario's.
+    """
+    if not (np.isfinite(mass) and mass >= 0.0):
+        raise InvalidInputError(f"expected a finite payload mass >= 0 [kg], got {mass!r}")
     case = scenario.with_payload_mass(mass)
     metrics = [
         run_metrics(simulate(case, compensate, observer, duration), case.transient)
         for compensate in (False, True)
     ]
     return SweepRow(payload_kg=float(mass), without=metrics[0], with_ndo=metrics[1])
-
-
-def payload_sweep(
-    payloads: Iterable[float] = DEFAULT_PAYLOADS,
-    scenario: Scenario = FRICTION_PAYLOAD,
-    executor: Executor | None = None,
-    observer: ObserverSpec | None = None,
-    duration: float | None = None,
-    progress: bool = False,
-) -> list[SweepRow]:
-    """Run ``scenario`` at each payload mass, with and without NDO.
-
-    Args:
-        payloads: payload masses [kg], each ≥ 0.
-        scenario: the case to vary (default case 2); its payload's frame and shape are kept.
-        executor: any ``concurrent.futures.Executor``; ``None`` runs serially in-process.
-        observer: a picklable observer spec (class or ``factory(model)``); ``None``
-            for the paper's NDO.
-        duration: simulated time per run [s]; ``None`` for the scenario's.
-        progress: show a tqdm bar on the terminal.
-
-    Returns:
-        One ``SweepRow`` per payload, in the given order.
-    """
-    masses: Sequence[float] = [float(m) for m in payloads]
-    if not masses or min(masses) < 0.0 or not np.all(np.isfinite(masses)):
-        raise InvalidInputError(f"expected one or more finite payload masses >= 0, got {masses}")
-    task = partial(_sweep_task, scenario=scenario, observer=observer, duration=duration)
-    rows = map(task, masses) if executor is None else executor.map(task, masses)
-    if progress:
-        from tqdm import tqdm
-
-        rows = tqdm(rows, total=len(masses), desc="payload sweep", unit="payload")
-    return list(rows)

@@ -1,0 +1,125 @@
+"""Where a study's tasks run: in-process, a process pool, or Dask distributed.
+
+``scheduler`` is one of
+
+``"serial"``      in this process, in order;
+``"processes"``   a ``concurrent.futures.ProcessPoolExecutor`` of ``workers`` processes;
+``"local"``       a Dask ``LocalCluster`` started here: ``workers`` worker processes with one
+                  thread each, no dashboard; closed when the tasks are done or fail;
+an address        an existing Dask scheduler, e.g. ``"tcp://10.0.0.5:8786"`` (its workers
+                  need ndo_pin installed, the same version);
+an ``Executor``   any ``concurrent.futures.Executor`` (e.g. one a caller already holds).
+
+Results come back as they finish (``run_tasks`` yields them in completion order, each with
+its task's index), so the caller can write each one at once. Dask is an optional extra:
+``pip install "ndo_pin[dask]"``.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from typing import Any
+
+from ndo_pin.errors import InvalidInputError, MissingDependencyError
+
+__all__ = ["DASK_HINT", "SCHEDULERS", "check_scheduler", "run_tasks"]
+
+SCHEDULERS = ("serial", "processes", "local")
+DASK_HINT = (
+    "the Dask schedulers need dask.distributed: pip install 'ndo_pin[dask]' (or pip install"
+    " 'dask[distributed]')"
+)
+
+
+def check_scheduler(scheduler: str | Executor) -> None:
+    """Refuse an unknown scheduler name, or a Dask one where Dask is not installed.
+
+    Raises:
+        InvalidInputError: neither a name of ``SCHEDULERS``, an address nor an Executor.
+        MissingDependencyError: ``"local"`` or an address without ``dask.distributed``.
+    """
+    if isinstance(scheduler, Executor) or scheduler in ("serial", "processes"):
+        return
+    if not isinstance(scheduler, str) or (scheduler != "local" and "://" not in scheduler):
+        raise InvalidInputError(
+            f"expected a scheduler in {SCHEDULERS} or a Dask address like tcp://host:8786, got"
+            f" {scheduler!r}"
+        )
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise MissingDependencyError(DASK_HINT) from None
+
+
+def _dask(
+    function: Callable, tasks: Sequence[tuple], scheduler: str, workers: int
+) -> Iterator[tuple[int, Any]]:
+    from distributed import Client, LocalCluster
+    from distributed import as_completed as dask_completed
+
+    if scheduler == "local":
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+    else:
+        cluster = None
+    try:
+        with Client(cluster if cluster is not None else scheduler) as client:
+            futures = {
+                client.submit(function, *args, pure=False): i for i, args in enumerate(tasks)
+            }
+            for future in dask_completed(futures):
+                yield futures[future], future.result()
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+def _executor(
+    function: Callable, tasks: Sequence[tuple], executor: Executor
+) -> Iterator[tuple[int, Any]]:
+    futures = {executor.submit(function, *args): i for i, args in enumerate(tasks)}
+    try:
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+    finally:
+        for future in futures:
+            future.cancel()
+
+
+def run_tasks(
+    function: Callable,
+    tasks: Sequence[tuple],
+    scheduler: str | Executor = "serial",
+    workers: int = 2,
+) -> Iterator[tuple[int, Any]]:
+    """``function(*args)`` for every args of ``tasks``, yielded as (index, result) when done.
+
+    Args:
+        function: a module-level function (it is pickled for processes and clusters).
+        tasks: the argument tuples.
+        scheduler: see the module docstring.
+        workers: processes for ``"processes"`` and ``"local"``, ≥ 1.
+
+    Raises:
+        InvalidInputError, MissingDependencyError: see ``check_scheduler``.
+    """
+    check_scheduler(scheduler)
+    if not (isinstance(workers, int) and workers >= 1):
+        raise InvalidInputError(f"expected workers as an integer >= 1, got {workers!r}")
+    if scheduler == "serial":
+        for i, args in enumerate(tasks):
+            yield i, function(*args)
+    elif isinstance(scheduler, Executor):
+        yield from _executor(function, tasks, scheduler)
+    elif scheduler == "processes":
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            yield from _executor(function, tasks, pool)
+    else:
+        yield from _dask(function, tasks, scheduler, workers)

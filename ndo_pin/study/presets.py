@@ -1,0 +1,62 @@
+"""The studies ``python -m ndo_pin study`` runs: the paper's arm and the 7-DOF Panda.
+
+Both keep the paper's controller (computed torque, K_p = 25 s⁻², K_d = 10 s⁻¹, 1 kHz) and
+draw ±20 % link model error, Coulomb + viscous friction in every joint, a point payload at
+the tool, white velocity noise up to 5 mrad/s and the base ripple ×0.5–1.5; three observers:
+the paper's NDO (c = 50 on the arm, 100 on the Panda, as ``comparison.study``), the
+momentum observer and a second-order DOB, both at KDL's 45 s⁻¹. Runs last 3 s, measured
+after 1 s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from ndo_pin.errors import InvalidInputError
+from ndo_pin.sim.ripple import SinusoidalRipple
+from ndo_pin.sim.scenarios import RIPPLE, Scenario
+from ndo_pin.study.spec import ObserverChoice, Range, StudySpec
+
+__all__ = ["PRESETS", "preset"]
+
+PRESETS = ("arm3r", "panda")
+
+
+def _observers(ndo_gain: float) -> tuple[ObserverChoice, ...]:
+    return (
+        ObserverChoice(f"NDO c={ndo_gain:g}", "ndo", ndo_gain),
+        ObserverChoice("momentum K=45", "momentum", 45.0),
+        ObserverChoice("DOB Q2 w=45", "dob2", 45.0),
+    )
+
+
+def preset(robot: str = "arm3r", seed: int = 0) -> StudySpec:
+    """The study of ``robot`` (``"arm3r"`` or ``"panda"``).
+
+    Raises:
+        InvalidInputError: another robot name.
+    """
+    if robot == "arm3r":
+        base = dataclasses.replace(RIPPLE, name="arm3r study", duration=3.0)
+        return StudySpec("arm3r", base, _observers(50.0), payload=Range(0.0, 3.0), seed=seed)
+    if robot == "panda":
+        nv = 7
+        ripple = SinusoidalRipple((1.0,) * nv, (0.25,) * nv, tuple(float(i) for i in range(nv)))
+        base = Scenario(
+            name="panda study",
+            robot="panda_arm",
+            ripples=(ripple,),
+            duration=3.0,
+            tip_frame="panda_hand_tcp",
+        )
+        return StudySpec(
+            "panda",
+            base,
+            _observers(100.0),
+            coulomb=Range(0.0, 2.0),
+            viscous=Range(0.0, 1.0),
+            payload=Range(0.0, 2.0),
+            payload_frame="panda_hand_tcp",
+            seed=seed,
+        )
+    raise InvalidInputError(f"expected a study robot in {PRESETS}, got {robot!r}")

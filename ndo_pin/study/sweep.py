@@ -1,0 +1,53 @@
+"""The payload sweep of ``reproduce`` on the study's schedulers: one task per payload mass."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from concurrent.futures import Executor
+
+import numpy as np
+from tqdm import tqdm
+
+from ndo_pin.errors import InvalidInputError
+from ndo_pin.sim.scenarios import FRICTION_PAYLOAD, Scenario
+from ndo_pin.sim.simulate import ObserverSpec
+from ndo_pin.sim.sweep import DEFAULT_PAYLOADS, SweepRow, sweep_row
+from ndo_pin.study.execution import run_tasks
+
+__all__ = ["payload_sweep"]
+
+
+def payload_sweep(
+    payloads: Iterable[float] = DEFAULT_PAYLOADS,
+    scenario: Scenario = FRICTION_PAYLOAD,
+    scheduler: str | Executor | None = "serial",
+    observer: ObserverSpec | None = None,
+    duration: float | None = None,
+    progress: bool = False,
+    workers: int = 2,
+) -> list[SweepRow]:
+    """Run ``scenario`` at each payload mass, with and without NDO (``sim.sweep.sweep_row``).
+
+    Args:
+        payloads: payload masses [kg], each ≥ 0.
+        scenario: the case to vary (default case 2); its payload's frame and shape are kept.
+        scheduler: any scheduler of ``ndo_pin.study.execution`` (an Executor too); ``None``
+            for ``"serial"``.
+        observer: a picklable observer spec; ``None`` for the paper's NDO.
+        duration: simulated time per run [s]; ``None`` for the scenario's.
+        progress: a tqdm bar on the terminal.
+        workers: processes of ``"processes"`` and ``"local"``.
+
+    Returns:
+        One ``SweepRow`` per payload, in the given order, whatever ran them.
+    """
+    masses = [float(m) for m in payloads]
+    if not masses or min(masses) < 0.0 or not np.all(np.isfinite(masses)):
+        raise InvalidInputError(f"expected one or more finite payload masses >= 0, got {masses}")
+    tasks = [(mass, scenario, observer, duration) for mass in masses]
+    rows: list[SweepRow | None] = [None] * len(masses)
+    done = run_tasks(sweep_row, tasks, scheduler or "serial", workers)
+    for index, row in tqdm(done, total=len(masses), desc="payload sweep", unit="payload",
+                           disable=not progress):  # fmt: skip
+        rows[index] = row
+    return rows
