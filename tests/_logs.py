@@ -16,10 +16,11 @@ messages repeated (dropped by ``cleaned``).
 from __future__ import annotations
 
 import warnings
+from functools import lru_cache
 
 import numpy as np
 import pinocchio as pin
-from _robots import panda
+from _robots import VELOCITY_SCALE, panda, true_panda
 
 import ndo_pin
 from ndo_pin.logs import LogCleaningWarning
@@ -119,3 +120,13 @@ def push(link, start, seed, force=60.0, duration=0.3):
     direction = np.cross(joint.rotation[:, 2], point - joint.translation)
     wrench = np.concatenate([force * direction / np.linalg.norm(direction), np.zeros(3)])
     return ContactForce(f"push_link{link}", tuple(wrench), start, start + duration)
+
+
+@lru_cache(maxsize=1)
+def identified_panda():
+    """The true Panda identified from 20 s of free motion (seed 1), 10 s held out (seed 2);
+    cached: the identification and residual tests share it."""
+    true, friction = true_panda()
+    fit = record(true, friction, 20.0, seed=1)  # 20 s at 1 kHz, multi-sine up to 1 Hz
+    held = record(true, friction, 10.0, seed=2)  # another multi-sine, never fitted
+    return ndo_pin.identify(panda(), fit, validate=[held], velocity_scale=VELOCITY_SCALE)

@@ -10,7 +10,7 @@ import json
 
 import numpy as np
 import pytest
-from _logs import TORQUE_OFFSET, record
+from _logs import TORQUE_OFFSET, identified_panda
 from _robots import VELOCITY_SCALE, panda, true_panda
 
 import ndo_pin
@@ -24,11 +24,8 @@ def truth():
 
 
 @pytest.fixture(scope="module")
-def identified(truth):
-    true, friction = truth
-    fit = record(true, friction, 20.0, seed=1)  # 20 s at 1 kHz, multi-sine up to 1 Hz
-    held = record(true, friction, 10.0, seed=2)  # another multi-sine, never fitted
-    return identify(panda(), fit, validate=[held], velocity_scale=VELOCITY_SCALE)
+def identified():
+    return identified_panda()
 
 
 def test_friction_within_five_percent(identified, truth):

@@ -12,11 +12,10 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from _logs import observe, push, record
-from _robots import VELOCITY_SCALE, panda, true_panda
+from _logs import identified_panda, observe, push, record
+from _robots import panda, true_panda
 
 import ndo_pin
-from ndo_pin.identification import identify
 from ndo_pin.residual import PoorExcitationWarning, detect_contacts, estimate_payload
 from ndo_pin.sim import Payload
 
@@ -31,9 +30,8 @@ def truth():
 
 
 @pytest.fixture(scope="module")
-def identified(truth):
-    true, friction = truth
-    return identify(panda(), record(true, friction, 20.0, seed=1), velocity_scale=VELOCITY_SCALE)
+def identified():
+    return identified_panda()
 
 
 def _payload(mass, attach_time=0.0):
