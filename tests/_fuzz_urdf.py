@@ -295,7 +295,7 @@ if sys.argv[1] == "pinocchio":  # the raw parser, to show that the harness sees 
     load = pinocchio.buildModelFromUrdf
 else:
     load = ndo_pin.load_model
-for line in sys.stdin:
+for line in open(sys.argv[2], encoding="utf-8"):
     index, path = line.rstrip("\n").split("\t")
     print(json.dumps({"start": int(index)}), flush=True)
     try:
@@ -322,17 +322,18 @@ def run_cases(cases: list[tuple[str, Path]], loader: str = "ndo_pin") -> list[di
     pending = list(range(len(cases)))
     env = {**os.environ, "PYTHONPATH": os.environ.get("NDO_FUZZ_TARGET", str(ROOT))}
     while pending:
+        # The work list goes in a file: written to stdin it would fill the pipe while the
+        # worker's answers fill the other one (a deadlock beyond ~64 kB).
+        listing = cases[pending[0]][1].parent / f"worklist_{pending[0]}.txt"
+        listing.write_text("".join(f"{i}\t{cases[i][1]}\n" for i in pending), encoding="utf-8")
         worker = subprocess.Popen(
-            [sys.executable, "-c", WORKER, loader],
-            stdin=subprocess.PIPE,
+            [sys.executable, "-c", WORKER, loader, str(listing)],
             stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL,
             text=True,
             env=env,
             cwd=tempfile.gettempdir(),  # "-c" puts the cwd first on sys.path
         )
-        worker.stdin.write("".join(f"{i}\t{cases[i][1]}\n" for i in pending))
-        worker.stdin.close()
         current = None
         with selectors.DefaultSelector() as selector:
             selector.register(worker.stdout, selectors.EVENT_READ)

@@ -240,3 +240,12 @@ def test_gain_tools_take_what_load_model_takes(arm3r):
     )
     with pytest.raises(InvalidInputError, match="pinocchio.Model, a robot name.*got NoneType"):
         bandwidth(None, 50.0, np.zeros(3))
+
+
+def test_a_built_model_with_lower_above_upper_is_refused_where_it_is_taken(arm3r):
+    crossed = arm3r.copy()
+    crossed.lowerPositionLimit = np.array([-1.0, 2.0, -1.0])
+    crossed.upperPositionLimit = np.array([1.0, -2.0, 1.0])
+    for call in (lambda: as_model(crossed), lambda: ndo_pin.certify(crossed, n_samples=4)):
+        with pytest.raises(ndo_pin.ModelError, match="joint 'joint2' has lower limit 2.0 above"):
+            call()

@@ -8,7 +8,7 @@ import pinocchio as pin
 
 from ndo_pin.errors import InvalidInputError, ModelError
 from ndo_pin.models.loading import load_model
-from ndo_pin.models.validation import MAX_DOF
+from ndo_pin.models.validation import MAX_DOF, check_limits
 
 __all__ = ["as_model"]
 
@@ -26,7 +26,8 @@ def as_model(source: str | os.PathLike | pin.Model) -> pin.Model:
 
     Raises:
         InvalidInputError: ``source`` is of another type (the message names the type).
-        ModelError: a model larger than ``MAX_DOF``; or as ``load_model``.
+        ModelError: a model larger than ``MAX_DOF`` or with a lower joint limit above the
+            upper one; or as ``load_model``.
         UrdfError, ModelNotFoundError, UnknownRobotError: as ``load_model``.
     """
     if isinstance(source, pin.Model):
@@ -35,6 +36,7 @@ def as_model(source: str | os.PathLike | pin.Model) -> pin.Model:
                 f"{source.name or 'model'}: expected at most {MAX_DOF} degrees of freedom, got"
                 f" nv={source.nv}"
             )
+        check_limits(source, source.name or "model")  # samplers draw between the limits
         return source
     if isinstance(source, str | os.PathLike):
         return load_model(source)

@@ -22,7 +22,14 @@ from ndo_pin.errors import ModelError, NdoWarning, UrdfError
 from ndo_pin.models.inertia import balanced_inertia, judge_inertia
 from ndo_pin.models.urdf_inertials import LinkInertial
 
-__all__ = ["MAX_DOF", "balance_links", "balance_model", "check_links", "check_model"]
+__all__ = [
+    "MAX_DOF",
+    "balance_links",
+    "balance_model",
+    "check_limits",
+    "check_links",
+    "check_model",
+]
 
 MAX_DOF = 128  # nv; createData needs memory growing like nv³ (4 GB at nv = 400)
 
@@ -105,7 +112,8 @@ def balance_model(model: pin.Model) -> tuple[pin.Model, list[str]]:
     return model, changed
 
 
-def _check_limits(model: pin.Model, source: str) -> None:
+def check_limits(model: pin.Model, source: str = "model") -> None:
+    """Raise a ModelError naming the first joint whose lower position limit exceeds its upper."""
     lower, upper = model.lowerPositionLimit, model.upperPositionLimit
     bad = np.flatnonzero(lower > upper)
     if bad.size:
@@ -166,7 +174,7 @@ def check_model(
             f" (Pinocchio's Data would need memory growing like nv³); lock joints with"
             " load_model(..., lock_joints=[...])"
         )
-    _check_limits(model, source)
+    check_limits(model, source)
     for j in range(1, model.njoints):
         inertia = model.inertias[j]
         verdict = judge_inertia(float(inertia.mass), np.array(inertia.inertia))
