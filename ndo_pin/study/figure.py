@@ -9,6 +9,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pyarrow as pa
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from ndo_pin.study.spec import StudySpec
 
@@ -41,6 +42,11 @@ def study_figure(table: pa.Table, spec: StudySpec) -> plt.Figure:
     error.axhline(spec.improvement_target, color="k", linestyle="--", linewidth=1)
     error.set(xlabel="largest drawn model error |u| [–]", ylabel="tracking gain [–]")
     settling.set(xlabel="velocity noise σ [rad/s]", ylabel="settling to 20 % [s]")
+    plain = FuncFormatter(lambda value, _: f"{value:g}")
+    for axis in (gains.xaxis, error.yaxis):  # 5, 10, 20, 50 rather than 5×10⁰ …
+        axis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        axis.set_major_formatter(plain)
+        axis.set_minor_formatter(NullFormatter())
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
     gains.legend(fontsize=8)
