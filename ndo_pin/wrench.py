@@ -75,6 +75,18 @@ class WrenchEstimate:
         return self.unobservable.shape[1] == 0
 
 
+def _frame_names(model: pin.Model) -> list[str]:
+    """The frames' names; a latin-1 URDF read by Pinocchio alone stores names that are not
+    UTF-8 (``load_model`` reads the encoding), which Python cannot decode."""
+    names = []
+    for index in range(model.nframes):
+        try:
+            names.append(model.frames[index].name)
+        except UnicodeDecodeError:
+            names.append(f"<frame {index}: name not UTF-8, load the URDF with load_model>")
+    return names
+
+
 def _frame_id(model: pin.Model, frame: str | int) -> int:
     if isinstance(frame, bool | np.bool_):  # True would silently mean frame 1
         raise InvalidInputError(f"expected a frame name or integer id, got {frame!r}")
@@ -82,7 +94,7 @@ def _frame_id(model: pin.Model, frame: str | int) -> int:
         frame = int(frame)
     if isinstance(frame, str):
         if not model.existFrame(frame):
-            names = [f.name for f in model.frames]
+            names = _frame_names(model)
             raise InvalidInputError(f"expected a frame of the model, got {frame!r}; has {names}")
         return model.getFrameId(frame)
     if isinstance(frame, int) and 0 <= frame < model.nframes:

@@ -224,6 +224,9 @@ def test_latin1_names_are_stored_as_valid_utf8(tmp_path):
     assert "bras_é" in names
     with pytest.raises(ndo_pin.InvalidInputError, match="got 'nope'; has .*bras_é"):
         ndo_pin.estimate_wrench(model, np.zeros(3), np.zeros(3), "nope")
+    raw = pin.buildModelFromUrdf(str(tmp_path / "robot.urdf"))  # Pinocchio alone: not UTF-8
+    with pytest.raises(ndo_pin.InvalidInputError, match="got 'nope'.*name not UTF-8, load the"):
+        ndo_pin.estimate_wrench(raw, np.zeros(3), np.zeros(3), "nope")
     undeclared = _write(tmp_path, ARM3R.replace("link3", "bras_é"), encoding="latin-1")
     with pytest.raises(UrdfError, match="malformed XML: not well-formed"):
         ndo_pin.load_model(undeclared)
