@@ -96,3 +96,21 @@ def test_benchmark_table_is_bench_output_and_its_ratios_add_up():
     table = [BenchRow(name, int(nv), *(float(v) for v in values)) for name, nv, *values in rows]
     assert "\n".join(format_table(table).splitlines()[2:]) in section  # ratios recomputed
     assert re.search(r"from one run of `python -m ndo_pin bench`", section)
+
+
+def test_batch_benchmark_block_is_bench_output_and_its_ratios_add_up():
+    from ndo_pin.bench_batch import BatchBench, format_batch
+
+    text = README.read_text()
+    section = text[text.index("## Benchmark") :]
+    block = re.search(r"```text\n(batch estimate vs update loop.*?)```", section, re.S).group(1)
+    rows = re.findall(
+        r"^  (\w+) +loop +([\d.]+) s \| estimate +([\d.]+) s \| +[\d.]+x faster \|"
+        r" max \|Δf̂\| = ([\d.e+-]+) N·m$",
+        block,
+        re.M,
+    )
+    assert [name for name, *_ in rows] == ["ndo", "momentum"]
+    table = [BatchBench(n, 10**6, 7, float(a), float(b), float(d)) for n, a, b, d in rows]
+    assert format_batch(table) + "\n" == block  # the ratios are the row's own quotients
+    assert table[0].speedup >= 3.0 and all(r.max_difference < 1e-12 for r in table)
