@@ -7,6 +7,7 @@ good input never raises.
 
 from __future__ import annotations
 
+import math
 import os
 
 import numpy as np
@@ -57,7 +58,13 @@ bad_dt = st.one_of(
 
 
 def _positive_real(x) -> bool:
-    return isinstance(x, float | int) and not isinstance(x, bool) and 0 < x < 1e308
+    """Oracle: a dt that update must accept (a positive, finite float or int in range)."""
+    if isinstance(x, bool) or not isinstance(x, float | int):
+        return False
+    try:
+        return 0.0 < float(x) < math.inf
+    except OverflowError:
+        return False
 
 
 def _not_real(x) -> bool:

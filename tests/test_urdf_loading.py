@@ -261,6 +261,10 @@ def test_fingerless_panda_keeps_its_frames():
     right = data.oMf[opened.getFrameId("panda_rightfinger")].translation
     np.testing.assert_allclose(np.linalg.norm(left - right), 0.06, atol=1e-12)
     assert ndo_pin.NonlinearDisturbanceObserver("panda_arm").model.nv == 7
+    from ndo_pin.viz.geometry import load_visual
+
+    visual = load_visual("panda_arm")
+    assert visual.model.nv == 7 and len(visual.visual_model.geometryObjects) > 0
 
 
 @pytest.mark.parametrize(

@@ -22,7 +22,12 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ndo_pin.errors import InvalidInputError, UrdfError
-from ndo_pin.models.loading import BUNDLED_MODELS, bundled_urdf_path, load_model
+from ndo_pin.models.loading import (
+    BUNDLED_MODELS,
+    REDUCED_MODELS,
+    bundled_urdf_path,
+    load_model,
+)
 from ndo_pin.models.validation import check_model
 
 __all__ = ["VisualRobot", "check_configurations", "load_visual", "main_color", "stick_figure"]
@@ -161,6 +166,14 @@ def load_visual(source: str | os.PathLike | pin.Model | VisualRobot = "arm3r") -
     name = str(source)
     if name in BUNDLED_MODELS:
         return _from_urdf(bundled_urdf_path(name))
+    if name in REDUCED_MODELS:  # e.g. "panda_arm": the robot's shapes, its joints locked
+        robot, locked = REDUCED_MODELS[name]
+        full = _from_example_robot_data(robot)
+        ids = sorted(full.model.getJointId(joint) for joint in locked)
+        model, visual = pin.buildReducedModel(
+            full.model, full.visual_model, ids, pin.neutral(full.model)
+        )
+        return VisualRobot(model, visual, name)
     if name not in _known_names():
         load_model(name)  # raises UnknownRobotError listing the known names
     return _from_example_robot_data(name)
