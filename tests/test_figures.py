@@ -119,3 +119,8 @@ def test_sweep_draws_only_results(cases):
         t.get_text() for ax in fig.axes for t in ax.texts
     )
     assert fig.get_suptitle().count(":") == 0
+    FigureCanvasAgg(fig).draw()
+    box = rmse.get_legend().get_window_extent()
+    for line in rmse.get_lines():
+        x, y = _screen_points(rmse, line).T
+        assert not ((x > box.x0) & (x < box.x1) & (y > box.y0) & (y < box.y1)).any()

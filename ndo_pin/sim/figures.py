@@ -157,7 +157,7 @@ def sweep_figure(rows: Sequence[SweepRow], title: str = "") -> Figure:
     ax.set_xlabel("payload [kg]")
     ax.set_ylabel("tracking RMSE, norm over joints [rad]")
     ax.grid(alpha=0.3, which="both")
-    ax.legend()
+    ax.legend(loc="center right")  # between the two curves, clear of both
     ratio_ax.plot(masses, [r.improvement for r in rows], "o-", color="tab:blue")
     ratio_ax.set_xlabel("payload [kg]")
     ratio_ax.set_ylabel("RMSE without / with NDO [–]")
