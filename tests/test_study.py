@@ -34,6 +34,15 @@ TINY = (
 )
 
 
+def same(a, b) -> bool:
+    """Tables equal, NaN equal to NaN (pyarrow's ``equals`` says NaN != NaN)."""
+
+    def key(table):
+        return [{k: "nan" if v != v else v for k, v in row.items()} for row in table.to_pylist()]
+
+    return a.schema.equals(b.schema) and key(a) == key(b)
+
+
 def tiny_spec():
     namespace: dict = {}
     exec(TINY, namespace)
@@ -96,9 +105,9 @@ def test_table_has_one_row_per_sample_and_observer(serial):
 def test_cluster_and_processes_give_the_serial_table(serial, cluster):
     spec = tiny_spec()
     on_cluster = run_study(spec, 4, scheduler=cluster, chunk_size=1, progress=False)
-    assert on_cluster.table.equals(serial.table)
+    assert same(on_cluster.table, serial.table)
     pooled = run_study(spec, 4, scheduler="processes", chunk_size=3, progress=False)
-    assert pooled.table.equals(serial.table)
+    assert same(pooled.table, serial.table)
     squares = sorted(run_tasks(pow, [(i, 2) for i in range(5)], cluster))
     assert squares == [(i, i * i) for i in range(5)]
 
@@ -121,11 +130,11 @@ def test_killed_run_resumes_to_the_uninterrupted_table(tmp_path, serial):
     assert 1 <= landed < 4 and not (out / "study.parquet").exists()
     resumed = run_study(tiny_spec(), 4, out, chunk_size=1, progress=False)
     assert resumed.computed == 4 - landed
-    assert resumed.table.equals(serial.table)
-    assert pq.read_table(out / "study.parquet").equals(serial.table)
+    assert same(resumed.table, serial.table)
+    assert same(pq.read_table(out / "study.parquet"), serial.table)
     assert (out / "study.csv").read_text().count("\n") == 4 * 3 + 1
     again = run_study(tiny_spec(), 4, out, progress=False, figure=False)
-    assert again.computed == 0 and again.table.equals(serial.table)
+    assert again.computed == 0 and same(again.table, serial.table)
 
 
 def test_a_folder_holds_one_study(tmp_path):
