@@ -47,6 +47,9 @@ def real_array(
     if isinstance(value, np.ndarray) and value.dtype.kind == "f":
         return np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
     try:
+        # NumPy turns a bool inside a list of floats into 1.0 without a word.
+        if isinstance(value, list | tuple) and any(isinstance(v, bool | np.bool_) for v in value):
+            raise TypeError
         raw = np.asarray(value)
         if raw.dtype.kind == "O":  # huge Python ints, or mixed types: each element decides
             items = raw.ravel().tolist()

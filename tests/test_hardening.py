@@ -47,6 +47,7 @@ def _unchanged(observer, model):
         ({"dq": np.array([1j, 0, 0])}, r"dq as 3 numbers \(real: not complex"),
         ({"tau": np.zeros(3, dtype=complex)}, r"tau as 3 numbers \(real: not complex"),
         ({"q": ["0", "0", "0"]}, "not complex, strings or booleans"),
+        ({"q": [True, 0.5, 0.5]}, "not complex, strings or booleans"),
         ({"dt": "0.001"}, r"expected dt as a number of seconds.*got '0.001'"),
         ({"dt": 1e-3j}, "expected dt as a number of seconds"),
     ],
