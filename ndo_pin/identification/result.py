@@ -87,7 +87,7 @@ def apply_parameters(model: pin.Model, theta: np.ndarray, armature: np.ndarray |
     return identified
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Identification:
     """An identified robot.
 
@@ -107,6 +107,9 @@ class Identification:
     parameter_names: tuple[str, ...]
     parameters: np.ndarray
     robot: str | None = None
+
+    def __post_init__(self) -> None:
+        self.parameters.flags.writeable = False
 
     def to_dict(self) -> dict[str, Any]:
         """Everything as plain lists, numbers and strings."""

@@ -34,7 +34,7 @@ from ndo_pin.wrench import WrenchEstimate, estimate_wrench
 __all__ = ["Contact", "contact_thresholds", "detect_contacts"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Contact:
     """One contact event.
 
@@ -57,6 +57,9 @@ class Contact:
     joint: int
     joint_name: str
     wrench: WrenchEstimate | None
+
+    def __post_init__(self) -> None:
+        self.peak.flags.writeable = False
 
     @property
     def duration(self) -> float:

@@ -48,7 +48,7 @@ class PoorExcitationWarning(NdoWarning):
     """The poses of a log do not excite some parameter; its estimate is not from the data."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PayloadEstimate:
     """A rigid load's inertial parameters estimated from the residual.
 
@@ -78,6 +78,18 @@ class PayloadEstimate:
     residual_rms: np.ndarray
     unexcited: tuple[str, ...]
     frame: str
+
+    def __post_init__(self) -> None:
+        for array in (
+            self.com,
+            self.inertia,
+            self.parameters,
+            self.standard_errors,
+            self.com_std,
+            self.residual_rms,
+        ):
+            if array is not None:
+                array.flags.writeable = False
 
 
 def _f_hat(f_hat: Any, count: int, nv: int) -> np.ndarray:
