@@ -91,10 +91,15 @@ class ComputedTorqueController:
             τ_k = RNEA(q, q̇, q̈_d,k + K_d (q̇_d,k − q̇) + K_p (q_d,k − q)) [N·m], (nv,), with
             no estimate subtracted (the engine does that).
         """
-        model, data, kp, kd, rnea = self._model, self._data, self._kp, self._kd, pin.rnea
+        model, data, rnea = self._model, self._data, pin.rnea
+        # Gains as (nv,) arrays: the same products per element, cheaper than a scalar each call.
+        kp, kd = (np.full(model.nv, 1.0) * gain for gain in (self._kp, self._kd))
+
+        rows = list(zip(q_des, dq_des, ddq_des, strict=True))  # a list indexes faster
 
         def torque(k: int, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-            command = ddq_des[k] + kd * (dq_des[k] - dq) + kp * (q_des[k] - q)
+            q_d, dq_d, ddq_d = rows[k]
+            command = ddq_d + kd * (dq_d - dq) + kp * (q_d - q)
             return rnea(model, data, q, dq, command)
 
         return torque

@@ -135,9 +135,10 @@ def run_loop(
         if velocity_noise > 0.0
         else None
     )
-    q_log, dq_log = np.empty((count, nq)), np.empty((count, nv))
-    dqm_log = dq_log if noise is None else np.empty((count, nv))
-    tau_log, f_dis, f_ext = np.empty((count, nv)), np.empty((count, nv)), np.zeros((count, nv))
+    # Fresh arrays from the plant and the controller (never modified later) are collected
+    # in lists and stacked once; estimates are copied into their rows.
+    qs, dqs, measured_log, taus, f_dis = [], [], [], [], []
+    f_ext = np.zeros((count, nv))
     estimates = tuple(np.empty((count, nv)) for _ in observers)
     # SampledObserver's update_unchecked skips the input checks the engine has made.
     pairs = tuple(
@@ -150,6 +151,11 @@ def run_loop(
     tau = None
     for k in range(count):
         q, dq = plant.state
+        if k and not math.isfinite(q.dot(ones_q) + dq.dot(ones_v)):
+            raise InvalidInputError(
+                f"the plant state became non-finite at t = {k * dt:.6g} s (q {q.tolist()}, dq"
+                f" {dq.tolist()}); the torque or the step is too large"
+            )
         measured = dq if noise is None else dq + noise[k]
         if k == 0:
             for observer, _, log in pairs:
@@ -161,19 +167,16 @@ def run_loop(
         tau = controller(k, q, measured)
         if compensate is not None:
             tau = tau - estimates[compensate][k]
-        q_log[k], dq_log[k], tau_log[k] = q, dq, tau
+        qs.append(q)
+        dqs.append(dq)
+        taus.append(tau)
         if noise is not None:
-            dqm_log[k] = measured
+            measured_log.append(measured)
         if contacts:
             f_ext[k] = plant.external_torque()
-        f_dis[k] = rnea(nominal, data, q, dq, advance(tau, dt)) - tau
-        q_next, dq_next = plant.state
-        if not math.isfinite(q_next.dot(ones_q) + dq_next.dot(ones_v)):
-            raise InvalidInputError(
-                f"the plant state became non-finite at t = {(k + 1) * dt:.6g} s (q"
-                f" {q_next.tolist()}, dq {dq_next.tolist()}); the torque or the step is too"
-                " large"
-            )
+        f_dis.append(rnea(nominal, data, q, dq, advance(tau, dt)) - tau)
+    q_log, dq_log, tau_log, f_dis = (np.array(x) for x in (qs, dqs, taus, f_dis))
+    dqm_log = dq_log if noise is None else np.array(measured_log)
     for array in (q_log, dq_log, dqm_log, tau_log, f_dis, f_ext, *estimates):
         array.flags.writeable = False
     time = np.arange(count) * dt

@@ -107,6 +107,7 @@ class Plant:
         self._wrenches = tuple(np.array(c.wrench) for c in self._contacts)
         self._substeps = substeps
         self._euclidean = nominal.nq == nv
+        self._step_dt, self._steps = math.nan, ()
         self._accel_bare = self._accel_for(bare, self._bare_data)
         self._accel_loaded = self._accel_for(loaded, self._loaded_data)
         self.reset(pin.neutral(nominal), np.zeros(nv))
@@ -201,7 +202,7 @@ class Plant:
         if isinstance(friction, JointFriction) and friction.form == "tanh":
             c, v, o = (np.array(x, float) for x in (friction.coulomb, friction.viscous,
                                                     friction.offset))  # fmt: skip
-            inv, tanh = 1.0 / friction.velocity_scale, np.tanh
+            inv, tanh = np.full(model.nv, 1.0 / friction.velocity_scale), np.tanh
             if not (ripples or contacts or o.any()):  # x + 0.0 == x: the offset drops out
 
                 def accel(q, dq, t, tau):
@@ -280,9 +281,15 @@ class Plant:
         """
         q, dq, t = self._q, self._dq, self._t
         accel, h = self._accel(t), dt / self._substeps
-        half, sixth = 0.5 * h, h / 6.0
         if not self._euclidean:
             return self._advance_manifold(accel, h, tau, dt)
+        if dt != self._step_dt:
+            # The step sizes as (nv,) arrays: array × array is the same IEEE product per
+            # element as scalar × array, without converting the scalar on every call.
+            self._step_dt = dt
+            self._steps = tuple(np.full(len(dq), x) for x in (0.5 * h, h, h / 6.0))
+        half, whole, sixth = self._steps
+        t_half = 0.5 * h
         first = None
         for i in range(self._substeps):
             t0 = t + i * h
@@ -290,13 +297,14 @@ class Plant:
             if first is None:
                 first = a1
             v2 = dq + half * a1
-            a2 = accel(q + dq * half, v2, t0 + half, tau)
+            a2 = accel(q + dq * half, v2, t0 + t_half, tau)
             v3 = dq + half * a2
-            a3 = accel(q + v2 * half, v3, t0 + half, tau)
-            v4 = dq + h * a3
-            a4 = accel(q + v3 * h, v4, t0 + h, tau)
-            q = q + (dq + 2.0 * v2 + 2.0 * v3 + v4) * sixth
-            dq = dq + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+            a3 = accel(q + v2 * half, v3, t0 + t_half, tau)
+            v4 = dq + whole * a3
+            a4 = accel(q + v3 * whole, v4, t0 + h, tau)
+            # 2·x as x + x: the same number, an addition instead of a scalar product.
+            q = q + (dq + (v2 + v2) + (v3 + v3) + v4) * sixth
+            dq = dq + sixth * (a1 + (a2 + a2) + (a3 + a3) + a4)
         self._q, self._dq, self._t = q, dq, t + dt
         return first
 
