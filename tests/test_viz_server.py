@@ -188,6 +188,10 @@ def test_the_server_dies_with_its_owner(signal_name, where):
         owner.send_signal(getattr(signal, signal_name))
         owner.wait(timeout=10)
         assert _dead(pid), f"the server {pid} outlived its owner killed by {signal_name}"
+        # The thread-group leader turns zombie first; the sockets close as the last thread ends.
+        deadline = time.monotonic() + 5.0
+        while listeners & _listening_inodes() and time.monotonic() < deadline:
+            time.sleep(0.05)
         assert not listeners & _listening_inodes(), "the server's sockets still listen"
     finally:
         if owner.poll() is None:
