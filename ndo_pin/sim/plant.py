@@ -38,6 +38,7 @@ from ndo_pin.checks import finite_vector
 from ndo_pin.errors import InvalidInputError, ModelError
 from ndo_pin.friction import JointFriction
 from ndo_pin.sim.contacts import TIME_TOLERANCE, ContactForce
+from ndo_pin.sim.drive import acceleration_function, contact_torque
 from ndo_pin.sim.payload import Payload, with_payload
 from ndo_pin.sim.ripple import CoggingRipple, SinusoidalRipple
 
@@ -108,8 +109,9 @@ class Plant:
         self._substeps = substeps
         self._euclidean = nominal.nq == nv
         self._step_dt, self._steps = math.nan, ()
-        self._accel_bare = self._accel_for(bare, self._bare_data)
-        self._accel_loaded = self._accel_for(loaded, self._loaded_data)
+        forces = (self._friction, self._ripples, self._contacts, self._contact_ids, self._wrenches)
+        self._accel_bare = acceleration_function(bare, self._bare_data, *forces)
+        self._accel_loaded = acceleration_function(loaded, self._loaded_data, *forces)
         self.reset(pin.neutral(nominal), np.zeros(nv))
 
     # -- state -------------------------------------------------------------------------
@@ -178,55 +180,6 @@ class Plant:
     def _accel(self, t: float):
         return self._accel_loaded if t + TIME_TOLERANCE >= self._attach else self._accel_bare
 
-    def _contact_torque(self, model: pin.Model, data: pin.Data, q: np.ndarray, t: float):
-        torque = None
-        for contact, frame_id, wrench in zip(
-            self._contacts, self._contact_ids, self._wrenches, strict=True
-        ):
-            if contact.active(t):
-                jacobian = pin.computeFrameJacobian(
-                    model, data, q, frame_id, pin.LOCAL_WORLD_ALIGNED
-                )
-                part = jacobian.T @ wrench
-                torque = part if torque is None else torque + part
-        return torque
-
-    def _accel_for(self, model: pin.Model, data: pin.Data):
-        """q̈ = ABA(q, q̇, τ + ripple − friction + contacts) as one closure over ``model``.
-
-        Built once per model: the common case (friction, no ripple, no contact) is a single
-        expression with Coulomb + viscous + offset inlined, the arithmetic of
-        ``JointFriction.torque`` in its order, so the result is bit-identical.
-        """
-        aba, friction, ripples, contacts = pin.aba, self._friction, self._ripples, self._contacts
-        if isinstance(friction, JointFriction) and friction.form == "tanh":
-            c, v, o = (np.array(x, float) for x in (friction.coulomb, friction.viscous,
-                                                    friction.offset))  # fmt: skip
-            inv, tanh = np.full(model.nv, 1.0 / friction.velocity_scale), np.tanh
-            if not (ripples or contacts or o.any()):  # x + 0.0 == x: the offset drops out
-
-                def accel(q, dq, t, tau):
-                    return aba(model, data, q, dq, tau - (c * tanh(dq * inv) + v * dq))
-
-                return accel
-            resist = lambda dq: c * tanh(dq * inv) + v * dq + o  # noqa: E731
-        else:
-            resist = None if friction is None else friction.torque
-        contact_torque = self._contact_torque
-
-        def accel(q, dq, t, tau):
-            for ripple in ripples:
-                tau = tau + ripple.torque(q, t)
-            if resist is not None:
-                tau = tau - resist(dq)
-            if contacts:
-                external = contact_torque(model, data, q, t)
-                if external is not None:
-                    tau = tau + external
-            return aba(model, data, q, dq, tau)
-
-        return accel
-
     def acceleration(self, tau: ArrayLike) -> np.ndarray:
         """The plant's acceleration q̈ at the current state under motor torque τ [rad/s²], (nv,)."""
         tau = finite_vector("tau", tau, self._nominal.nv)
@@ -246,7 +199,9 @@ class Plant:
     def external_torque(self) -> np.ndarray:
         """Σ J_fᵀ w_f of the contacts active now, at the current configuration [N·m], (nv,)."""
         model, data = self._dynamics(self._t)
-        torque = self._contact_torque(model, data, self._q, self._t)
+        torque = contact_torque(
+            model, data, self._q, self._t, self._contacts, self._contact_ids, self._wrenches
+        )
         return np.zeros(self._nominal.nv) if torque is None else torque
 
     def step(self, tau: ArrayLike, dt: float) -> None:
