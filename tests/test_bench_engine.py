@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ndo_pin.bench_engine import EngineBench, _Yardstick, bench_engine, format_engine
+from ndo_pin.bench.engine import EngineBench, _Yardstick, bench_engine, format_engine
 from ndo_pin.sim.scenarios import FRICTION_PAYLOAD, RIPPLE
 from ndo_pin.sim.simulate import nominal_model, simulate
 

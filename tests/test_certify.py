@@ -231,8 +231,8 @@ def test_seven_and_twelve_dof_sound_on_independent_samples(name):
 
 
 def test_bench_certify_row_and_table():
-    from ndo_pin.bench_certify import bench_certify, format_certify
-    from ndo_pin.certify_before import threshold_before
+    from ndo_pin.bench.certify import bench_certify, format_certify
+    from ndo_pin.bench.certify_before import threshold_before
 
     (row,) = bench_certify(("arm3r",), repeat=1)
     assert row.nv == 3 and row.certify_s > 0 and row.before_s > 0

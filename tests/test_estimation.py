@@ -128,7 +128,7 @@ def test_batch_with_friction_equals_the_loop(name, panda7):
 
 
 def test_bench_batch_agrees_with_the_loop():
-    from ndo_pin.bench_batch import bench_batch, format_batch
+    from ndo_pin.bench.batch import bench_batch, format_batch
 
     rows = bench_batch(1500, observers=("ndo", "dob"))
     assert [r.max_difference < 1e-12 for r in rows] == [True, True]

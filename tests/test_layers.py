@@ -33,16 +33,12 @@ RANKS = {
     # simulation, drawing, timing of observers
     "ndo_pin.sim": 30,
     "ndo_pin.viz": 30,
-    "ndo_pin.bench": 30,
-    "ndo_pin.bench_batch": 30,  # estimate against the update loop
-    "ndo_pin.bench_certify": 30,  # certify and design_gain times
-    "ndo_pin.bench_engine": 35,  # the engine against the loop before it (uses sim)
+    "ndo_pin.bench": 35,  # the benchmark's sections (the engine's uses sim)
     # the public facade: re-exports models, observers, certify, wrench
     "ndo_pin": 25,
     # algorithms on a model
     "ndo_pin.observers": 20,
     "ndo_pin.certify": 21,  # uses the observers' gain matrices and certificate
-    "ndo_pin.certify_before": 21,  # the old search, a yardstick for bench
     "ndo_pin.certificate": 20,  # the certificate's search
     "ndo_pin.gain": 23,  # gain design: uses certify
     "ndo_pin.identification": 20,  # parameters from joint logs

@@ -99,7 +99,7 @@ def test_benchmark_table_is_bench_output_and_its_ratios_add_up():
 
 
 def test_batch_benchmark_block_is_bench_output_and_its_ratios_add_up():
-    from ndo_pin.bench_batch import BatchBench, format_batch
+    from ndo_pin.bench.batch import BatchBench, format_batch
 
     text = README.read_text()
     section = text[text.index("## Benchmark") :]

@@ -1,9 +1,10 @@
 """Microseconds per observer update against Pinocchio's ABA: where timing claims come from.
 
 Every row is measured in one run on one machine; the ratios are the numbers to quote
-(``ndo_pin.bench``). Then one 10 s closed-loop case, the engine against the loop before it
-(``ndo_pin.bench_engine``), certify / design_gain times (``ndo_pin.bench_certify``), and
-``estimate`` on a 10⁶-sample Panda log against the update loop (``ndo_pin.bench_batch``).
+(``ndo_pin.bench.updates``). Then one 10 s closed-loop case, the engine against the loop
+before it (``ndo_pin.bench.engine``), certify / design_gain times
+(``ndo_pin.bench.certify``), and ``estimate`` on a 10⁶-sample Panda log against the update
+loop (``ndo_pin.bench.batch``).
 """
 
 from __future__ import annotations
@@ -66,17 +67,17 @@ def run(args: argparse.Namespace) -> int:
     rows = [bench_model(name, args.number, args.repeat, model=m) for name, m in models.items()]
     print(format_table(rows))
     if args.engine_runs:
-        from ndo_pin.bench_engine import bench_engine, format_engine
+        from ndo_pin.bench import bench_engine, format_engine
 
         print()
         print(format_engine(bench_engine(10.0, args.engine_runs)))
     if args.certify_runs:
-        from ndo_pin.bench_certify import bench_certify, format_certify
+        from ndo_pin.bench import bench_certify, format_certify
 
         print()
         print(format_certify(bench_certify(repeat=args.certify_runs)))
     if args.batch_samples:
-        from ndo_pin.bench_batch import bench_batch, format_batch
+        from ndo_pin.bench import bench_batch, format_batch
 
         print()
         print(format_batch(bench_batch(args.batch_samples)))

@@ -5,9 +5,10 @@ velocity vertex) on the bundled arm, the UR5, the Panda with its fingers locked 
 Tiago without hands (nv = 12: prismatic torso, 7-DOF arm, 2-DOF head, two continuous wheels),
 then ``design_gain`` at the noise of 50·X on the arm and the Panda.
 
-"before" is the search ``certify`` had until commit a360216 (``ndo_pin.certify_before``),
-timed in the same run, interleaved with today's, for nv ≤ 7; at nv = 12 it takes about a
-minute, so its time there is quoted from one run on this machine (:data:`BEFORE_S`).
+"before" is the search ``certify`` had until commit a360216
+(``ndo_pin.bench.certify_before``), timed in the same run, interleaved with today's, for
+nv ≤ 7; at nv = 12 it takes about a minute, so its time there is quoted from one run on
+this machine (:data:`BEFORE_S`).
 Absolute times on a shared machine are noisy: quote ratios from one run.
 """
 
@@ -18,8 +19,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ndo_pin.bench.certify_before import threshold_before
 from ndo_pin.certify import certify
-from ndo_pin.certify_before import threshold_before
 from ndo_pin.gain import design_gain
 from ndo_pin.models.loading import load_model
 

@@ -2,8 +2,8 @@
 
 λ_max((Y₀ + Y₀ᵀ)⁻¹ Ṁ) at half the velocity vertices for every Sobol configuration, then
 L-BFGS-B with finite-difference gradients from the 8 worst (each gradient costs nv + 1 full
-vertex evaluations). Not part of the library's API: ``ndo_pin.bench_certify`` times it against
-today's ``certify`` in the same run on the models small enough to wait for.
+vertex evaluations). Not part of the library's API: ``ndo_pin.bench.certify`` times it
+against today's ``certify`` in the same run on the models small enough to wait for.
 """
 
 from __future__ import annotations
