@@ -1,6 +1,10 @@
-"""ndo_pin: nonlinear disturbance observers for robot manipulators, on Pinocchio."""
+"""ndo_pin: nonlinear disturbance observers for robot manipulators, on Pinocchio.
 
-from ndo_pin import dynamics
+``dynamics`` and ``study`` are subpackages exposed as namespaces: ``ndo_pin.study.run_study``
+works after ``import ndo_pin`` alone.
+"""
+
+from ndo_pin import dynamics, study
 from ndo_pin.certify import Certificate, certify
 from ndo_pin.errors import (
     GainError,
@@ -77,4 +81,5 @@ __all__ = [
     "estimate_wrench",
     "identify",
     "load_model",
+    "study",
 ]

@@ -21,6 +21,17 @@ def test_version():
     assert re.fullmatch(r"\d+\.\d+\.\d+", ndo_pin.__version__)
 
 
+def test_study_is_reachable_from_the_facade_alone():
+    import subprocess
+    import sys
+
+    # A fresh interpreter: in this one another test may already have imported ndo_pin.study.
+    code = "import ndo_pin; print(type(ndo_pin.study.preset('arm3r')).__name__)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "StudySpec"
+    assert "study" in ndo_pin.__all__
+
+
 def test_brief_api_names():
     model = ndo_pin.load_model("arm3r")
     obs = ndo_pin.NonlinearDisturbanceObserver(model, gain=50.0)

@@ -57,6 +57,10 @@ RANKS = {
     "ndo_pin.errors": 0,
 }
 
+# The facade may expose a higher unit as a namespace (``import ndo_pin; ndo_pin.study.…``):
+# nothing below that unit imports the facade, so no cycle of layers comes of it.
+FACADE_NAMESPACES = {"ndo_pin.study"}
+
 
 def module_name(path: Path) -> str:
     parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
@@ -115,6 +119,8 @@ def upward_imports() -> list[str]:
         if unit is None:
             continue
         for target in sorted(imported_modules(name, path)):
+            if name == "ndo_pin" and target in FACADE_NAMESPACES:
+                continue
             other = unit_of(target)
             if other is None:
                 problems.append(f"{name} imports {target}, which has no rank in RANKS")
