@@ -39,7 +39,7 @@ from ndo_pin.residual import (
 )
 from ndo_pin.wrench import WrenchEstimate, estimate_wrench
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
     "Arm3RParameters",

@@ -19,6 +19,7 @@ def test_all_is_sorted_and_every_name_imports():
 
 def test_version():
     assert re.fullmatch(r"\d+\.\d+\.\d+", ndo_pin.__version__)
+    assert ndo_pin.__version__ == "0.2.0"
 
 
 def test_study_is_reachable_from_the_facade_alone():
