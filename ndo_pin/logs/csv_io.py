@@ -23,6 +23,7 @@ import numpy as np
 from ndo_pin.errors import LogError, LogNotFoundError
 from ndo_pin.logs.columns import PREFIXES, canonical_header, log_columns, resolve
 from ndo_pin.logs.joint_log import JointLog
+from ndo_pin.logs.tabular import log_from_blocks
 
 __all__ = ["read_csv", "write_csv"]
 
@@ -139,17 +140,14 @@ def _assemble(path, values, labels, joints, index, time_unit, start_ns, malforme
         if index[prefix]:
             blocks[prefix] = numeric[:, offset : offset + len(joints)]
             offset += len(joints)
-    kwargs = dict(
-        dq=blocks.get("dq"),
-        joint_names=joints,
-        f_ext=blocks.get("f_ext"),
-        f_dis=blocks.get("f_dis"),
+    return log_from_blocks(
+        stamps,
+        blocks,
+        time_unit=time_unit,
+        start_ns=start_ns,
+        joints=joints,
         labels=labels,
         clean=clean,
         source=str(path),
         malformed=malformed,
     )
-    if time_unit == "ns":
-        return JointLog.from_stamps(stamps.astype(np.int64), blocks["q"], blocks["tau"], **kwargs)
-    t = np.array(stamps, dtype=float)
-    return JointLog.from_arrays(t, blocks["q"], blocks["tau"], start_ns=start_ns, **kwargs)

@@ -16,6 +16,7 @@ import numpy as np
 from ndo_pin.errors import LogError, LogNotFoundError
 from ndo_pin.logs.columns import PREFIXES, canonical_header, log_columns, resolve
 from ndo_pin.logs.joint_log import JointLog
+from ndo_pin.logs.tabular import log_from_blocks
 
 __all__ = ["read_parquet", "write_parquet"]
 
@@ -78,18 +79,14 @@ def read_parquet(
         if index[prefix]
     }
     labels = None if index["label"] is None else column(index["label"], str)
-    kwargs = dict(
-        dq=blocks.get("dq"),
-        joint_names=joints,
-        f_ext=blocks.get("f_ext"),
-        f_dis=blocks.get("f_dis"),
+    ns = time_unit == "ns"
+    return log_from_blocks(
+        column(index["t"], np.int64) if ns else column(index["t"]),
+        blocks,
+        time_unit=time_unit,
+        start_ns=0 if ns else int(metadata.get("ndo_pin.start_ns", 0)),
+        joints=joints,
         labels=labels,
         clean=clean,
         source=str(path),
     )
-    if time_unit == "ns":
-        stamps = column(index["t"], np.int64)
-        return JointLog.from_stamps(stamps, blocks["q"], blocks["tau"], **kwargs)
-    start_ns = int(metadata.get("ndo_pin.start_ns", 0))
-    t = column(index["t"])
-    return JointLog.from_arrays(t, blocks["q"], blocks["tau"], start_ns=start_ns, **kwargs)

@@ -1,0 +1,58 @@
+"""A ``JointLog`` from the columns a tabular reader (CSV, Parquet) found.
+
+Both readers resolve their header to the same blocks (``q``, ``tau``, optional ``dq``,
+``f_ext``, ``f_dis``, each (N, nv)) and a time column in ``"s"`` or integer ``"ns"``; this
+is where those become a log, so the two formats cannot drift apart.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from ndo_pin.logs.joint_log import JointLog
+
+__all__ = ["log_from_blocks"]
+
+
+def log_from_blocks(
+    time: np.ndarray,
+    blocks: Mapping[str, np.ndarray],
+    *,
+    time_unit: str,
+    start_ns: int,
+    joints: Sequence[str],
+    labels: np.ndarray | None,
+    clean: bool,
+    source: str,
+    malformed: int = 0,
+) -> JointLog:
+    """The log of one file.
+
+    Args:
+        time: the time column (N,): seconds, or integer nanoseconds if ``time_unit == "ns"``.
+        blocks: prefix -> (N, nv) columns; ``"q"`` and ``"tau"`` are required.
+        time_unit: ``"s"`` or ``"ns"``.
+        start_ns: the wall-clock start [ns] of a log in seconds (ignored for ``"ns"``).
+        joints: joint names, in column order.
+        labels: per-sample labels (N,) or None.
+        clean: drop bad rows (True) or refuse them (False).
+        source: the file, for messages and the report.
+        malformed: rows the reader could not parse, to add to the report.
+    """
+    kwargs = dict(
+        dq=blocks.get("dq"),
+        joint_names=joints,
+        f_ext=blocks.get("f_ext"),
+        f_dis=blocks.get("f_dis"),
+        labels=labels,
+        clean=clean,
+        source=source,
+        malformed=malformed,
+    )
+    if time_unit == "ns":
+        stamps = np.asarray(time).astype(np.int64)
+        return JointLog.from_stamps(stamps, blocks["q"], blocks["tau"], **kwargs)
+    t = np.array(time, dtype=float)
+    return JointLog.from_arrays(t, blocks["q"], blocks["tau"], start_ns=start_ns, **kwargs)
