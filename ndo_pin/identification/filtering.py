@@ -23,7 +23,7 @@ from scipy import signal
 
 from ndo_pin.errors import InvalidInputError
 
-__all__ = ["ORDER", "FilteredMotion", "filter_motion", "log_rate"]
+__all__ = ["ORDER", "FilteredMotion", "filter_motion", "kept_samples", "log_rate"]
 
 ORDER = 4
 
@@ -107,6 +107,17 @@ def filter_motion(
     else:
         velocity = lowpass(np.asarray(dq, dtype=float), cutoff, rate)
     ddq = np.gradient(velocity, t, axis=0)
+    keep = kept_samples(t, edge, stride)
+    return FilteredMotion(keep, t[keep], q[keep], velocity[keep], ddq[keep])
+
+
+def kept_samples(t: np.ndarray, edge: float, stride: int) -> np.ndarray:
+    """Indices of the samples kept: ``edge`` [s] trimmed at both ends (the filter's start-up),
+    then every ``stride``-th.
+
+    Raises:
+        InvalidInputError: a stride that is not an integer >= 1; nothing left after trimming.
+    """
     if not (isinstance(stride, int) and stride >= 1):
         raise InvalidInputError(f"expected an integer stride >= 1, got {stride!r}")
     keep = np.flatnonzero((t >= t[0] + edge) & (t <= t[-1] - edge))[::stride]
@@ -114,4 +125,4 @@ def filter_motion(
         raise InvalidInputError(
             f"expected a log longer than twice the trimmed edge {edge} s, got {t[-1] - t[0]:.3g} s"
         )
-    return FilteredMotion(keep, t[keep], q[keep], velocity[keep], ddq[keep])
+    return keep

@@ -34,8 +34,7 @@ import numpy as np
 import pinocchio as pin
 from scipy import signal
 
-from ndo_pin.errors import InvalidInputError
-from ndo_pin.identification.filtering import ORDER, log_rate
+from ndo_pin.identification.filtering import ORDER, kept_samples, log_rate
 from ndo_pin.identification.regressor import Terms, regressor
 from ndo_pin.logs.model_order import configuration
 
@@ -83,13 +82,7 @@ def filtered_rows(
     held[1:] = 0.5 * (held[1:] + held[:-1])
     if stride is None:
         stride = max(1, math.floor(rate / (10.0 * cutoff)))
-    if not (isinstance(stride, int) and stride >= 1):
-        raise InvalidInputError(f"expected an integer stride >= 1, got {stride!r}")
-    keep = np.flatnonzero((t >= t[0] + edge) & (t <= t[-1] - edge))[::stride]
-    if len(keep) == 0:
-        raise InvalidInputError(
-            f"expected a log longer than twice the trimmed edge {edge} s, got {t[-1] - t[0]:.3g} s"
-        )
+    keep = kept_samples(t, edge, stride)
     count, nv, p = len(t), model.nv, terms.size(model)
     margin = math.ceil(4.0 * rate / cutoff)
     for start in range(0, count, _CHUNK):
