@@ -42,8 +42,29 @@ class Reference(Protocol):
         ...
 
 
+class _Sines:
+    """What both sums of sines share: ``nv`` and their terms as arrays (ω = 2π f [rad/s])."""
+
+    offset: tuple[float, ...]
+    amplitude: tuple
+    frequency: tuple
+    phase: tuple
+
+    @property
+    def nv(self) -> int:
+        """Number of joints."""
+        return len(self.offset)
+
+    @cached_property
+    def _arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        o, a, f, p = (
+            np.array(x, float) for x in (self.offset, self.amplitude, self.frequency, self.phase)
+        )
+        return o, a, 2.0 * np.pi * f, p
+
+
 @dataclass(frozen=True)
-class SinusoidalReference:
+class SinusoidalReference(_Sines):
     """q_d(t) = offset + amplitude ∘ sin(2π frequency t + phase), per joint.
 
     Attributes:
@@ -66,18 +87,6 @@ class SinusoidalReference:
                 f" {self.offset}, {self.amplitude}, {self.frequency}, {self.phase}"
             )
 
-    @property
-    def nv(self) -> int:
-        """Number of joints."""
-        return len(self.offset)
-
-    @cached_property
-    def _arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        o, a, f, p = (
-            np.array(x, float) for x in (self.offset, self.amplitude, self.frequency, self.phase)
-        )
-        return o, a, 2.0 * np.pi * f, p
-
     def sample(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired position [rad], velocity [rad/s] and acceleration [rad/s²].
 
@@ -99,7 +108,7 @@ class SinusoidalReference:
 
 
 @dataclass(frozen=True)
-class MultiSineReference:
+class MultiSineReference(_Sines):
     """q_d,i(t) = o_i + Σ_j a_ij sin(2π f_ij t + φ_ij), per joint i.
 
     Attributes:
@@ -123,18 +132,6 @@ class MultiSineReference:
                 f" len(offset) = {len(self.offset)}, got shapes"
                 f" {[np.shape(x) for x in (self.amplitude, self.frequency, self.phase)]}"
             )
-
-    @property
-    def nv(self) -> int:
-        """Number of joints."""
-        return len(self.offset)
-
-    @cached_property
-    def _arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        o, a, f, p = (
-            np.array(x, float) for x in (self.offset, self.amplitude, self.frequency, self.phase)
-        )
-        return o, a, 2.0 * np.pi * f, p
 
     def sample(self, t: ArrayLike) -> Samples:
         """Desired position [rad], velocity [rad/s] and acceleration [rad/s²].
