@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 import pinocchio as pin
 
@@ -65,14 +67,12 @@ def configuration(model: pin.Model | str, positions: np.ndarray) -> np.ndarray:
     if model.nq == model.nv:
         return positions
     q = np.empty((len(positions), model.nq))
-    for index in range(1, model.njoints):
-        joint = model.joints[index]
-        iq, iv = joint.idx_q, joint.idx_v
-        if joint.nq == joint.nv:
-            q[:, iq : iq + joint.nq] = positions[:, iv : iv + joint.nv]
-        else:  # continuous: nq = 2, nv = 1
-            angle = positions[:, iv]
-            q[:, iq], q[:, iq + 1] = np.cos(angle), np.sin(angle)
+    for sq, sv, continuous in _joint_slices(model):
+        if continuous:
+            angle = positions[:, sv.start]
+            q[:, sq.start], q[:, sq.start + 1] = np.cos(angle), np.sin(angle)
+        else:
+            q[:, sq] = positions[:, sv]
     return q
 
 
@@ -83,11 +83,17 @@ def positions(model: pin.Model | str, q: np.ndarray) -> np.ndarray:
     if model.nq == model.nv:
         return q
     out = np.empty((len(q), model.nv))
-    for index in range(1, model.njoints):
-        joint = model.joints[index]
-        iq, iv = joint.idx_q, joint.idx_v
-        if joint.nq == joint.nv:
-            out[:, iv : iv + joint.nv] = q[:, iq : iq + joint.nq]
+    for sq, sv, continuous in _joint_slices(model):
+        if continuous:
+            out[:, sv.start] = np.arctan2(q[:, sq.start + 1], q[:, sq.start])
         else:
-            out[:, iv] = np.arctan2(q[:, iq + 1], q[:, iq])
+            out[:, sv] = q[:, sq]
     return out
+
+
+def _joint_slices(model: pin.Model) -> Iterator[tuple[slice, slice, bool]]:
+    """Per joint: its slice of q, its slice of q̇, and whether it is continuous (an unbounded
+    revolute joint: nq = 2, (cos θ, sin θ), for nv = 1)."""
+    for joint in list(model.joints)[1:]:
+        iq, iv = joint.idx_q, joint.idx_v
+        yield slice(iq, iq + joint.nq), slice(iv, iv + joint.nv), joint.nq != joint.nv
