@@ -86,3 +86,20 @@ def arm3r():
 @pytest.fixture(scope="session")
 def xarm7():
     return ndo_pin.load_model("xarm7")
+
+
+# -- the true Panda of tests/_robots.py, shared by the identification and residual tests --
+@pytest.fixture(scope="module")
+def truth():
+    """(true Panda model, its JointFriction): what the seeded logs are recorded on."""
+    from _robots import true_panda
+
+    return true_panda()
+
+
+@pytest.fixture(scope="module")
+def identified():
+    """The Panda identified from the seeded logs (cached in tests/_logs.py)."""
+    from _logs import identified_panda
+
+    return identified_panda()

@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pinocchio as pin
 import pytest
-import scipy.linalg
+from _spectra import rate as _rate
 
 import ndo_pin
 from ndo_pin.certificate import VelocityBox
@@ -21,14 +21,6 @@ def _threshold(model, q, dq, shape=X):
     """λ_max((Y₀ + Y₀ᵀ)⁻¹ Ṁ) by a plain eigenvalue call, independent of certify's whitening."""
     c = pin.computeCoriolisMatrix(model, model.createData(), q, dq)
     return np.linalg.eigvals(np.linalg.solve(shape + shape.T, c + c.T)).real.max()
-
-
-def _rate(model, q, dq, gain):
-    """½ λ_min(Y + Yᵀ − Ṁ, M) by scipy's generalized solver, independent of certify's whitening."""
-    data = model.createData()
-    c = pin.computeCoriolisMatrix(model, data, q, dq)
-    s = gain + gain.T - c - c.T
-    return 0.5 * scipy.linalg.eigh(s, pin.crba(model, data, q), eigvals_only=True)[0]
 
 
 @pytest.fixture(scope="module")

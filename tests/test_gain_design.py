@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pinocchio as pin
 import pytest
-import scipy.linalg
+from _spectra import rate as _rate
 
 import ndo_pin
 from ndo_pin.gain.units import joint_units
@@ -15,13 +15,6 @@ from ndo_pin.gain.units import joint_units
 X = np.tril(np.ones((3, 3)))
 BUDGET = float(np.linalg.norm(50.0 * X))  # ‖50·X‖_F = 122.5
 CHEAP = {"n_samples": 16, "n_certify": 128}
-
-
-def _rate(model, q, dq, gain):
-    data = model.createData()
-    c = pin.computeCoriolisMatrix(model, data, q, dq)
-    s = gain + gain.T - c - c.T
-    return 0.5 * scipy.linalg.eigh(s, pin.crba(model, data, q), eigvals_only=True)[0]
 
 
 @pytest.fixture(scope="module")

@@ -10,22 +10,12 @@ import json
 
 import numpy as np
 import pytest
-from _logs import TORQUE_OFFSET, identified_panda
-from _robots import VELOCITY_SCALE, panda, true_panda
+from _logs import TORQUE_OFFSET
+from _robots import VELOCITY_SCALE, panda
 
 import ndo_pin
 from ndo_pin.identification import Identification, identify
 from ndo_pin.identification.consistency import pseudo_inertia
-
-
-@pytest.fixture(scope="module")
-def truth():
-    return true_panda()
-
-
-@pytest.fixture(scope="module")
-def identified():
-    return identified_panda()
 
 
 def test_friction_within_five_percent(identified, truth):

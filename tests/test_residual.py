@@ -12,8 +12,8 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from _logs import identified_panda, observe, push, record
-from _robots import panda, true_panda
+from _logs import observe, push, record
+from _robots import panda
 
 import ndo_pin
 from ndo_pin.residual import PoorExcitationWarning, detect_contacts, estimate_payload
@@ -22,16 +22,6 @@ from ndo_pin.sim import Payload
 GAIN = 100.0  # momentum observer gain [1/s]: f̂ lags f_dis by about 1/GAIN
 FRAME = "panda_hand_tcp"
 COM = np.array([0.02, -0.01, 0.06])  # [m] in the TCP frame
-
-
-@pytest.fixture(scope="module")
-def truth():
-    return true_panda()
-
-
-@pytest.fixture(scope="module")
-def identified():
-    return identified_panda()
 
 
 def _payload(mass, attach_time=0.0):
