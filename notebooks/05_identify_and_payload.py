@@ -26,6 +26,8 @@
 # quantisation, torque from current with noise and a bias, repeated messages).
 
 # %%
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 from IPython.display import display
@@ -54,6 +56,9 @@ friction = ndo_pin.JointFriction(
     velocity_scale=0.01,
 )
 bias = rng.uniform(-0.2, 0.2, 7)  # the torque sensors' offset [N·m]
+# How the 1 kHz driver records every run below: velocity noise [rad/s], encoder quantum
+# [rad], torque sensors' offset and current noise [N·m].
+driver = dict(velocity_noise=2e-3, encoder_resolution=1e-5, torque_offset=bias, current_noise=0.05)
 
 # %% [markdown]
 # ## A free-motion recording
@@ -77,7 +82,7 @@ for name, seed, duration in (("fit", 1, 20.0), ("held_out", 2, 10.0)):
         frequency=tuple(map(tuple, np.tile(0.2 * harmonics, (7, 1)))),
         phase=tuple(map(tuple, phases)),
     )
-    scenario = sim.Scenario(
+    free = sim.Scenario(
         name=name,
         robot=nominal,
         plant_model=true,
@@ -91,17 +96,8 @@ for name, seed, duration in (("fit", 1, 20.0), ("held_out", 2, 10.0)):
         velocity_noise=2e-3,
         seed=seed,
     )
-    run = sim.simulate(scenario, compensate=False, observers=[])
-    logs[name] = record(
-        run,
-        nominal,
-        velocity_noise=2e-3,
-        encoder_resolution=1e-5,
-        torque_offset=bias,
-        current_noise=0.05,
-        repeat_probability=0.002,
-        seed=seed,
-    ).cleaned()
+    run = sim.simulate(free, compensate=False, observers=[])
+    logs[name] = record(run, nominal, **driver, repeat_probability=0.002, seed=seed).cleaned()
 print({name: f"{len(log)} samples, {log.duration:.1f} s" for name, log in logs.items()})
 
 # %% [markdown]
@@ -161,31 +157,10 @@ assert "panda_joint1.m" in report.unexcited and report.rank < report.parameters
 box = sim.Payload(
     2.0, "panda_hand_tcp", (0.02, -0.01, 0.06), (2.0 * 0.1**2 / 6,) * 3, attach_time=2.0
 )
-scenario = sim.Scenario(
-    name="payload",
-    robot=nominal,
-    plant_model=true,
-    friction=friction,
-    payload=box,
-    reference=reference,
-    kp=tuple(400 * scale),
-    kd=tuple(40 * scale),
-    dt=1e-3,
-    duration=12.0,
-    transient=0.0,
-    velocity_noise=2e-3,
-    seed=3,
-)
+# the held-out motion again, carrying the box, for 12 s
+scenario = dataclasses.replace(free, name="payload", payload=box, duration=12.0, seed=3)
 run = sim.simulate(scenario, compensate=False, observers=[])
-loaded = record(
-    run,
-    nominal,
-    velocity_noise=2e-3,
-    encoder_resolution=1e-5,
-    torque_offset=bias,
-    current_noise=0.05,
-    seed=3,
-)
+loaded = record(run, nominal, **driver, seed=3)
 observer = ndo_pin.MomentumObserver(found.model, gain=100.0, friction=found.friction)
 estimate = ndo_pin.estimate(observer, loaded)
 payload = ndo_pin.estimate_payload(
@@ -236,31 +211,11 @@ true_pushed = pin.Model(nominal)
 for i in range(1, true.njoints):
     true_pushed.inertias[i] = true.inertias[i]
 true_pushed.armature = true.armature
-scenario = sim.Scenario(
-    name="pushes",
-    robot=nominal,
-    plant_model=true_pushed,
-    friction=friction,
-    contacts=tuple(contacts),
-    reference=reference,
-    kp=tuple(400 * scale),
-    kd=tuple(40 * scale),
-    dt=1e-3,
-    duration=9.0,
-    transient=0.0,
-    velocity_noise=2e-3,
-    seed=4,
+scenario = dataclasses.replace(
+    free, name="pushes", plant_model=true_pushed, contacts=tuple(contacts), duration=9.0, seed=4
 )
 run = sim.simulate(scenario, compensate=False, observers=[])
-pushed = record(
-    run,
-    nominal,
-    velocity_noise=2e-3,
-    encoder_resolution=1e-5,
-    torque_offset=bias,
-    current_noise=0.05,
-    seed=4,
-)
+pushed = record(run, nominal, **driver, seed=4)
 estimate = ndo_pin.estimate(observer, pushed)
 events = ndo_pin.detect_contacts(estimate, quiet=(0.5, 3.5))
 for event in events:
