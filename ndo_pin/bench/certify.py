@@ -27,9 +27,9 @@ from ndo_pin.models.loading import load_model
 __all__ = ["BEFORE_S", "CERTIFY_MODELS", "CertifyRow", "bench_certify", "format_certify"]
 
 CERTIFY_MODELS = ("arm3r", "ur5", "panda_arm", "tiago_no_hand")
-BEFORE_S = {"tiago_no_hand": 51.9}
-"""certify's wall time before [s] where it is not re-run: one run of the old search on this
-machine (the issue quoted 0.17 s, 1.2 s, 6.5 s at nv = 9 and ~2 min at nv = 12)."""
+BEFORE_S = {"tiago_no_hand": 42.5}
+"""certify's wall time before [s] where it is not re-run: one run of the old search on the
+idle development machine (2-core Xeon VM), as the README's benchmark says."""
 RERUN_BEFORE_DOF = 7
 DESIGN_MODELS = ("arm3r", "panda_arm")
 
