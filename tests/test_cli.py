@@ -227,3 +227,9 @@ def test_argument_types():
             parse(text)
     with pytest.raises(InvalidInputError, match="^--x: expected y$"):
         cli_args.fail("--x: expected y")
+
+
+def test_the_top_level_description_names_every_command():
+    from ndo_pin.cli import COMMANDS, DESCRIPTION
+
+    assert [name for name in COMMANDS if name not in DESCRIPTION] == []

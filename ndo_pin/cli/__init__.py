@@ -24,8 +24,8 @@ __all__ = ["COMMANDS", "OneLineParser", "build_parser", "main"]
 
 PROG = "python -m ndo_pin"
 DESCRIPTION = (
-    "Disturbance observers for robot manipulators: reproduce the paper, demo, bench, estimate,"
-    " study."
+    "Disturbance observers for robot manipulators: reproduce the paper, demo, bench, estimate"
+    " from a robot's log, identify from free motion, robustness study."
 )
 
 COMMANDS: dict[str, str] = {  # command -> module; keep sorted
