@@ -357,3 +357,36 @@ def test_balance_of_a_built_model_copies_it(arm3r):
     fixed = ndo_pin.load_model(broken, balance_inertia=True)
     np.testing.assert_allclose(np.array(fixed.inertias[2].inertia), np.eye(3) * 0.04, rtol=1e-12)
     np.testing.assert_allclose(np.diag(broken.inertias[2].inertia), [0.01, 0.01, 0.1], atol=0)
+
+
+@pytest.mark.parametrize(
+    ("moments", "verdict"),
+    [
+        ("0.01 0.02 0.0301", r"by 0.332 % of c"),
+        ("0.0 0.166 0.166", r"a zero principal moment"),
+    ],
+)
+def test_file_and_built_model_get_one_verdict_and_one_repair(tmp_path, moments, verdict):
+    """The link judged in the file and the same body judged in the built model: one verdict
+    (the same principal moments and amount) and one balanced inertia, either way."""
+    ixx, iyy, izz = moments.split()
+    path = _write(
+        tmp_path,
+        _edited(
+            'ixx="0.166" ixy="0.0" ixz="0.0" iyy="0.166" iyz="0.0" izz="0.166"',
+            f'ixx="{ixx}" ixy="0.0" ixz="0.0" iyy="{iyy}" iyz="0.0" izz="{izz}"',
+        ),
+    )
+    with pytest.warns(NdoWarning, match=verdict) as from_file:
+        model = ndo_pin.load_model(path)
+    with pytest.warns(NdoWarning, match=verdict) as from_model:
+        ndo_pin.load_model(model)
+    said = [str(w.message).split(": ", 2)[-1] for w in (from_file[0], from_model[0])]
+    assert said[0] == said[1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", NdoWarning)
+        file_balanced = ndo_pin.load_model(path, balance_inertia=True, strict=True)
+        model_balanced = ndo_pin.load_model(model, balance_inertia=True, strict=True)
+    np.testing.assert_array_equal(
+        file_balanced.inertias[1].matrix(), model_balanced.inertias[1].matrix()
+    )

@@ -89,7 +89,7 @@ def balance_links(root: ET.Element, inertials: dict[str, LinkInertial]) -> list[
         value = inertials.get(link.get("name"))
         if value is None or judge_inertia(value.mass, value.inertia).warning is None:
             continue
-        moment = repr(float(np.trace(value.inertia)) / 3.0)
+        moment = repr(float(balanced_inertia(value.inertia)[0, 0]))
         element = link.find("inertial/inertia")
         element.attrib.update(ixx=moment, iyy=moment, izz=moment, ixy="0", ixz="0", iyz="0")
         changed.append(link.get("name"))
