@@ -7,8 +7,8 @@ carried by joint i), ``Inertia.toDynamicParameters()``:
     [m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]      [kg, kg·m, kg·m²]
 
 with c the centre of mass and I the rotational inertia about the JOINT frame's origin, in
-joint-frame axes (I = I_c + m (cᵀc·1 − c cᵀ)). ``tests/test_identification_regressor.py``
-checks Φ θ_I == RNEA to 1e-10.
+joint-frame axes (I = I_c + m (cᵀc·1 − c cᵀ)). ``tests/test_identification_parts.py``
+checks W θ == RNEA + friction to 1e-10.
 
 Beyond the rigid bodies (``Terms``), per joint j, appended in this order:
 
@@ -20,7 +20,8 @@ Beyond the rigid bodies (``Terms``), per joint j, appended in this order:
                                               compensation spring, cable)
 
 so that the motor torque is τ = W θ and friction resists the motion (the sign convention of
-``ndo_pin.friction``).
+``ndo_pin.friction``). The Coulomb column is ``JointFriction.torque`` with unit levels, so the
+identified friction evaluates exactly the law that was fitted (one definition of tanh(q̇/v_s)).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.friction import JointFriction
 
 __all__ = [
     "FRICTION_TERMS",
@@ -112,6 +114,11 @@ def inertial_parameters(model: pin.Model) -> np.ndarray:
     )
 
 
+def _unit_coulomb(nv: int, velocity_scale: float) -> JointFriction:
+    """The friction law whose torque is the Coulomb column: F_c = 1, F_v = τ_0 = 0."""
+    return JointFriction((1.0,) * nv, (0.0,) * nv, velocity_scale=velocity_scale)
+
+
 def regressor(
     model: pin.Model,
     data: pin.Data,
@@ -153,7 +160,7 @@ def regressor(
     blocks = [ddq] if terms.armature else []
     signals = {
         "viscous": dq,
-        "coulomb": np.tanh(dq / terms.velocity_scale),
+        "coulomb": _unit_coulomb(nv, terms.velocity_scale).torque(dq),
         "offset": np.ones_like(dq),
     }
     blocks += [signals[t] for t in terms.friction]
