@@ -32,9 +32,8 @@ from collections.abc import Iterator
 
 import numpy as np
 import pinocchio as pin
-from scipy import signal
 
-from ndo_pin.identification.filtering import ORDER, kept_samples, log_rate
+from ndo_pin.identification.filtering import kept_samples, log_rate, lowpass
 from ndo_pin.identification.regressor import Terms, regressor
 from ndo_pin.logs.model_order import configuration
 
@@ -73,9 +72,8 @@ def filtered_rows(
     """
     t = np.asarray(t, dtype=float)
     rate = log_rate(t, cutoff)
-    sos = signal.butter(ORDER, cutoff, fs=rate, output="sos")
     if dq is None:  # filtered twice (positions, then rows): twice the start-up to drop
-        dq = np.gradient(signal.sosfiltfilt(sos, positions, axis=0), t, axis=0)
+        dq = np.gradient(lowpass(positions, cutoff, rate), t, axis=0)
         edge = 2.0 * edge
     ddq = np.gradient(dq, t, axis=0)
     held = np.array(tau, dtype=float)
@@ -93,6 +91,6 @@ def filtered_rows(
         q = configuration(model, positions[lo:hi])
         W, known = regressor(model, data, terms, q, dq[lo:hi], ddq[lo:hi])
         y = held[lo:hi] - known.reshape(hi - lo, nv)
-        W = signal.sosfiltfilt(sos, W.reshape(hi - lo, nv * p), axis=0)
-        y = signal.sosfiltfilt(sos, y, axis=0)
+        W = lowpass(W.reshape(hi - lo, nv * p), cutoff, rate)
+        y = lowpass(y, cutoff, rate)
         yield W[rows - lo].reshape(-1, p), y[rows - lo].reshape(-1)
