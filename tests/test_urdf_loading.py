@@ -390,3 +390,28 @@ def test_file_and_built_model_get_one_verdict_and_one_repair(tmp_path, moments, 
     np.testing.assert_array_equal(
         file_balanced.inertias[1].matrix(), model_balanced.inertias[1].matrix()
     )
+
+
+@pytest.mark.parametrize(
+    ("spec", "nv", "match"),
+    [
+        ("panda_joint7", 6, None),
+        (["panda_joint7", "panda_finger_joint1"], 6, None),
+        ({"panda_finger_joint1": 0.03, "panda_joint7": 0.3}, 6, None),
+        (3, None, "joint names or a"),
+        ([True], None, r"joint names \(strings\)"),
+        (["nope"], None, r"lock_joints among \['panda_joint1'.*got 'nope'"),
+    ],
+)
+def test_lock_joints_added_to_a_reduced_name(spec, nv, match):
+    """``panda_arm`` plus the caller's lock_joints: the same parser and errors as for
+    ``panda``, the fingers always locked (a position given for a finger is used)."""
+    if match is not None:
+        with pytest.raises(ModelError, match=match):
+            ndo_pin.load_model("panda_arm", lock_joints=spec)
+        return
+    arm = ndo_pin.load_model("panda_arm", lock_joints=spec)
+    assert arm.nv == nv and not arm.existJointName("panda_finger_joint1")
+    if isinstance(spec, dict):
+        full = ndo_pin.load_model("panda", lock_joints=spec | {"panda_finger_joint2": None})
+        np.testing.assert_array_equal(arm.inertias[6].matrix(), full.inertias[6].matrix())

@@ -26,6 +26,7 @@ import pinocchio as pin
 
 from ndo_pin.errors import ModelError, ModelNotFoundError, UnknownRobotError, UrdfError
 from ndo_pin.models.reduce import PANDA_FINGER_JOINTS
+from ndo_pin.models.reduce import _positions as lock_positions
 from ndo_pin.models.reduce import lock_joints as _lock
 from ndo_pin.models.urdf_inertials import check_against_file, read_inertials
 from ndo_pin.models.urdf_tree import check_urdf_tree, pinocchio_xml, read_urdf, welded_to_root
@@ -230,11 +231,11 @@ def load_model(
     if text in REDUCED_MODELS:
         robot, locked = REDUCED_MODELS[text]
         extra = options["lock_joints"]
-        extra = [] if extra is None else [extra] if isinstance(extra, str) else extra
-        if isinstance(extra, Mapping):
-            options["lock_joints"] = {**dict.fromkeys(locked), **extra}
-        else:
-            options["lock_joints"] = [*locked, *(n for n in extra if n not in locked)]
+        # The caller's joints read by lock_joints' own parser, added to the name's joints.
+        options["lock_joints"] = {
+            **dict.fromkeys(locked),
+            **({} if extra is None else lock_positions(extra)),
+        }
         return _example_robot(robot, options)
     names = _example_robot_names()
     if text not in names:
