@@ -116,6 +116,14 @@ def test_mixed_prismatic_and_revolute_per_joint_noise():
         ({"rate": float("nan")}, "positive finite noise or rate"),
         ({"noise": 1.0, "shape": "full"}, "shape in"),
         ({"noise": 1.0, "velocity_noise": [1.0, 2.0]}, r"velocity_noise .* shape \(3,\)"),
+        ({"noise": "1"}, "positive finite noise or rate"),
+        ({"rate": True}, "positive finite noise or rate"),
+        ({"noise": [1.0]}, "positive finite noise or rate"),
+        ({"noise": 1.0, "agreement": float("nan")}, "agreement"),
+        ({"noise": 1.0, "agreement": 1.0}, r"agreement in \[0, 1\)"),
+        ({"noise": 1.0, "n_samples": 8.0}, "n_samples as an integer >= 1"),
+        ({"noise": 1.0, "n_certify": 0}, "n_certify as an integer >= 1"),
+        ({"noise": 1.0, "seed": -1}, "seed as an integer >= 0"),
     ],
 )
 def test_bad_arguments(arm3r, kwargs, match):

@@ -19,6 +19,7 @@ skew part K only adds noise (‖S + K‖_F² = ‖S‖_F² + ‖K‖_F²; docs/g
 
 from __future__ import annotations
 
+import numbers
 import time
 from dataclasses import dataclass
 
@@ -30,9 +31,11 @@ from numpy.typing import ArrayLike
 from ndo_pin.certificate import VelocityBox, whitened
 from ndo_pin.certificate.sampling import sobol_configurations
 from ndo_pin.certify import Certificate, certify
+from ndo_pin.checks import finite_number
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.gain.units import per_joint, velocity_box
 from ndo_pin.models.source import as_model
+from ndo_pin.observers.gains import lower_triangular_ones
 
 __all__ = ["SHAPES", "GainDesign", "design_gain"]
 
@@ -86,7 +89,7 @@ def _solve(mdots, masses, sigma, shape, budget, rate):
         sym = 2 * y
     else:
         c = cp.Variable()
-        x = np.tril(np.ones((nv, nv)))
+        x = lower_triangular_ones(nv)
         y = c * x
         sym = c * (x + x.T)
     beta = cp.Variable() if rate is None else float(rate)
@@ -109,13 +112,17 @@ def _solve(mdots, masses, sigma, shape, budget, rate):
     return value, float(beta.value if rate is None else rate), problem.status, seconds
 
 
+def _screen(box, terms, masses, offset, exact):
+    """Per sample: max over the box of λ_max(Ṁ − A, M) (every vertex, or by ascent), its vertex."""
+    white, off = whitened(terms, masses, offset, None)
+    if exact:
+        return box.exact(white, off)
+    return box.ascent(white, off, box.random_vertices((len(terms), 8)))
+
+
 def _slowest(box, terms, masses, gain, exact):
     """Per sample: the slowest rate ½ λ_min(Y + Yᵀ − Ṁ, M) over the box and its vertex."""
-    white, off = whitened(terms, masses, gain + gain.T, None)
-    if exact:
-        values, vertices = box.exact(white, off)
-    else:
-        values, vertices = box.ascent(white, off, box.random_vertices((len(terms), 8)))
+    values, vertices = _screen(box, terms, masses, gain + gain.T, exact)
     return -0.5 * values, vertices
 
 
@@ -155,8 +162,10 @@ def design_gain(
         A :class:`GainDesign`.
 
     Raises:
-        InvalidInputError: not exactly one of ``noise`` and ``rate``, a non-positive budget,
-            an unknown shape, or bad ``dq_max`` / ``velocity_noise``.
+        InvalidInputError: not exactly one of ``noise`` and ``rate``, a budget that is not a
+            positive finite number, an unknown shape, bad ``dq_max`` / ``velocity_noise``,
+            ``agreement`` outside [0, 1), or ``n_samples``, ``n_certify``, ``seed`` not
+            integers in range.
     """
     model = as_model(model)
     if (noise is None) == (rate is None):
@@ -164,8 +173,25 @@ def design_gain(
             f"expected exactly one of noise= and rate=, got noise={noise!r}, rate={rate!r}"
         )
     target = noise if rate is None else rate
-    if not (np.ndim(target) == 0 and np.isfinite(float(target)) and float(target) > 0):
-        raise InvalidInputError(f"expected a positive finite noise or rate, got {target!r}")
+    value = target[()] if isinstance(target, np.ndarray) and target.ndim == 0 else target
+    # a bool, a string or an array is no budget (float("1") would pass a bare float() check)
+    if (
+        isinstance(value, bool | np.bool_)
+        or not isinstance(value, numbers.Real)
+        or not (np.isfinite(value) and value > 0)
+    ):
+        raise InvalidInputError(f"expected a positive finite noise or rate, got {target!r:.80}")
+    noise = None if noise is None else float(value)
+    agreement = finite_number("agreement", agreement)
+    if not 0.0 <= agreement < 1.0:
+        raise InvalidInputError(f"expected agreement in [0, 1), got {agreement!r}")
+    for name, count, low in (
+        ("n_samples", n_samples, 1),
+        ("n_certify", n_certify, 1),
+        ("seed", seed, 0),
+    ):
+        if isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < low:
+            raise InvalidInputError(f"expected {name} as an integer >= {low}, got {count!r:.80}")
     if shape not in SHAPES:
         raise InvalidInputError(f"expected a shape in {SHAPES}, got {shape!r}")
     dq_max = velocity_box(model, dq_max)
@@ -177,11 +203,7 @@ def design_gain(
     masses = [pin.crba(model, data, q) for q in configurations]
     terms = [box.terms(q) for q in configurations]
     # Start: at each sample, the vertex of largest λ_max(Ṁ, M) and its negative.
-    white, _ = whitened(np.array(terms), np.array(masses), None, None)
-    if exact:
-        first = box.exact(white, None)[1]
-    else:
-        first = box.ascent(white, None, box.random_vertices((len(terms), 8)))[1]
+    first = _screen(box, np.array(terms), np.array(masses), None, exact)[1]
     active = [(k, v) for k in range(len(terms)) for v in (first[k], -first[k])]
     goal = None if rate is None else float(rate)
     # Configurations certify's search would start from: where to look for what the SDP missed.
@@ -192,6 +214,7 @@ def design_gain(
     solve_time, rounds, agreed = 0.0, 0, False
     gain, beta, status, cert = None, np.nan, "not solved", None
     for _ in range(4):  # certify rounds
+        stacked_terms, stacked_masses = np.array(terms), np.array(masses)  # samples grow below
         for _ in range(12):  # cutting-plane rounds in velocity
             mdots = [np.einsum("v,vij->ij", v, terms[k]) for k, v in active]
             mass_of = [masses[k] for k, _ in active]
@@ -203,14 +226,14 @@ def design_gain(
                 raise InvalidInputError(
                     f"the gain SDP is {status}: no {shape} gain reaches rate {goal!r} 1/s"
                 )
-            slow, vertices = _slowest(box, np.array(terms), np.array(masses), gain, exact)
+            slow, vertices = _slowest(box, stacked_terms, stacked_masses, gain, exact)
             behind = np.flatnonzero(slow < beta - 1e-4 * abs(beta) - 1e-6)
             if behind.size == 0:
                 break
             active += [(int(k), vertices[k]) for k in behind]
         cert = certify(model, gain, dq_max, n_samples=n_certify, margin=margin, seed=seed + 2)
         # Compare like with like: the SDP's own samples under certify's margin (Y/(1 + m)).
-        shrunk = _slowest(box, np.array(terms), np.array(masses), gain / (1 + margin), exact)[0]
+        shrunk = _slowest(box, stacked_terms, stacked_masses, gain / (1 + margin), exact)[0]
         wanted = (1.0 - agreement) * shrunk.min() if rate is None else float(rate)
         if cert.decay_rate >= wanted:
             agreed = True
@@ -224,8 +247,11 @@ def design_gain(
             masses.append(pin.crba(model, data, q))
             terms.append(box.terms(q))
             k = len(terms) - 1
-            white, off = whitened(terms[k][None], masses[k][None], gain + gain.T, None)
-            vertex = box.exact(white, off)[1][0] if exact else cert.rate_dq
+            vertex = (
+                _slowest(box, terms[k][None], masses[k][None], gain, True)[1][0]
+                if exact
+                else cert.rate_dq
+            )
             active += [(k, vertex), (k, -vertex)]
         if rate is not None and cert.decay_rate > 0:
             goal = goal * float(rate) / cert.decay_rate
