@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -186,3 +187,67 @@ def test_model_with_indefinite_mass_matrix_is_rejected(arm3r):
     broken.inertias[3] = pin.Inertia(-1.0, inertia.lever, inertia.inertia)
     with pytest.raises(ndo_pin.ModelError, match="joint3.*mass must be a finite number >= 0"):
         ndo_pin.load_model(broken)
+
+
+def _rotated(moments, rpy=(0.3, -0.7, 1.1)):
+    rotation = pin.rpy.rpyToMatrix(*rpy)
+    return rotation @ np.diag(moments) @ rotation.T
+
+
+@pytest.mark.parametrize(
+    ("mass", "moments", "error", "warning"),
+    [
+        (2.0, [1.0, 2.0, 2.5], None, None),
+        (2.0, [1.0, 1.0, 2.0], None, None),  # a + b = c exactly (the identified UR10e)
+        (2.0, [1.0, 1.0, 2.5], None, r"triangle inequality a \+ b >= c by 20 % of c"),
+        (2.0, [0.0, 1.0, 1.0], None, "a zero principal moment"),
+        (2.0, [-1e-35, 1.0, 1.0], None, "a zero principal moment"),  # printed noise
+        (2.0, [-1e-3, 1.0, 1.0], "positive semidefinite, principal moments are", None),
+        (0.0, [1.0, 1.0, 1.0], None, "a massless body"),
+        (2.0, [1e308, 1e308, 1e308], None, None),  # no overflow in the eigenvalues
+    ],
+)
+def test_judge_inertia_closed_forms(mass, moments, error, warning):
+    """Principal moments of R·diag·Rᵀ are the diagonal (ascending), and the verdict is the
+    one the levels define; the amount of a triangle violation is (c − a − b)/c."""
+    from ndo_pin.models.inertia import judge_inertia
+
+    diagonal = np.diag(moments).astype(float)
+    inertia = diagonal if max(moments) > 1e300 else _rotated(moments)
+    verdict = judge_inertia(mass, inertia)
+    assert (verdict.error is None) == (error is None)
+    assert (verdict.warning is None) == (warning is None)
+    if error:
+        assert re.search(error, verdict.error)
+    if warning:
+        assert re.search(warning, verdict.warning)
+    np.testing.assert_allclose(verdict.moments, sorted(moments), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("mass", "inertia", "error"),
+    [
+        (math.nan, np.eye(3), "mass must be a finite number >= 0, got nan"),
+        (-1.0, np.eye(3), "mass must be a finite number >= 0, got -1.0"),
+        (1.0, np.diag([1.0, math.inf, 1.0]), "inertia has non-finite entries"),
+        (1.0, np.array([[1.0, 0.5, 0], [0, 1.0, 0], [0, 0, 1.0]]), "not symmetric"),
+    ],
+)
+def test_judge_inertia_impossible_values(mass, inertia, error):
+    from ndo_pin.models.inertia import judge_inertia
+
+    verdict = judge_inertia(mass, inertia)
+    assert verdict.error == error or error in verdict.error
+    assert verdict.warning is None and np.all(np.isnan(verdict.moments))
+
+
+def test_balanced_inertia_keeps_the_trace_and_clears_the_verdict():
+    from ndo_pin.models.inertia import balanced_inertia, judge_inertia
+
+    for moments in ([1.0, 1.0, 2.5], [0.0, 1.0, 1.0]):
+        inertia = _rotated(moments)
+        balanced = balanced_inertia(inertia)
+        np.testing.assert_allclose(balanced, np.eye(3) * sum(moments) / 3, rtol=1e-14)
+        np.testing.assert_allclose(np.trace(balanced), np.trace(inertia), rtol=1e-14)
+        assert judge_inertia(2.0, balanced)[:2] == (None, None)
+        assert judge_inertia(2.0, inertia).warning is not None
