@@ -225,3 +225,36 @@ def test_plant_rejects_bad_input(model):
     with pytest.raises(InvalidInputError, match="became non-finite"):
         plant.step(np.full(3, 1e300), 1e-3)
     np.testing.assert_array_equal(plant.q, Q0)  # the state is unchanged
+
+
+def _two_link(first_joint):
+    m = pin.Model()
+    inertia = np.diag([0.02, 0.02, 0.01])
+    j1 = m.addJoint(0, first_joint, pin.SE3.Identity(), "j1")
+    m.appendBodyToJoint(
+        j1, pin.Inertia(1.0, np.array([0.0, 0.0, -0.5]), inertia), pin.SE3.Identity()
+    )
+    j2 = m.addJoint(j1, pin.JointModelRY(), pin.SE3(np.eye(3), np.array([0.0, 0.0, -1.0])), "j2")
+    m.appendBodyToJoint(
+        j2, pin.Inertia(0.5, np.array([0.0, 0.0, -0.3]), inertia), pin.SE3.Identity()
+    )
+    return m
+
+
+@pytest.mark.parametrize("substeps", [1, 3])
+def test_manifold_plant_follows_the_same_motion_as_the_flat_one(substeps):
+    # An unbounded revolute joint (q as cos, sin; nq != nv, moved by pin.integrate) and a
+    # plain one (q an angle; q + v) are the same pendulum: the two RK4 paths agree.
+    motions = []
+    for joint in (pin.JointModelRUBX(), pin.JointModelRX()):
+        m = _two_link(joint)
+        plant = Plant(m, friction=JointFriction(np.full(2, 0.1), np.zeros(2)), substeps=substeps)
+        plant.reset(pin.integrate(m, pin.neutral(m), np.array([0.7, -0.4])), np.array([0.3, 0.1]))
+        for _ in range(400):
+            plant.step(np.array([0.2, -0.1]), 1e-3)
+        q = plant.q
+        angle = np.arctan2(q[1], q[0]) if m.nq == 3 else q[0]
+        motions.append(np.concatenate([[angle, q[-1]], plant.dq]))
+    assert _two_link(pin.JointModelRUBX()).nq == 3
+    np.testing.assert_allclose(motions[0], motions[1], rtol=0.0, atol=1e-12)
+    assert abs(motions[1][0] - 0.7) > 0.1  # it moved
