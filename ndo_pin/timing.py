@@ -10,15 +10,19 @@ then slows one batch of each rather than every batch of one), and keeps the best
 from __future__ import annotations
 
 import math
+import time
 import timeit
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from typing import TypeVar
 
 import numpy as np
 import pinocchio as pin
 
 from ndo_pin.errors import InvalidInputError
 
-__all__ = ["aba_timer", "best_us", "sample", "timer"]
+__all__ = ["aba_timer", "best_us", "sample", "timer", "wall"]
+
+T = TypeVar("T")
 
 
 def sample(model: pin.Model, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -57,3 +61,11 @@ def best_us(timers: Mapping[str, timeit.Timer], number: int, repeat: int) -> dic
         for label, each in timers.items():
             best[label] = min(best[label], each.timeit(number))
     return {label: seconds / number * 1e6 for label, seconds in best.items()}
+
+
+def wall(call: Callable[[], T]) -> tuple[float, T]:
+    """Wall time of one call [s], and what it returned: for runs of seconds (a certificate, a
+    batch estimate) where one call is the measurement and its result is checked or reported."""
+    start = time.perf_counter()
+    value = call()
+    return time.perf_counter() - start, value

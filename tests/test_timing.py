@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -36,3 +38,9 @@ def test_best_us_runs_one_warm_up_then_interleaved_batches():
 def test_best_us_rejects_empty_batches(number, repeat):
     with pytest.raises(InvalidInputError, match=rf"expected number, repeat >= 1, got {number}"):
         timing.best_us({"x": timing.timer("pass")}, number, repeat)
+
+
+def test_wall_returns_the_result_and_a_time_no_shorter_than_the_call():
+    seconds, value = timing.wall(lambda: (time.sleep(0.02), 7)[1])
+    assert value == 7
+    assert 0.02 <= seconds < 5.0

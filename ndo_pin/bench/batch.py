@@ -11,11 +11,11 @@ kept, so a burst of load on the machine does not decide the ratio; they must agr
 
 from __future__ import annotations
 
-import time
 from typing import NamedTuple
 
 import numpy as np
 
+from ndo_pin import timing
 from ndo_pin.estimation import estimate
 from ndo_pin.logs import JointLog, model_joint_names
 from ndo_pin.models.loading import load_model
@@ -86,12 +86,10 @@ def bench_batch(
         estimate(OBSERVERS[name](model), log.rows(0, 2000))  # warm-up: numba cache
         loop_s = batch_s = np.inf
         for _ in range(max(1, int(repeat))):
-            start = time.perf_counter()
-            reference = _loop(OBSERVERS[name](model), log)
-            middle = time.perf_counter()
-            batch = estimate(OBSERVERS[name](model), log).f_hat
-            end = time.perf_counter()
-            loop_s, batch_s = min(loop_s, middle - start), min(batch_s, end - middle)
+            seconds, reference = timing.wall(lambda name=name: _loop(OBSERVERS[name](model), log))
+            loop_s = min(loop_s, seconds)
+            seconds, batch = timing.wall(lambda name=name: estimate(OBSERVERS[name](model), log))
+            batch_s, batch = min(batch_s, seconds), batch.f_hat
         difference = float(np.abs(batch - reference).max())
         rows.append(BatchBench(name, samples, model.nv, loop_s, batch_s, difference))
     return rows

@@ -14,15 +14,16 @@ Absolute times on a shared machine are noisy: quote ratios from one run.
 
 from __future__ import annotations
 
-import time
 from typing import NamedTuple
 
 import numpy as np
 
+from ndo_pin import timing
 from ndo_pin.bench.certify_before import threshold_before
 from ndo_pin.certify import certify
 from ndo_pin.gain import design_gain
 from ndo_pin.models.loading import load_model
+from ndo_pin.observers.gains import lower_triangular_ones
 
 __all__ = ["BEFORE_S", "CERTIFY_MODELS", "CertifyRow", "bench_certify", "format_certify"]
 
@@ -56,15 +57,6 @@ class CertifyRow(NamedTuple):
     designed_rate: float
 
 
-def _best(call, repeat):
-    best, value = np.inf, None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        value = call()
-        best = min(best, time.perf_counter() - start)
-    return best, value
-
-
 def bench_certify(
     models: tuple[str, ...] = CERTIFY_MODELS, repeat: int = 1, design: bool = True
 ) -> list[CertifyRow]:
@@ -76,15 +68,15 @@ def bench_certify(
         if model.nv <= RERUN_BEFORE_DOF:
             before = np.inf
         for _ in range(repeat):  # interleaved: new, old, new, old, ...
-            now, cert = _best(lambda model=model: certify(model, 50.0, 1.0), 1)
+            now, cert = timing.wall(lambda model=model: certify(model, 50.0, 1.0))
             seconds = min(seconds, now)
             if model.nv <= RERUN_BEFORE_DOF:
-                before = min(before, _best(lambda model=model: threshold_before(model), 1)[0])
+                before = min(before, timing.wall(lambda model=model: threshold_before(model))[0])
         design_s = designed = float("nan")
         if design and name in DESIGN_MODELS:
-            budget = float(np.linalg.norm(50.0 * np.tril(np.ones((model.nv, model.nv)))))
-            design_s, result = _best(
-                lambda model=model, budget=budget: design_gain(model, 1.0, noise=budget), 1
+            budget = float(np.linalg.norm(50.0 * lower_triangular_ones(model.nv)))
+            design_s, result = timing.wall(
+                lambda model=model, budget=budget: design_gain(model, 1.0, noise=budget)
             )
             designed = result.decay_rate
         rows.append(
