@@ -103,6 +103,8 @@ def finite_number(name: str, value: object, unit: str = "") -> float:
     Raises:
         InvalidInputError: anything else, NaN/inf, or an int beyond the float range.
     """
+    if type(value) is float and math.isfinite(value):  # the per-sample case: no ABC checks
+        return value
     what = f"{name} {unit}".rstrip()
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value[()]

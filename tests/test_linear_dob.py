@@ -137,3 +137,20 @@ def test_interface_and_rejected_sample_keeps_the_filter_state(model):
 def test_constructor_validation(model, kwargs, error, message):
     with pytest.raises(error, match=message):
         LinearDisturbanceObserver(model, **kwargs)
+
+
+@pytest.mark.parametrize("nominal", ["rigid_body", "decoupled"])
+def test_update_unchecked_advances_the_stages_like_update(model, nominal):
+    checked = LinearDisturbanceObserver(model, OMEGA, nominal=nominal)
+    lean = LinearDisturbanceObserver(model, OMEGA, nominal=nominal)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q, dq, tau = rng.standard_normal(3), rng.standard_normal(3), rng.standard_normal(3)
+        np.testing.assert_array_equal(
+            lean.update_unchecked(q, dq, tau, 1e-3), checked.update(q, dq, tau, 1e-3)
+        )
+        np.testing.assert_array_equal(lean.stages, checked.stages)
+    stages = lean.stages
+    with pytest.raises(InvalidInputError, match="finite"):
+        lean.update_unchecked(q, dq, np.array([np.nan, 0.0, 0.0]), 1e-3)
+    np.testing.assert_array_equal(lean.stages, stages)

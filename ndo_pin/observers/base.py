@@ -59,7 +59,13 @@ ObserverFactory = Callable[[pin.Model], DisturbanceObserver]
 process pools and clusters): ``factory(model) -> observer``."""
 
 
+_FLOAT64 = np.dtype(np.float64)
+
+
 def _vector(name: str, value: ArrayLike, size: int, copy: bool = True) -> np.ndarray:
+    # Per sample: a float64 array of the right shape is what real_array would return anyway.
+    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (size,):
+        return value.copy() if copy else value
     array = real_array(name, value, copy=copy, size=size)
     if array.shape != (size,):
         raise InvalidInputError(f"expected {name} of shape ({size},), got shape {array.shape}")
@@ -175,6 +181,9 @@ class SampledObserver:
     def _reset_state(self) -> None:
         """Hook for subclasses with more state than the estimate and the last sample."""
 
+    def _accept(self) -> None:
+        """Hook: commit what the last ``_step`` prepared beyond its estimate (it was finite)."""
+
     def update(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike, dt: float) -> np.ndarray:
         """Take a new sample and the torque applied over the interval that just ended.
 
@@ -227,6 +236,7 @@ class SampledObserver:
             )
         self._f_hat = new
         self._q, self._dq = q, dq
+        self._accept()
         return new.copy()
 
     def update_unchecked(
@@ -238,7 +248,8 @@ class SampledObserver:
         The simulation engine's inner loop: the same arithmetic as ``update`` without the
         input checks; a non-finite estimate still goes through ``update``, which rejects
         it with its message and leaves the state unchanged. A subclass that overrides
-        ``update`` (to commit more state) is always run through its ``update``.
+        ``update`` is always run through its ``update``; one with more state to commit
+        implements ``_accept`` instead, which both call.
 
         Returns:
             The estimate at t_k+1 [N·m], (nv,): the observer's own array, not to be modified.
@@ -250,6 +261,7 @@ class SampledObserver:
         if not math.isfinite(new.dot(self._ones_v)):
             return self.update(q, dq, tau, dt)
         self._f_hat, self._q, self._dq = new, q, dq
+        self._accept()
         return new
 
     def _step(

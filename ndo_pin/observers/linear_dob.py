@@ -137,13 +137,9 @@ class LinearDisturbanceObserver(SampledObserver):
         super().reset(q, dq, estimate)
         self._stages = np.tile(self._f_hat, (self._order, 1)) if stages is None else stages
 
-    def update(self, q: ArrayLike, dq: ArrayLike, tau: ArrayLike, dt: float) -> np.ndarray:
-        """As :meth:`SampledObserver.update`; the Q stages advance only on success."""
-        self._pending = None
-        estimate = super().update(q, dq, tau, dt)
-        if self._pending is not None:
-            self._stages, self._pending = self._pending, None
-        return estimate
+    def _accept(self) -> None:
+        # The Q stages advance only once the base class has accepted the step's estimate.
+        self._stages, self._pending = self._pending, None
 
     def _step(self, q0, dq0, q1, dq1, tau, dt):
         if dt != self._dt_cached:
