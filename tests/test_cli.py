@@ -140,6 +140,46 @@ def test_output_folder_that_is_a_file_or_under_a_file(tmp_path, capsys, no_work)
         assert fragment in err, err
 
 
+UNWRITABLE_OUTPUTS = {
+    # command line ({file}: an existing file) -> a fragment of the one-line message; the
+    # log need not exist: outputs are checked first, and nothing may be created
+    "estimate --out ''": (["estimate", "x.csv", "--out", ""], "expected --out as a folder path"),
+    "estimate --out file": (["estimate", "x.csv", "--out", "{file}"], "{file} is a file"),
+    "estimate --out file/sub": (["estimate", "x.csv", "--out", "{file}/sub"], "under the file"),
+    "estimate --out /proc/x": (["estimate", "x.csv", "--out", "/proc/x"], "can be written to"),
+    "estimate --friction folder": (
+        ["estimate", "x.csv", "--out", "out", "--friction", "."],
+        "--friction: cannot read . (Is a directory)",
+    ),
+    "identify --out folder": (["identify", "x.csv", "--out", "."], "but . is a folder"),
+    "identify --out ''": (["identify", "x.csv", "--out", ""], "but . is a folder"),
+    "identify --out file/x.json": (
+        ["identify", "x.csv", "--out", "{file}/x.json"],
+        "existing folder, {file} is a file",
+    ),
+    "identify --out missing/x.json": (
+        ["identify", "x.csv", "--out", "missing/x.json"],
+        "existing folder, missing does not exist",
+    ),
+    "identify --out /proc/x.json": (["identify", "x.csv", "--out", "/proc/x.json"], "/proc cannot"),
+}
+
+
+@pytest.mark.parametrize(("argv", "fragment"), UNWRITABLE_OUTPUTS.values(), ids=UNWRITABLE_OUTPUTS)
+def test_unusable_outputs_fail_first_and_create_nothing(
+    argv, fragment, tmp_path, monkeypatch, capsys
+):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "file.txt").write_text("not a folder")
+    argv = [a.format(file="file.txt") for a in argv]
+    if "--robot" not in argv:
+        argv += ["--robot", "arm3r"]
+    code, out, err = run_cli(argv, capsys)
+    assert (code, out, err.count("\n")) == (2, "", 1), err
+    assert fragment.format(file="file.txt") in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file.txt"]
+
+
 @pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
 def test_output_folder_without_write_permission(tmp_path, capsys, no_work):
     locked = tmp_path / "locked"
@@ -156,6 +196,19 @@ def test_an_ndo_error_from_the_work_is_one_line_too(monkeypatch, capsys):
     code, out, err = run_cli(["demo"], capsys)
     assert code == 2 and out == ""
     assert err == "python -m ndo_pin demo: error: expected something over two lines\n"
+
+
+REFUSAL = "Timed out trying to connect to tcp://127.0.0.1:1 after 30 s"  # a Dask address
+
+
+def test_an_os_error_from_the_work_is_one_line_too(monkeypatch, capsys):
+    def refused(*_args, **_kwargs):
+        raise OSError(REFUSAL)
+
+    monkeypatch.setattr(ndo_pin.demo, "run_demo", refused)
+    code, out, err = run_cli(["demo"], capsys)
+    assert (code, out) == (2, "")
+    assert err == f"python -m ndo_pin demo: error: {REFUSAL}\n"
 
 
 @pytest.mark.parametrize(

@@ -7,8 +7,8 @@ a command module imports its library code inside ``run``, where the work starts.
 
 The error contract of every command: bad arguments, and an unusable output folder, are
 refused before any work with one line on stderr (``python -m ndo_pin CMD: error: ...``,
-saying what was wrong and what is expected) and exit status 2; so is any ``NdoError`` a
-command raises. Argument types and ``fail`` are in ``ndo_pin.cli.args``.
+saying what was wrong and what is expected) and exit status 2; so is any ``NdoError`` or
+``OSError`` a command raises. Argument types and ``fail`` are in ``ndo_pin.cli.args``.
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.run(args) or 0)
-    except NdoError as exc:
+    except (NdoError, OSError) as exc:  # OSError: what the file system or network refused
         message = " ".join(str(exc).split())  # one line, whatever the message holds
         print(f"{PROG} {args.command}: error: {message}", file=sys.stderr)
         return 2

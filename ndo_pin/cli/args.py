@@ -23,6 +23,8 @@ __all__ = [
     "int_between",
     "non_negative_float",
     "output_dir",
+    "output_file",
+    "planned_output_dir",
     "positive_float",
     "positive_int",
 ]
@@ -116,3 +118,33 @@ def output_dir(value: str, option: str = "--out") -> Path:
         return output_folder(value, option)
     except InvalidInputError as exc:
         fail(str(exc))
+
+
+def planned_output_dir(value: str, option: str = "--out") -> Path:
+    """An output folder checked like :func:`output_dir` but not created: for a command that
+    writes only once its work succeeded, so that bad input leaves nothing behind.
+
+    Refuses an empty path, a file, a path under a file and a folder whose nearest existing
+    ancestor cannot be written, through :func:`fail`.
+    """
+    if not value.strip():
+        fail(f"expected {option} as a folder path, got {value!r}")
+    folder = Path(value)
+    existing = next((p for p in (folder, *folder.parents) if p.exists()), Path("."))
+    if existing != folder and not existing.is_dir():
+        fail(f"expected {option} to be a folder, but {folder} lies under the file {existing}")
+    output_dir(str(existing), option)  # exists already: only the file and write checks run
+    return folder
+
+
+def output_file(value: str, option: str = "--out") -> Path:
+    """A file to write once the work succeeded: not a folder, in a folder that exists and can be
+    written to (probed with a temporary file; nothing is created), through :func:`fail`."""
+    path = Path(value)
+    if path.is_dir():
+        fail(f"{option}: expected a file name, but {path} is a folder")
+    if not path.parent.is_dir():
+        state = "is a file" if path.parent.exists() else "does not exist"
+        fail(f"{option}: expected a file in an existing folder, {path.parent} {state}")
+    output_dir(str(path.parent), option)
+    return path

@@ -20,7 +20,7 @@ import tempfile
 from pathlib import Path
 
 from ndo_pin.cli import residual_options
-from ndo_pin.cli.args import fail, positive_float
+from ndo_pin.cli.args import fail, planned_output_dir, positive_float
 
 __all__ = ["OBSERVERS", "add_arguments", "run"]
 
@@ -67,6 +67,8 @@ def _friction(path: str | None, nv: int):
         friction = JointFriction.from_dict(data)
     except FileNotFoundError:
         fail(f"--friction: no such file {path}")
+    except OSError as error:  # a folder, no permission
+        fail(f"--friction: cannot read {path} ({error.strerror})")
     except (json.JSONDecodeError, UnicodeDecodeError) as error:
         fail(f"--friction: {path} is not JSON ({error})")
     except (NdoError, TypeError) as error:
@@ -109,9 +111,7 @@ def run(args: argparse.Namespace) -> int:
     import ndo_pin
     from ndo_pin.logs import LogCleaningWarning, read_log
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        fail(f"--out: expected a folder, but {out} is a file")
+    out = planned_output_dir(args.out, "--out")
     model = ndo_pin.load_model(args.robot)
     friction = _friction(args.friction, model.nv)
     model, friction = residual_options.apply_identified(args, model, friction)

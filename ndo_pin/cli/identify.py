@@ -10,9 +10,8 @@ logs, and what the data could not tell.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from ndo_pin.cli.args import fail, positive_float
+from ndo_pin.cli.args import fail, output_file, positive_float
 
 __all__ = ["add_arguments", "run"]
 
@@ -61,11 +60,7 @@ def run(args: argparse.Namespace) -> int:
         fail("--robot: expected a URDF path or a robot name (e.g. panda_arm)")
     if args.out is None:
         fail("--out: expected the JSON file to write (e.g. identified.json)")
-    out = Path(args.out)
-    if out.is_dir():
-        fail(f"--out: expected a JSON file name, but {out} is a folder")
-    if not out.parent.exists():
-        fail(f"--out: expected a file in an existing folder, {out.parent} does not exist")
+    out = output_file(args.out, "--out")
     friction = None if args.friction == "none" else args.friction
     logs = [read_log(p, args.topic) for p in args.logs]
     validate = [read_log(p, args.topic) for p in args.validate]
