@@ -64,14 +64,16 @@ driver = dict(velocity_noise=2e-3, encoder_resolution=1e-5, torque_offset=bias, 
 # ## A free-motion recording
 #
 # Identification needs motion that excites the parameters: five sines per joint (0.2 to
-# 1 Hz) around a mid pose, tracked by computed torque on the URDF. The URDF's wrist is up
-# to 30× lighter than the true one with its rotors, so the gains are scaled per joint by
-# (M_jj + 0.3)/M_jj to keep the wrist from sticking in its friction.
+# 1 Hz) around a mid pose, tracked by computed torque on the URDF. The URDF's last joint is
+# about 40× lighter (M_jj at the mid pose) than the true one with its rotors, so the gains
+# are scaled per joint by (M_jj + 0.3)/M_jj to keep the wrist from sticking in its friction.
 
 # %%
 mid = np.array([0.0, -0.3, 0.0, -1.9, 0.0, 1.7, 0.8])
 harmonics = np.arange(1, 6)
 M = np.diag(pin.crba(nominal, nominal.createData(), mid))
+lighter = np.diag(pin.crba(true, true.createData(), mid)) / M
+assert 35 < lighter.max() < 50 and lighter.argmax() == 6  # "about 40×", the last joint
 scale = (M + 0.3) / M
 logs = {}
 for name, seed, duration in (("fit", 1, 20.0), ("held_out", 2, 10.0)):
@@ -143,6 +145,7 @@ print(
 print(f"{len(report.unexcited)} not fixed by the data, e.g.:", ", ".join(report.unexcited[:8]))
 error_armature = np.array(found.model.armature) - true.armature
 print("armature error [kg·m²]:", np.round(error_armature, 3), "(joint 1: with body 1's I_zz)")
+assert report.parameters == 98  # "of the 98 parameters": 10 per body + 4 per joint
 assert "panda_joint1.m" in report.unexcited and report.rank < report.parameters
 
 # %% [markdown]
@@ -188,7 +191,7 @@ print(f"URDF: mass {with_urdf.mass:.2f} kg, COM {np.round(100 * with_urdf.com, 1
 # ## Did I touch something, where?
 #
 # Pushes of 60 N on link 3 and then on link 6, 8 cm off their joint axes. Thresholds are
-# 6× each joint's RMS residual over a quiet second; an event lasts while some joint stays
+# 6× each joint's RMS residual over 3 quiet seconds; an event lasts while some joint stays
 # above half its threshold. The most distal joint that saw the push bounds where it was:
 # on that joint's link or beyond.
 
