@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ndo_pin.comparison import arms
+from ndo_pin.comparison import arms, frontier
 from ndo_pin.comparison.frontier import frontier_figure, gain_comparison, gain_frontier
 
 
@@ -49,3 +49,14 @@ def test_frontier_is_linear_in_the_budget_and_drawn(arm, rows, tmp_path):
     fig = frontier_figure({arm.name: points}, {arm.name: list(rows.values())})
     fig.savefig(tmp_path / "frontier.png", dpi=40)
     assert (tmp_path / "frontier.png").stat().st_size > 5000
+
+
+def test_frontier_reuses_the_comparisons_design(arm, rows, monkeypatch):
+    # reproduce and notebook 06 run both at ‖50·X‖_F: the design is solved once, not twice.
+    def no_second_solve(*args, **kwargs):
+        raise AssertionError("design_gain solved again for a budget already designed")
+
+    monkeypatch.setattr(frontier, "design_gain", no_second_solve)
+    (point,) = gain_frontier(arm, scales=(1.0,), shapes=("symmetric",))
+    assert point.decay_rate == rows["designed"].decay_rate
+    np.testing.assert_allclose(point.noise, rows["designed"].feedthrough, rtol=1e-5)

@@ -25,6 +25,7 @@ from ndo_pin.comparison.arms import Arm
 from ndo_pin.comparison.study import NOISE_FROM, STEP_WRENCHES, VELOCITY_NOISE
 from ndo_pin.dynamics import mass_matrix
 from ndo_pin.gain import GainDesign, design_gain
+from ndo_pin.observers.gains import lower_triangular_ones
 from ndo_pin.observers.momentum import MomentumObserver
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
 
@@ -108,7 +109,7 @@ def gain_frontier(
             uses it for the Panda).
     """
     nv = arm.model.nv
-    reference = float(np.linalg.norm(PAPER_C * np.tril(np.ones((nv, nv)))))
+    reference = float(np.linalg.norm(PAPER_C * lower_triangular_ones(nv)))
     points = []
     for shape in shapes:
         base = None
@@ -117,9 +118,7 @@ def gain_frontier(
             if shape == "paper":
                 rate = certify(arm.model, gain=PAPER_C * scale, dq_max=dq_max).decay_rate
             elif redesign or base is None:
-                base = design_gain(
-                    arm.model, dq_max, noise=budget, shape=shape, **FRONTIER_SETTINGS
-                )
+                base = _design(arm, budget, shape, dq_max)
                 base_scale, rate = scale, base.decay_rate
             else:
                 multiple = np.array(base.gain) * (scale / base_scale)
@@ -131,7 +130,7 @@ def gain_frontier(
 def gain_comparison(arm: Arm, dq_max: float = 1.0, duration: float = 0.8) -> list[ComparedGain]:
     """The four observers of the module docstring, measured on one step-wrench scenario."""
     model, nv = arm.model, arm.model.nv
-    x = np.tril(np.ones((nv, nv)))
+    x = lower_triangular_ones(nv)
     paper = PAPER_C * x
     budget = float(np.linalg.norm(paper))
     design = _design(arm, budget, "symmetric", dq_max)
