@@ -11,7 +11,7 @@ from ndo_pin.comparison.arms import arm3r, panda_arm
 from ndo_pin.comparison.motion import SinusoidalMotion
 from ndo_pin.errors import GainError, InvalidInputError
 from ndo_pin.observers.base import DisturbanceObserver
-from ndo_pin.observers.momentum import MomentumObserver, momentum_gain
+from ndo_pin.observers.momentum import MomentumObserver, momentum_gain, momentum_terms
 
 K = 20.0  # [1/s]
 T_END = 1.0  # [s]
@@ -175,3 +175,19 @@ def test_gain_shapes():
     np.testing.assert_array_equal(momentum_gain(2, 3.0), 3.0 * np.eye(2))
     np.testing.assert_array_equal(momentum_gain(2, [1.0, 2.0]), np.diag([1.0, 2.0]))
     assert not momentum_gain(2, 1.0).flags.writeable
+
+
+def test_momentum_terms_obey_the_momentum_balance():
+    # ṗ = M q̈ + Ṁ q̇ = RNEA(q, q̇, q̈) + β with Ṁ = C + Cᵀ: checked by a central difference of
+    # p along q(t) = q0 + v t + a t²/2 (error O(h²) ≈ 1e-8 at h = 1e-5).
+    model = panda_arm().model
+    data = model.createData()
+    q0, v, a = np.full(model.nv, 0.3), np.linspace(-1.0, 1.0, model.nv), np.full(model.nv, 0.7)
+    h = 1e-5
+
+    def momentum_at(t):
+        return momentum_terms(model, data, q0 + v * t + 0.5 * a * t**2, v + a * t)
+
+    rate = (momentum_at(h)[0] - momentum_at(-h)[0]) / (2.0 * h)
+    _, beta = momentum_at(0.0)
+    np.testing.assert_allclose(rate, pin.rnea(model, data, q0, v, a) + beta, atol=1e-6)

@@ -26,7 +26,7 @@ from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.model_order import configuration
 from ndo_pin.observers.base import DisturbanceObserver
 from ndo_pin.observers.linear_dob import LinearDisturbanceObserver
-from ndo_pin.observers.momentum import MomentumObserver
+from ndo_pin.observers.momentum import MomentumObserver, momentum_terms
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
 
 __all__ = ["CHUNK", "estimate", "estimate_chunks"]
@@ -126,10 +126,8 @@ def _momentum(stream, q, dq, held, dts, out):
 
     model, data = stream.model, stream.data
     momentum, beta = np.empty_like(dq), np.empty_like(dq)
-    for k, (qk, dqk) in enumerate(zip(q, dq, strict=True)):  # exactly the observer's _terms
-        momentum[k] = pin.crba(model, data, qk).dot(dqk)
-        beta[k] = pin.computeCoriolisMatrix(model, data, qk, dqk).T.dot(dqk)
-        beta[k] -= pin.computeGeneralizedGravity(model, data, qk)
+    for k, (qk, dqk) in enumerate(zip(q, dq, strict=True)):
+        momentum[k], beta[k] = momentum_terms(model, data, qk, dqk)
     rates = np.ascontiguousarray(np.diag(stream.observer.gain))
     kernels.momentum_filter(momentum, beta, held, dts, rates, stream.observer.estimate, out)
 

@@ -41,7 +41,7 @@ from ndo_pin.observers.gains import (
     real_gain_array,
 )
 
-__all__ = ["MomentumObserver", "momentum_gain"]
+__all__ = ["MomentumObserver", "momentum_gain", "momentum_terms"]
 
 
 def momentum_gain(nv: int, gain: float | ArrayLike) -> np.ndarray:
@@ -72,6 +72,25 @@ def momentum_gain(nv: int, gain: float | ArrayLike) -> np.ndarray:
             )
     matrix.setflags(write=False)
     return matrix
+
+
+def momentum_terms(
+    model: pin.Model, data: pin.Data, q: np.ndarray, dq: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The momentum observer's terms at one sample (the observer and the batch path share it).
+
+    Args:
+        model: the nominal model; ``data`` is its scratch Data (overwritten).
+        q: configuration [rad], (nq,); dq: velocity [rad/s], (nv,).
+
+    Returns:
+        p = M(q) q̇ [N·m·s] and β = Cᵀ(q, q̇) q̇ − G(q) [N·m], both (nv,), so that
+        ṗ = τ + f_dis + β along any motion.
+    """
+    momentum = pin.crba(model, data, q).dot(dq)
+    beta = pin.computeCoriolisMatrix(model, data, q, dq).T.dot(dq)
+    beta -= pin.computeGeneralizedGravity(model, data, q)
+    return momentum, beta
 
 
 class MomentumObserver(SampledObserver):
@@ -110,14 +129,6 @@ class MomentumObserver(SampledObserver):
         """K [1/s], (nv, nv), read-only."""
         return self._gain
 
-    def _terms(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """p = M q̇ [N·m·s] and β = Cᵀ q̇ − G [N·m], both (nv,)."""
-        model, data = self._model, self._data
-        momentum = pin.crba(model, data, q).dot(dq)
-        beta = pin.computeCoriolisMatrix(model, data, q, dq).T.dot(dq)
-        beta -= pin.computeGeneralizedGravity(model, data, q)
-        return momentum, beta
-
     def _decay_matrix(self, dt: float) -> np.ndarray:
         if dt != self._dt_cached:
             if self._diagonal:
@@ -132,8 +143,8 @@ class MomentumObserver(SampledObserver):
         if memo is not None and memo[0] is q0 and memo[1] is dq0:
             momentum0, beta0 = memo[2], memo[3]
         else:
-            momentum0, beta0 = self._terms(q0, dq0)
-        momentum1, beta1 = self._terms(q1, dq1)
+            momentum0, beta0 = momentum_terms(self._model, self._data, q0, dq0)
+        momentum1, beta1 = momentum_terms(self._model, self._data, q1, dq1)
         self._memo = (q1, dq1, momentum1, beta1)
         mean = (momentum1 - momentum0) * (1.0 / dt) - tau - 0.5 * (beta0 + beta1)
         decay = self._decay if dt == self._dt_cached else self._decay_matrix(dt)
