@@ -92,3 +92,18 @@ def test_bad_inputs_say_what_was_expected(truth, tmp_path):
     bad.write_text("{}")
     with pytest.raises(ndo_pin.InvalidInputError, match="expected an identification file"):
         Identification.load(bad, panda())
+
+
+def test_the_readme_table_numbers(identified, truth):
+    """README "Measured in the tests": Coulomb within 0.7 %, viscous within 2.7 %, held-out
+    error 37–126× lower (1.0–2.0 → 0.008–0.055 N·m); checked with a margin, not to the digit
+    (the SDP's last digits depend on the BLAS)."""
+    _, friction = truth
+    found, report = identified.friction, identified.report
+    np.testing.assert_array_less(np.abs(np.divide(found.coulomb, friction.coulomb) - 1), 0.01)
+    np.testing.assert_array_less(np.abs(np.divide(found.viscous, friction.viscous) - 1), 0.035)
+    nominal, fitted = np.array(report.rms_validate_nominal), np.array(report.rms_validate)
+    ratio = nominal / fitted
+    assert 30.0 < ratio.min() and ratio.max() < 150.0
+    assert 0.95 < nominal.min() and nominal.max() < 2.1
+    assert 0.006 < fitted.min() and fitted.max() < 0.06
