@@ -165,3 +165,41 @@ def test_contact_thresholds_need_a_real_quiet_segment():
         detect_contacts(estimate, threshold=[-1.0, 1.0])
     with pytest.raises(ndo_pin.InvalidInputError, match="model, log and frame together"):
         detect_contacts(estimate, threshold=1.0, frame="tip")
+
+
+def test_pushes_detected_within_the_readme_delay(pushed):
+    """README: the seven 60 N pushes are detected 1–5 ms after their onset (margin: 8 ms)."""
+    _, estimate, starts = pushed
+    events = detect_contacts(estimate, quiet=(0.5, 5.5))
+    delays = np.array([e.start for e in events]) - np.array(list(starts.values()))
+    assert 0.0 < delays.min() and delays.max() <= 0.008
+
+
+def test_contacts_figure_draws_each_joint_its_thresholds_and_the_events():
+    from matplotlib.colors import to_rgb
+
+    from ndo_pin.residual import contact_thresholds
+    from ndo_pin.residual.figure import contacts_figure
+
+    t = np.arange(2000) * 1e-3
+    f_hat = np.zeros((2000, 3))
+    f_hat[1000:1200, :2] = (2.0, -3.0)
+    estimate = SimpleNamespace(t=t, f_hat=f_hat, joint_names=("a", "b", "c"))
+    events = detect_contacts(estimate, threshold=1.0)
+    thresholds = np.array([1.0, 1.5, 2.0])
+    fig = contacts_figure(estimate, events, thresholds)
+    axes = fig.axes
+    assert [ax.get_ylabel() for ax in axes] == ["a\n[N·m]", "b\n[N·m]", "c\n[N·m]"]
+    assert fig._suptitle.get_text().startswith("1 contact event(s)")
+    for j, (ax, level) in enumerate(zip(axes, thresholds, strict=True)):
+        np.testing.assert_allclose(ax.lines[0].get_ydata(), f_hat[:, j])
+        dashed = sorted(line.get_ydata()[0] for line in ax.lines[1:])
+        np.testing.assert_allclose(dashed, [-level, level], atol=0)
+        (span,) = ax.patches
+        x = span.get_path().transformed(span.get_patch_transform()).vertices[:, 0]
+        np.testing.assert_allclose([x.min(), x.max()], [1.0, 1.199], atol=1e-12)
+    # the event's own joint (the most distal significant: b) red, the others orange
+    colours = [ax.patches[0].get_facecolor()[:3] for ax in axes]
+    red, orange = to_rgb("tab:red"), to_rgb("tab:orange")
+    np.testing.assert_allclose(colours, [orange, red, orange], atol=1e-12)
+    assert contact_thresholds(estimate, (0.0, 0.9)).shape == (3,)
