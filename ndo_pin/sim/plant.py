@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import partial
 
 import numpy as np
 import pinocchio as pin
@@ -236,14 +237,15 @@ class Plant:
         """
         q, dq, t = self._q, self._dq, self._t
         accel, h = self._accel(t), dt / self._substeps
-        if not self._euclidean:
-            return self._advance_manifold(accel, h, tau, dt)
         if dt != self._step_dt:
             # The step sizes as (nv,) arrays: array × array is the same IEEE product per
             # element as scalar × array, without converting the scalar on every call.
             self._step_dt = dt
             self._steps = tuple(np.full(len(dq), x) for x in (0.5 * h, h, h / 6.0))
         half, whole, sixth = self._steps
+        # Positions move by q + v (np.add: the operator's ufunc, called directly), or by
+        # pin.integrate where nq != nv.
+        move = np.add if self._euclidean else partial(pin.integrate, self._dynamics(t)[0])
         t_half = 0.5 * h
         first = None
         for i in range(self._substeps):
@@ -252,35 +254,13 @@ class Plant:
             if first is None:
                 first = a1
             v2 = dq + half * a1
-            a2 = accel(q + dq * half, v2, t0 + t_half, tau)
+            a2 = accel(move(q, dq * half), v2, t0 + t_half, tau)
             v3 = dq + half * a2
-            a3 = accel(q + v2 * half, v3, t0 + t_half, tau)
+            a3 = accel(move(q, v2 * half), v3, t0 + t_half, tau)
             v4 = dq + whole * a3
-            a4 = accel(q + v3 * whole, v4, t0 + h, tau)
+            a4 = accel(move(q, v3 * whole), v4, t0 + h, tau)
             # 2·x as x + x: the same number, an addition instead of a scalar product.
-            q = q + (dq + (v2 + v2) + (v3 + v3) + v4) * sixth
+            q = move(q, (dq + (v2 + v2) + (v3 + v3) + v4) * sixth)
             dq = dq + sixth * (a1 + (a2 + a2) + (a3 + a3) + a4)
-        self._q, self._dq, self._t = q, dq, t + dt
-        return first
-
-    def _advance_manifold(self, accel, h: float, tau: np.ndarray, dt: float) -> np.ndarray:
-        """``advance`` where nq != nv: positions move by ``pin.integrate``."""
-        q, dq, t = self._q, self._dq, self._t
-        model, integrate = self._dynamics(t)[0], pin.integrate
-        half, sixth = 0.5 * h, h / 6.0
-        first = None
-        for i in range(self._substeps):
-            t0 = t + i * h
-            a1 = accel(q, dq, t0, tau)
-            if first is None:
-                first = a1
-            v2 = dq + half * a1
-            a2 = accel(integrate(model, q, dq * half), v2, t0 + half, tau)
-            v3 = dq + half * a2
-            a3 = accel(integrate(model, q, v2 * half), v3, t0 + half, tau)
-            v4 = dq + h * a3
-            a4 = accel(integrate(model, q, v3 * h), v4, t0 + h, tau)
-            q = integrate(model, q, (dq + 2.0 * v2 + 2.0 * v3 + v4) * sixth)
-            dq = dq + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         self._q, self._dq, self._t = q, dq, t + dt
         return first
