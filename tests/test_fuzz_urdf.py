@@ -10,10 +10,13 @@ CI runs 120 seeded mutations per category (30 of "sizes"), about 10 s; a longer 
 from __future__ import annotations
 
 import os
+import re
+from pathlib import Path
 
 from _fuzz_urdf import BAD_OUTCOMES, CATEGORIES, fuzz, run_cases, table, write_cases
 
 EXAMPLES = int(os.environ.get("NDO_FUZZ_EXAMPLES", "120"))
+README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 
 
 def test_no_mutated_urdf_crashes_hangs_escapes_or_loads_wrong():
@@ -24,6 +27,9 @@ def test_no_mutated_urdf_crashes_hangs_escapes_or_loads_wrong():
     for category in CATEGORIES:
         assert counts[category]["refused"] > 0, f"no {category} mutation was refused"
     assert sum(counts[c]["loaded"] for c in CATEGORIES) > 0  # not everything is refused
+    if EXAMPLES == 120:  # the CI run is the one the README counts
+        stated = re.search(r"test_fuzz_urdf.py` loads (\d+) seeded URDF mutations", README)
+        assert len(results) == int(stated[1])
 
 
 def test_the_harness_counts_crashes(tmp_path):

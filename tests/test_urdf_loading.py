@@ -415,3 +415,17 @@ def test_lock_joints_added_to_a_reduced_name(spec, nv, match):
     if isinstance(spec, dict):
         full = ndo_pin.load_model("panda", lock_joints=spec | {"panda_finger_joint2": None})
         np.testing.assert_array_equal(arm.inertias[6].matrix(), full.inertias[6].matrix())
+
+
+def test_readme_states_the_bounds_the_code_has():
+    """The Reliability section's numbers are the constants (and the pose count) in force."""
+    import inspect
+
+    from ndo_pin.models.validation import check_model
+
+    readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    assert f"at most {MAX_URDF_BYTES // 1_000_000} MB (`MAX_URDF_BYTES`)" in readme
+    assert f"at most {MAX_LINKS:,} links (`MAX_LINKS`) and {MAX_DEPTH} levels" in readme
+    assert f"Models above {MAX_DOF} DOF (`MAX_DOF`)" in readme
+    poses = 1 + inspect.signature(check_model).parameters["n_poses"].default  # + the neutral
+    assert f"positive definite or not finite at {poses} poses" in readme
