@@ -15,10 +15,11 @@ How the suprema are bounded (``ndo_pin.certificate``):
   |q̇ᵢ| ≤ dq_maxᵢ the maximum is at a vertex. Up to ``max_vertex_dof`` velocity coordinates
   every vertex is evaluated at the points that decide the result (exact in q̇); beyond, the
   triangle inequality λ_max(Σ q̇ᵢ Tᵢ) ≤ Σ dq_maxᵢ ‖Tᵢ‖₂ bounds it (sound, more conservative).
-* q: a scrambled Sobol sample inside the joint limits, then local refinement (L-BFGS-B in
-  the tangent space, with the eigenvalue's gradient) from the worst points, then a relative
-  ``margin`` for what the search can miss. The tests check on independent dense samples that
-  nothing exceeds ``c_min`` and that no point decays slower than ``decay_rate``.
+* q: a scrambled Sobol sample inside the joint limits, then local refinement (projected
+  gradient ascent in the tangent space, with the eigenvalue's gradient) from the worst
+  points, then a relative ``margin`` for what the search can miss. The tests check on
+  independent dense samples that nothing exceeds ``c_min`` and that no point decays slower
+  than ``decay_rate``.
 
 The paper's own bound (22) rests on strict diagonal dominance of the matrix in (21), whose
 middle row has |−c| + |−c| = 2c, equal to its diagonal, so the argument fails even at

@@ -65,6 +65,12 @@ def test_bad_poses(arm3r, q):
         ndo_pin.bandwidth(arm3r, 50.0, q)
 
 
+@pytest.mark.parametrize("q", [["a", "b", "c"], [0.0, 1j, 0.0], [True, False, True]])
+def test_poses_that_are_not_real_numbers(arm3r, q):
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"q_samples as numbers \(real"):
+        ndo_pin.bandwidth(arm3r, 50.0, q)
+
+
 def test_model_by_name_and_bad_model():
     by_name = ndo_pin.bandwidth("arm3r", 50.0, np.zeros(3))
     assert by_name.poles.shape == (1, 3)

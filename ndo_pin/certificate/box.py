@@ -56,11 +56,6 @@ class VelocityBox:
             out[i] = c + c.T
         return out
 
-    def mdot(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        """Ṁ(q, q̇) [kg·m²/s], (nv, nv)."""
-        c = pin.computeCoriolisMatrix(self.model, self.data, q, dq)
-        return c + c.T
-
     # -- batched over configurations, in whitened form -------------------------------------
 
     def exact(self, terms: np.ndarray, offset: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:

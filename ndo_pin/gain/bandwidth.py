@@ -21,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from ndo_pin.checks import real_array
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.models.source import as_model
 from ndo_pin.observers.gains import gain_matrix
@@ -64,12 +65,12 @@ def bandwidth(model: pin.Model | str, gain: float | ArrayLike, q_samples: ArrayL
         A :class:`Bandwidth`.
 
     Raises:
-        InvalidInputError: q_samples of the wrong shape or not finite.
+        InvalidInputError: q_samples not real numbers, of the wrong shape or not finite.
         GainError: the gain is invalid.
     """
     model = as_model(model)
     y = np.asarray(gain_matrix(model.nv, gain))
-    qs = np.atleast_2d(np.asarray(q_samples, dtype=float))
+    qs = np.atleast_2d(real_array("q_samples", q_samples, copy=False))
     if qs.ndim != 2 or qs.shape[1] != model.nq or qs.shape[0] == 0 or not np.all(np.isfinite(qs)):
         raise InvalidInputError(
             f"expected finite q_samples of shape (P, {model.nq}), got shape {np.shape(q_samples)}"
