@@ -121,3 +121,17 @@ def test_continuous_joints_round_trip_between_angles_and_configuration():
     )
     np.testing.assert_allclose(ndo_pin.logs.positions(model, q), angles, atol=1e-15)
     assert ndo_pin.logs.model_joint_names("arm3r") == ("joint1", "joint2", "joint3")
+
+
+@pytest.mark.parametrize(
+    ("convert", "values", "message"),
+    [
+        ("configuration", np.zeros((4, 2)), r"positions of shape \(N, 3\) .*got shape \(4, 2\)"),
+        ("configuration", np.zeros(3), r"got shape \(3,\)"),
+        ("positions", np.zeros((4, 4)), r"q of shape \(N, 3\) .*got shape \(4, 4\)"),
+        ("positions", [["a", "b", "c"]], "expected q as .*numbers"),
+    ],
+)
+def test_configuration_and_positions_refuse_the_wrong_shape(convert, values, message):
+    with pytest.raises(LogError, match=message):
+        getattr(ndo_pin.logs, convert)("arm3r", values)

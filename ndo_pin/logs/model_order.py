@@ -7,7 +7,8 @@ from collections.abc import Iterator
 import numpy as np
 import pinocchio as pin
 
-from ndo_pin.errors import LogError
+from ndo_pin.checks import real_array
+from ndo_pin.errors import InvalidInputError, LogError
 from ndo_pin.models.source import as_model
 
 __all__ = ["column_order", "configuration", "model_joint_names", "positions"]
@@ -62,8 +63,12 @@ def configuration(model: pin.Model | str, positions: np.ndarray) -> np.ndarray:
 
     Revolute and prismatic joints take the position as it is; an unbounded (continuous)
     revolute joint, whose configuration is (cos θ, sin θ), takes it from the angle θ.
+
+    Raises:
+        LogError: ``positions`` is not real numbers of shape (N, nv).
     """
-    model, positions = as_model(model), np.asarray(positions, dtype=float)
+    model = as_model(model)
+    positions = _rows("positions", positions, model.nv, "one position per DOF")
     if model.nq == model.nv:
         return positions
     q = np.empty((len(positions), model.nq))
@@ -78,8 +83,13 @@ def configuration(model: pin.Model | str, positions: np.ndarray) -> np.ndarray:
 
 def positions(model: pin.Model | str, q: np.ndarray) -> np.ndarray:
     """One position per joint (N, nv) from Pinocchio configurations (N, nq): the inverse of
-    :func:`configuration` (a continuous joint's angle is atan2(sin, cos))."""
-    model, q = as_model(model), np.asarray(q, dtype=float)
+    :func:`configuration` (a continuous joint's angle is atan2(sin, cos)).
+
+    Raises:
+        LogError: ``q`` is not real numbers of shape (N, nq).
+    """
+    model = as_model(model)
+    q = _rows("q", q, model.nq, "Pinocchio configurations")
     if model.nq == model.nv:
         return q
     out = np.empty((len(q), model.nv))
@@ -97,3 +107,14 @@ def _joint_slices(model: pin.Model) -> Iterator[tuple[slice, slice, bool]]:
     for joint in list(model.joints)[1:]:
         iq, iv = joint.idx_q, joint.idx_v
         yield slice(iq, iq + joint.nq), slice(iv, iv + joint.nv), joint.nq != joint.nv
+
+
+def _rows(name: str, values, width: int, what: str) -> np.ndarray:
+    """``values`` as a float array of shape (N, width), or a LogError naming what arrived."""
+    try:
+        rows = real_array(name, values, copy=False)
+    except InvalidInputError as exc:  # strings, booleans, ragged rows
+        raise LogError(str(exc)) from None
+    if rows.ndim != 2 or rows.shape[1] != width:
+        raise LogError(f"expected {name} of shape (N, {width}) ({what}), got shape {rows.shape}")
+    return rows
