@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _figure_checks import texts_outside
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from mpl_toolkits.mplot3d import proj3d
 
@@ -124,3 +125,8 @@ def test_sweep_draws_only_results(cases):
     for line in rmse.get_lines():
         x, y = _screen_points(rmse, line).T
         assert not ((x > box.x0) & (x < box.x1) & (y > box.y0) & (y < box.y1)).any()
+
+
+def test_no_text_is_cut_at_the_figure_edge(figures):
+    for key, fig in figures.items():
+        assert texts_outside(fig) == [], key  # case 2's long titles wrap instead

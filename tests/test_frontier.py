@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _figure_checks import texts_outside
 
 from ndo_pin.comparison import arms, frontier
 from ndo_pin.comparison.frontier import frontier_figure, gain_comparison, gain_frontier
@@ -49,6 +50,16 @@ def test_frontier_is_linear_in_the_budget_and_drawn(arm, rows, tmp_path):
     fig = frontier_figure({arm.name: points}, {arm.name: list(rows.values())})
     fig.savefig(tmp_path / "frontier.png", dpi=40)
     assert (tmp_path / "frontier.png").stat().st_size > 5000
+    # Two panels side by side, as reproduce draws them: labels near an edge run inwards, so
+    # every label stays inside its own panel and none is cut at the figure's edge.
+    pair = frontier_figure({"a": points, "b": points}, {k: list(rows.values()) for k in "ab"})
+    assert texts_outside(pair) == []
+    renderer = pair.canvas.get_renderer()
+    for ax in pair.axes:
+        panel = ax.get_window_extent(renderer)
+        for label in ax.texts:
+            box = label.get_window_extent(renderer)
+            assert panel.x0 <= box.x0 and box.x1 <= panel.x1, label.get_text()
 
 
 def test_frontier_reuses_the_comparisons_design(arm, rows, monkeypatch):

@@ -203,18 +203,21 @@ def frontier_figure(
             line = sorted((p.noise, p.decay_rate) for p in points if p.shape == shape)
             color, style = styles[shape]
             ax.plot(*zip(*line, strict=True), style, color=color, label=names[shape])
+        values = sorted([p.noise for p in points] + [r.feedthrough for r in compared.get(arm, [])])
+        middle = math.sqrt(values[0] * values[-1])  # the log axis's centre
         for i, row in enumerate(compared.get(arm, [])):
             ax.plot(row.feedthrough, row.decay_rate, "k*", markersize=9)
+            right = row.feedthrough > middle  # labels of the right half run leftwards
             ax.annotate(
                 f"{row.label}\n{row.decay_rate:.1f} 1/s, σ(f̂) {row.noise:.2f} N·m",
                 (row.feedthrough, row.decay_rate),
                 textcoords="offset points",
-                xytext=(6, (-4, -14, -4, 6)[i % 4]),
+                xytext=(-6 if right else 6, (-4, -14, -4, 6)[i % 4]),
+                ha="right" if right else "left",
                 fontsize=7,
             )
         ax.set_xscale("log")
         ax.set_yscale("log")
-        values = sorted([p.noise for p in points] + [r.feedthrough for r in compared.get(arm, [])])
         ticks = [v for i, v in enumerate(values) if i == 0 or v > 1.1 * values[i - 1]]
         ticks = [round(t) for t in ticks]
         ax.set_xticks(ticks, [f"{t:g}" for t in ticks], fontsize=7)

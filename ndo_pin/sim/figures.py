@@ -34,7 +34,7 @@ THICK = {"linewidth": 2.2, "linestyle": "--", "color": "tab:red"}
 def _joint_axes(title: str, rows: int = 3, cols: int = 1, width: float = 7.5):
     fig = Figure(figsize=(width, 2.2 * rows + 0.9), layout="constrained")
     axes = fig.subplots(rows, cols, sharex=True, squeeze=False)
-    fig.suptitle(title)
+    fig.suptitle(title, wrap=True)  # case 2's titles are wider than one column of panels
     return fig, axes
 
 
