@@ -144,20 +144,19 @@ def identify(
         raise InvalidInputError("expected something to identify: inertia, armature or friction")
     validate = [validate] if isinstance(validate, JointLog) else list(validate)
     data = model.createData()
-    p = terms.size(model)
     scale, prior = _scales(model, terms), _prior(model, terms)
     fitting = _equations(model, data, terms, logs, scale, cutoff, stride)
     R, z = fitting.factor()
     nb = model.njoints - 1 if inertia else 0
     first = 10 * nb
+    names = terms.names(model)
     nonnegative = [
         i
-        for i, name in enumerate(terms.names(model))
+        for i, name in enumerate(names)
         if name.split(".")[0] in ("armature", "viscous", "coulomb")
     ]
     theta = solve(R, z, fitting.rows, prior, scale, regularization, nb, np.array(nonnegative))
     found = excitation(R, scale, fitting.rows, regularization)
-    names = terms.names(model)
 
     groups = {
         g: theta[first + k * model.nv : first + (k + 1) * model.nv]
@@ -185,7 +184,7 @@ def identify(
         rms_validate_nominal=held_nominal,
         condition_number=found.condition_number,
         rank=found.rank,
-        parameters=p,
+        parameters=len(names),
         base_parameters=tuple(names[i] for i in found.base),
         unexcited=tuple(names[i] for i in found.unexcited),
         samples=fitting.samples,
