@@ -89,3 +89,12 @@ def test_prescribed_motion_gives_exact_samples(arms):
     np.testing.assert_allclose(estimate, force, atol=1e-3)
     with pytest.raises(InvalidInputError, match=r"expected amplitude as 3 finite numbers"):
         SinusoidalMotion(model, np.zeros(3), [1.0, np.nan, 0.0], np.ones(3))
+
+
+@pytest.mark.parametrize("sigma", [-1.0, float("inf"), float("nan")])
+def test_velocity_noise_is_checked_by_the_scenario(arms, sigma):
+    arm = arms["arm3r"]
+    with pytest.raises(InvalidInputError, match=r"expected velocity_noise >= 0 \[rad/s\]"):
+        scenarios.paper_case("ripple", arm.model, {}, 0.1, velocity_noise=sigma)
+    with pytest.raises(InvalidInputError, match=r"expected velocity_noise >= 0 \[rad/s\]"):
+        scenarios.step_wrench(arm, np.zeros(6), {}, velocity_noise=sigma)

@@ -109,8 +109,6 @@ def paper_case(
     """
     if case not in SCENARIOS:
         raise InvalidInputError(f"expected a case in {sorted(SCENARIOS)}, got {case!r}")
-    if not velocity_noise >= 0.0:
-        raise InvalidInputError(f"expected velocity_noise >= 0, got {velocity_noise!r}")
     scenario = dataclasses.replace(SCENARIOS[case], velocity_noise=velocity_noise, seed=seed)
     result = simulate(scenario, False, duration=duration, model=model, observers=observers)
     return estimation_run(scenario.title, result, 0.0, velocity_noise)
@@ -147,8 +145,6 @@ def step_wrench(
         raise InvalidInputError(f"expected a finite wrench of shape (6,), got {wrench!r}")
     if not 0.0 <= t_step < duration:
         raise InvalidInputError(f"expected 0 <= t_step < duration, got {t_step!r}, {duration!r}")
-    if not velocity_noise >= 0.0:
-        raise InvalidInputError(f"expected velocity_noise >= 0, got {velocity_noise!r}")
     zero = (0.0,) * arm.model.nv
     name = f"step wrench at the tip of {arm.name}"
     scenario = Scenario(
