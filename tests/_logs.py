@@ -4,9 +4,10 @@ The reference is a multi-sine around a mid pose (5 harmonics of 0.2 Hz per joint
 phases and amplitudes, up to ~1.5 rad/s), tracked by computed torque on the NOMINAL model
 while the TRUE robot, its friction, an optional payload and contacts move. The gains are per
 joint, kp = ω²·(M_jj + 0.3)/M_jj and kd = 2ω·(M_jj + 0.3)/M_jj with ω = 20 rad/s and M_jj
-the URDF's mass matrix at MID: the URDF's wrist is up to 30× lighter than the true one with
-its rotors (0.05–0.3 kg·m²), and gains in acceleration units scaled by the URDF's M would
-otherwise let the wrist stick in its Coulomb friction. Velocity noise (2e-3 rad/s) is in the
+the URDF's mass matrix at MID: the URDF's last joint is about 40× lighter than the true one
+with its rotors (0.05–0.3 kg·m²; asserted in notebook 05, the same true robot), and gains
+in acceleration units scaled by the URDF's M would otherwise let the wrist stick in its
+Coulomb friction. Velocity noise (2e-3 rad/s) is in the
 controller's feedback; the log is the realistic recorder's (``ndo_pin.logs.record``, 1 kHz):
 velocity noise 2e-3 rad/s, encoder quantum 1e-5 rad, torque noise 0.05 N·m (as current),
 torque offsets U(−0.2, 0.2) N·m (the robot's: the same in every log), 0.2 % of the
