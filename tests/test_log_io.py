@@ -129,6 +129,16 @@ def test_csv_column_map_and_errors(tmp_path):
         JointLog.read_parquet(path)
 
 
+def test_csv_that_is_binary_or_has_no_samples(tmp_path):
+    binary, bare = tmp_path / "binary.csv", tmp_path / "bare.csv"
+    binary.write_bytes(b"t,q_j1,tau_j1\n0,\xff\xfe,1\n")
+    bare.write_text("t,q_j1,tau_j1\n")
+    with pytest.raises(LogError, match=r"binary.csv: expected a UTF-8 text CSV, got byte 0xff"):
+        JointLog.read_csv(binary)
+    with pytest.raises(LogError, match=r"bare.csv: no usable rows \(a header but no samples\)"):
+        JointLog.read_csv(bare)
+
+
 def test_record_degrades_as_asked(arm3r):
     run = sim.simulate(sim.FRICTION_PAYLOAD, duration=0.5)
     resolution = 1e-3

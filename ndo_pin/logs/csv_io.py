@@ -49,7 +49,13 @@ def _lines(path: str | os.PathLike):
     if not os.path.isfile(path):
         raise LogNotFoundError(f"{path}: no such log file")
     with open(path, newline="", encoding="utf-8") as stream:
-        yield from enumerate(stream, start=1)
+        try:
+            yield from enumerate(stream, start=1)
+        except UnicodeDecodeError as error:  # a binary file, or another encoding
+            raise LogError(
+                f"{path}: expected a UTF-8 text CSV, got byte {error.object[error.start]:#04x}"
+                f" ({error.reason})"
+            ) from None
 
 
 def read_csv(
@@ -109,7 +115,8 @@ def read_csv(
     if header is None:
         raise LogError(f"{path}: expected a header row and samples, got no header")
     if not rows:
-        raise LogError(f"{path}: no usable rows ({malformed} malformed; {first_bad})")
+        why = f"{malformed} malformed; {first_bad}" if malformed else "a header but no samples"
+        raise LogError(f"{path}: no usable rows ({why})")
     values = np.array([r[0] if label is not None else r for r in rows], dtype=object)
     labels = None if label is None else [r[1] for r in rows]
     return _assemble(path, values, labels, joints, index, time_unit, start_ns, malformed, clean)
