@@ -9,7 +9,7 @@ import pytest
 
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.sim.sweep import DEFAULT_PAYLOADS, sweep_row
-from ndo_pin.study.sweep import payload_sweep
+from ndo_pin.study.sweep import check_payloads, payload_sweep
 
 
 def test_ndo_improves_tracking_at_every_payload():
@@ -41,3 +41,18 @@ def test_sweep_rejects_negative_payloads():
         payload_sweep([1.0, -2.0])
     with pytest.raises(InvalidInputError, match="payload mass >= 0"):
         sweep_row(-1.0)
+
+
+@pytest.mark.parametrize(
+    ("payloads", "message"),
+    [
+        (["one"], r"payload masses in kg, got \['one'\]"),
+        (3.0, "payload masses in kg, got 3.0"),
+        ([], r"finite payload masses >= 0, got \[\]"),
+        ([1.0, float("nan")], r"finite payload masses >= 0, got \[1.0, nan\]"),
+    ],
+)
+def test_sweep_says_which_payloads_are_bad_before_running(payloads, message):
+    with pytest.raises(InvalidInputError, match=message):
+        payload_sweep(payloads)
+    assert check_payloads((0, 2.5)) == [0.0, 2.5]

@@ -33,7 +33,7 @@ from ndo_pin.reproduction.writers import PNG, FigureFormat, OutputWriter, write_
 from ndo_pin.sim.scenarios import SCENARIOS
 from ndo_pin.sim.simulate import ObserverSpec
 from ndo_pin.sim.sweep import DEFAULT_PAYLOADS, SweepRow
-from ndo_pin.study.sweep import payload_sweep
+from ndo_pin.study.sweep import check_payloads, payload_sweep
 
 __all__ = ["MIN_WINDOW", "ReproductionResult", "check_duration", "reproduce"]
 
@@ -82,16 +82,6 @@ def check_duration(duration: float | None) -> float | None:
     return float(duration)
 
 
-def _check_payloads(payloads: Iterable[float]) -> list[float]:
-    try:
-        masses = [float(m) for m in payloads]
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"expected payload masses in kg, got {payloads!r}") from None
-    if not masses or not all(math.isfinite(m) and m >= 0.0 for m in masses):
-        raise InvalidInputError(f"expected one or more finite payload masses >= 0, got {masses}")
-    return masses
-
-
 def reproduce(
     out_dir: str | Path | None = "ndo-out",
     duration: float | None = None,
@@ -128,7 +118,7 @@ def reproduce(
     """
     start = time.perf_counter()
     duration = check_duration(duration)
-    masses = _check_payloads(payloads)
+    masses = check_payloads(payloads)
     style = FigureFormat(*style).checked()
     out = None if out_dir is None else output_folder(out_dir)
     cases = {}

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from concurrent.futures import Executor
 
-import numpy as np
 from tqdm import tqdm
 
 from ndo_pin.errors import InvalidInputError
@@ -14,7 +14,22 @@ from ndo_pin.sim.simulate import ObserverSpec
 from ndo_pin.sim.sweep import DEFAULT_PAYLOADS, SweepRow, sweep_row
 from ndo_pin.study.execution import run_tasks
 
-__all__ = ["payload_sweep"]
+__all__ = ["check_payloads", "payload_sweep"]
+
+
+def check_payloads(payloads: Iterable[float]) -> list[float]:
+    """The payload masses as floats [kg], one or more, each finite and ≥ 0.
+
+    Raises:
+        InvalidInputError: not numbers, none, or one negative or non-finite.
+    """
+    try:
+        masses = [float(m) for m in payloads]
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"expected payload masses in kg, got {payloads!r}") from None
+    if not masses or not all(math.isfinite(m) and m >= 0.0 for m in masses):
+        raise InvalidInputError(f"expected one or more finite payload masses >= 0, got {masses}")
+    return masses
 
 
 def payload_sweep(
@@ -40,10 +55,11 @@ def payload_sweep(
 
     Returns:
         One ``SweepRow`` per payload, in the given order, whatever ran them.
+
+    Raises:
+        InvalidInputError: bad payload masses (``check_payloads``), before anything runs.
     """
-    masses = [float(m) for m in payloads]
-    if not masses or min(masses) < 0.0 or not np.all(np.isfinite(masses)):
-        raise InvalidInputError(f"expected one or more finite payload masses >= 0, got {masses}")
+    masses = check_payloads(payloads)
     tasks = [(mass, scenario, observer, duration) for mass in masses]
     rows: list[SweepRow | None] = [None] * len(masses)
     done = run_tasks(sweep_row, tasks, scheduler or "serial", workers)
