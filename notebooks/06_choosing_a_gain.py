@@ -106,6 +106,7 @@ print(
     f" noise {design.noise:.2f} N·m; {design.status}, SDP {design.solve_time:.2f} s"
 )
 assert abs(design.noise - 1.22) < 0.01 and design.decay_rate > 3.0 * cert.decay_rate
+assert abs(design.decay_rate / cert.decay_rate - 3.4) < 0.1
 
 # %% [markdown]
 # A 3.4× faster certified observer for the same noise. Read the other way, for a required
@@ -140,6 +141,9 @@ by = {row.label.split(" ")[0]: row for row in rows}
 assert by["designed"].settling < 0.6 * by["paper"].settling
 assert abs(by["designed"].noise / by["paper"].noise - 1.0) < 0.1
 assert abs(by["momentum,"].noise / by["designed"].noise - 1.0) < 0.1
+assert abs(by["designed"].settling - 0.17) < 0.01 and abs(by["paper"].settling - 0.31) < 0.01
+matched = next(row for row in rows if "designed Y's rate" in row.label)
+assert 2.5 < matched.noise / by["designed"].noise < 3.5
 folder = Path(tempfile.mkdtemp())
 frontier_figure({arm.name: points}, {arm.name: rows}).savefig(folder / "frontier.png", dpi=90)
 display(Image(folder / "frontier.png"))
