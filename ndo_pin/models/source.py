@@ -6,9 +6,9 @@ import os
 
 import pinocchio as pin
 
-from ndo_pin.errors import InvalidInputError, ModelError
+from ndo_pin.errors import InvalidInputError
 from ndo_pin.models.loading import load_model
-from ndo_pin.models.validation import MAX_DOF, check_limits
+from ndo_pin.models.validation import check_limits, check_size
 
 __all__ = ["as_model"]
 
@@ -31,11 +31,7 @@ def as_model(source: str | os.PathLike | pin.Model) -> pin.Model:
         UrdfError, ModelNotFoundError, UnknownRobotError: as ``load_model``.
     """
     if isinstance(source, pin.Model):
-        if source.nv > MAX_DOF:  # before anyone calls createData (memory grows like nv³)
-            raise ModelError(
-                f"{source.name or 'model'}: expected at most {MAX_DOF} degrees of freedom, got"
-                f" nv={source.nv}"
-            )
+        check_size(source, source.name or "model")
         check_limits(source, source.name or "model")  # samplers draw between the limits
         return source
     if isinstance(source, str | os.PathLike):

@@ -29,6 +29,7 @@ __all__ = [
     "check_limits",
     "check_links",
     "check_model",
+    "check_size",
 ]
 
 MAX_DOF = 128  # nv; createData needs memory growing like nv³ (4 GB at nv = 400)
@@ -112,6 +113,17 @@ def balance_model(model: pin.Model) -> tuple[pin.Model, list[str]]:
     return model, changed
 
 
+def check_size(model: pin.Model, source: str = "model") -> None:
+    """Raise a ModelError if nv exceeds :data:`MAX_DOF`, before anyone calls ``createData``
+    (its memory grows like nv³)."""
+    if model.nv > MAX_DOF:
+        raise ModelError(
+            f"{source}: expected at most {MAX_DOF} degrees of freedom, got nv={model.nv}"
+            f" (Pinocchio's Data would need memory growing like nv³); lock joints with"
+            " load_model(..., lock_joints=[...])"
+        )
+
+
 def check_limits(model: pin.Model, source: str = "model") -> None:
     """Raise a ModelError naming the first joint whose lower position limit exceeds its upper."""
     lower, upper = model.lowerPositionLimit, model.upperPositionLimit
@@ -168,12 +180,7 @@ def check_model(
     """
     if model.nv == 0:
         raise ModelError(f"{source}: expected a model with at least one degree of freedom, nv=0")
-    if model.nv > MAX_DOF:
-        raise ModelError(
-            f"{source}: expected at most {MAX_DOF} degrees of freedom, got nv={model.nv}"
-            f" (Pinocchio's Data would need memory growing like nv³); lock joints with"
-            " load_model(..., lock_joints=[...])"
-        )
+    check_size(model, source)
     check_limits(model, source)
     for j in range(1, model.njoints):
         inertia = model.inertias[j]
