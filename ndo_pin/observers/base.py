@@ -111,7 +111,6 @@ class SampledObserver:
         self._model = model
         self._data = model.createData()
         self._nq, self._nv = model.nq, model.nv
-        self._q_shape, self._v_shape = (model.nq,), (model.nv,)
         self._ones_q, self._ones_v = np.ones(model.nq), np.ones(model.nv)
         self._f_hat = np.zeros(self._nv)
         self._q: np.ndarray | None = None
@@ -153,13 +152,13 @@ class SampledObserver:
         f_hat = np.zeros(self._nv) if estimate is None else _vector("estimate", estimate, self._nv)
         if (q is None) != (dq is None):
             raise InvalidInputError("expected both q and dq, or neither, to reset from a sample")
-        if q is not None:
+        if q is None:
+            _require_finite(estimate=f_hat)
+        else:
             q, dq = _vector("q", q, self._nq), _vector("dq", dq, self._nv)
             _require_finite(q=q, dq=dq, estimate=f_hat)
             self._require_usable(q, dq, "reset")
-        _require_finite(estimate=f_hat)
-        self._reset_state()
-        self._f_hat, self._q, self._dq = f_hat.copy(), q, dq
+        self._f_hat, self._q, self._dq = f_hat, q, dq
 
     def _usable(self, q: np.ndarray, dq: np.ndarray) -> bool:
         """Whether M(q) and C(q, q̇) q̇ + G(q) are finite (one CRBA and one RNEA)."""
@@ -177,9 +176,6 @@ class SampledObserver:
                 f" dq = {dq.tolist()}: M(q) or C(q, dq) dq + G(q) overflows; the state is"
                 " unchanged"
             )
-
-    def _reset_state(self) -> None:
-        """Hook for subclasses with more state than the estimate and the last sample."""
 
     def _accept(self) -> None:
         """Hook: commit what the last ``_step`` prepared beyond its estimate (it was finite)."""
