@@ -164,3 +164,38 @@ def test_cli_writes_the_table_and_says_how_to_install_dask(tmp_path, monkeypatch
     code = main(["study", "--samples", "2", "--out", str(out), "--scheduler", "local"])
     assert code == 2
     assert "pip install 'ndo_pin[dask]'" in capsys.readouterr().err
+
+
+def _synthetic_run(error: np.ndarray, f_dis: np.ndarray, dt: float):
+    from types import SimpleNamespace
+
+    time = np.arange(len(f_dis)) * dt
+    return SimpleNamespace(time=time, dt=dt, f_dis=f_dis, estimates={"x": f_dis - error})
+
+
+def test_estimation_columns_match_their_closed_forms():
+    from ndo_pin.study.runs import SETTLING_FRACTION, SETTLING_WINDOW, _estimation
+
+    # A constant f_dis = (3, 4) N·m (norm 5) and an error decaying as e^(−t/τ): the 50 ms
+    # trailing mean of the error's norm is 5·e^(−t/τ)·A, A = mean_i e^(i·dt/τ), i < 50.
+    dt, tau = 1e-3, 0.2
+    time = np.arange(2001) * dt
+    f_dis = np.tile([3.0, 4.0], (len(time), 1))
+    decay = np.exp(-time / tau)
+    columns = _estimation(_synthetic_run(f_dis * decay[:, None], f_dis, dt), "x", 0.5)
+    width = round(SETTLING_WINDOW / dt)
+    mean_norm = 5.0 * decay * np.mean(np.exp(np.arange(width) * dt / tau))
+    settling = time[np.argmax(mean_norm <= SETTLING_FRACTION * 5.0)]
+    assert 0.3 < settling < 0.4
+    assert columns["settling_s"] == pytest.approx(settling, abs=1e-12)
+    rmse = 5.0 * np.sqrt(np.mean(decay[time >= 0.5] ** 2))
+    np.testing.assert_allclose(columns["estimation_rmse"], rmse, rtol=1e-12)
+    np.testing.assert_allclose(columns["estimation_relative"], rmse / 5.0, rtol=1e-12)
+
+    # White error of σ per joint: Δ(error) has σ√2, so estimate_noise is ‖σ‖ (to 2 %).
+    sigma = np.array([0.1, 0.2])
+    noise = np.random.default_rng(3).normal(0.0, 1.0, (len(time) * 10, 2)) * sigma
+    f_dis = np.ones_like(noise)
+    columns = _estimation(_synthetic_run(noise, f_dis, dt), "x", 0.0)
+    np.testing.assert_allclose(columns["estimate_noise"], np.linalg.norm(sigma), rtol=0.02)
+    assert columns["settling_s"] == 0.0  # the mean of white noise sits inside the band
