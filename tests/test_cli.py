@@ -12,6 +12,7 @@ import argparse
 import os
 import subprocess
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -196,6 +197,26 @@ def test_an_ndo_error_from_the_work_is_one_line_too(monkeypatch, capsys):
     code, out, err = run_cli(["demo"], capsys)
     assert code == 2 and out == ""
     assert err == "python -m ndo_pin demo: error: expected something over two lines\n"
+
+
+def test_warnings_wait_for_the_command_and_never_join_an_error(monkeypatch, capsys):
+    # e.g. LogCleaningWarning from a messy log read before an unknown --robot is found
+    real = ndo_pin.demo.run_demo
+
+    def warns(*args, fail=False, **kwargs):
+        warnings.warn("dropped 1 of 151 rows\n(1 malformed)", UserWarning, stacklevel=1)
+        if fail:
+            raise InvalidInputError("expected a robot name, got 'nobot'")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(ndo_pin.demo, "run_demo", lambda *a, **k: warns(*a, fail=True, **k))
+    code, out, err = run_cli(["demo"], capsys)
+    assert (code, out) == (2, "")
+    assert err == "python -m ndo_pin demo: error: expected a robot name, got 'nobot'\n"
+    monkeypatch.setattr(ndo_pin.demo, "run_demo", warns)
+    code, out, err = run_cli(["demo", "--duration", "0.05"], capsys)
+    assert code == 0 and "RMS error" in out
+    assert err == "python -m ndo_pin demo: warning: dropped 1 of 151 rows (1 malformed)\n"
 
 
 REFUSAL = "Timed out trying to connect to tcp://127.0.0.1:1 after 30 s"  # a Dask address

@@ -8,7 +8,8 @@ a command module imports its library code inside ``run``, where the work starts.
 The error contract of every command: bad arguments, and an unusable output folder, are
 refused before any work with one line on stderr (``python -m ndo_pin CMD: error: ...``,
 saying what was wrong and what is expected) and exit status 2; so is any ``NdoError`` or
-``OSError`` a command raises. Argument types and ``fail`` are in ``ndo_pin.cli.args``.
+``OSError`` a command raises (warnings are held back then; after a command that succeeded
+they follow its output, one line each). Argument types and ``fail`` are in ``ndo_pin.cli.args``.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 from typing import NoReturn
 
 from ndo_pin.errors import NdoError
@@ -68,12 +70,20 @@ def main(argv: list[str] | None = None) -> int:
         when interrupted with Ctrl-C.
     """
     args = build_parser().parse_args(argv)
-    try:
-        return int(args.run(args) or 0)
-    except (NdoError, OSError) as exc:  # OSError: what the file system or network refused
-        message = " ".join(str(exc).split())  # one line, whatever the message holds
-        print(f"{PROG} {args.command}: error: {message}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
-        return 130
+    # Warnings wait until the command is done: after an error, its line is the only one.
+    with warnings.catch_warnings(record=True) as caught:
+        try:
+            status = int(args.run(args) or 0)
+        except (NdoError, OSError) as exc:  # OSError: what the file system or network refused
+            print(f"{PROG} {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:
+            print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
+            return 130
+    for warning in caught:
+        print(f"{PROG} {args.command}: warning: {_one_line(warning.message)}", file=sys.stderr)
+    return status
+
+
+def _one_line(message: object) -> str:
+    return " ".join(str(message).split())  # whatever the message holds
