@@ -429,3 +429,39 @@ def test_readme_states_the_bounds_the_code_has():
     assert f"Models above {MAX_DOF} DOF (`MAX_DOF`)" in readme
     poses = 1 + inspect.signature(check_model).parameters["n_poses"].default  # + the neutral
     assert f"positive definite or not finite at {poses} poses" in readme
+
+
+_BAD_INERTIAL = (
+    '<inertial><mass value="-1.0"/>'
+    '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>'
+)
+
+
+def test_an_impossible_link_welded_to_the_fixed_base_only_warns(tmp_path):
+    """base_link never moves, so its impossible inertial is a warning (strict: an error);
+    the same inertial on the tip, welded to a moving link, is an error."""
+    path = _write(
+        tmp_path, _edited('<link name="base_link">', f'<link name="base_link">{_BAD_INERTIAL}')
+    )
+    with pytest.warns(
+        NdoWarning,
+        match=r"link 'base_link' <inertial>: mass must be a finite.*"
+        r"ignored: welded to the fixed base, the link never moves",
+    ):
+        assert ndo_pin.load_model(path).nv == 3
+    with pytest.raises(UrdfError, match=r"'base_link'.*never moves \(strict=True refuses"):
+        ndo_pin.load_model(path, strict=True)
+    tip = _write(
+        tmp_path, _edited('<link name="tip">', f'<link name="tip">{_BAD_INERTIAL}'), "tip.urdf"
+    )
+    with pytest.raises(
+        UrdfError, match=r"link 'tip' <inertial>: mass must be a finite number >= 0, got -1.0$"
+    ):
+        ndo_pin.load_model(tip)
+
+
+def test_package_dirs_with_a_built_model_is_refused(arm3r):
+    with pytest.raises(
+        ModelError, match="package_dirs applies to URDF files, not to a built model"
+    ):
+        ndo_pin.load_model(arm3r, package_dirs=["."])
