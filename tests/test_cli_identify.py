@@ -86,39 +86,16 @@ def test_estimate_with_identified_model_payload_and_contacts(logs, identified_fi
     pushed = folder / "pushed.parquet"
     record(true, friction, 6.0, seed=5, contacts=[push(4, 4.0, seed=5)]).write_parquet(pushed)
     common = ["--robot", "panda_arm", "--identified", str(identified_file), "--no-page"]
-    status = main(
-        [
-            "estimate",
-            str(loaded),
-            *common,
-            "--gain",
-            "100",
-            "--payload-frame",
-            "panda_hand_tcp",
-            "--out",
-            str(folder / "a"),
-        ]
-    )
+    common += ["--gain", "100"]
+    frame = ["--payload-frame", "panda_hand_tcp"]
+    status = main(["estimate", str(loaded), *common, *frame, "--out", str(folder / "a")])
     printed = capsys.readouterr().out
     assert status == 0, printed
     line = next(x for x in printed.splitlines() if x.startswith("payload at panda_hand_tcp"))
     mass = float(line.split("mass ")[1].split(" ")[0])
     assert abs(mass - 2.0) < 0.06  # 3 %
-    status = main(
-        [
-            "estimate",
-            str(pushed),
-            *common,
-            "--gain",
-            "100",
-            "--contacts",
-            "--quiet",
-            "0.5",
-            "3.5",
-            "--out",
-            str(folder / "b"),
-        ]
-    )
+    contacts = ["--contacts", "--quiet", "0.5", "3.5"]
+    status = main(["estimate", str(pushed), *common, *contacts, "--out", str(folder / "b")])
     printed = capsys.readouterr().out
     assert status == 0, printed
     assert "1 contact event(s)" in printed and "on the link of panda_joint4" in printed
