@@ -29,7 +29,6 @@ for comparison only.
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,7 +37,7 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.certificate import VelocityBox, maximize, norm_bound
 from ndo_pin.certificate.sampling import joint_bounds, sobol_configurations
-from ndo_pin.checks import finite_number, real_array
+from ndo_pin.checks import finite_number, integer, real_array
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.models.source import as_model
 from ndo_pin.observers.gains import gain_matrix, lower_triangular_ones
@@ -150,8 +149,7 @@ def certify(
         ("max_vertex_dof", max_vertex_dof, 1),
         ("seed", seed, 0),
     ):
-        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-            raise InvalidInputError(f"expected {name} as an integer >= {low}, got {value!r:.80}")
+        integer(name, value, low)
     shape, scale = _shape_and_scale(nv, gain)
     box = VelocityBox(model, dq_max, seed=seed)
     lower, upper = joint_bounds(model)

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.errors import InvalidInputError
 
-__all__ = ["finite_number", "finite_vector", "model_data", "real_array"]
+__all__ = ["finite_number", "finite_vector", "integer", "model_data", "real_array"]
 
 _REAL_KINDS = frozenset("iuf")
 
@@ -120,6 +120,17 @@ def finite_number(name: str, value: object, unit: str = "") -> float:
     if not math.isfinite(number):
         raise InvalidInputError(f"expected a finite {what}, got {number!r}")
     return number
+
+
+def integer(name: str, value: object, low: int = 0) -> int:
+    """``value`` as an int >= ``low``: an integer (NumPy's too), not a bool or a float.
+
+    Raises:
+        InvalidInputError: anything else, or an integer below ``low``.
+    """
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral) or value < low:
+        raise InvalidInputError(f"expected {name} as an integer >= {low}, got {value!r:.80}")
+    return int(value)
 
 
 def model_data(model: pin.Model, data: pin.Data | None) -> pin.Data:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ndo_pin.checks import finite_number, finite_vector, model_data, real_array
+from ndo_pin.checks import finite_number, finite_vector, integer, model_data, real_array
 from ndo_pin.comparison.arms import arm3r, panda_arm
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.observers.gains import MAX_GAIN, min_symmetric_eigenvalue
@@ -60,3 +60,15 @@ def test_min_symmetric_eigenvalue_closed_form_and_no_overflow():
     huge = 1e308 * np.array([[1.0, 0.0], [0.0, 1.5]])  # Y + Yᵀ itself would overflow
     np.testing.assert_allclose(min_symmetric_eigenvalue(huge), 1e308, rtol=1e-15)
     assert min_symmetric_eigenvalue(np.diag([MAX_GAIN, -1.0])) == -1.0
+
+
+@pytest.mark.parametrize(("value", "low"), [(0, 0), (7, 1), (np.int64(3), 3), (2**70, 1)])
+def test_integers_in_range_pass_as_int(value, low):
+    out = integer("n", value, low)
+    assert out == value and type(out) is int
+
+
+@pytest.mark.parametrize("value", [True, np.bool_(True), 3.0, "3", None, np.array(3), 0])
+def test_anything_else_is_refused_with_its_name_and_value(value):
+    with pytest.raises(InvalidInputError, match=r"^expected n as an integer >= 1, got "):
+        integer("n", value, 1)

@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike
 from ndo_pin.certificate import VelocityBox, whitened
 from ndo_pin.certificate.sampling import sobol_configurations
 from ndo_pin.certify import Certificate, certify
-from ndo_pin.checks import finite_number
+from ndo_pin.checks import finite_number, integer
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.gain.units import per_joint, velocity_box
 from ndo_pin.models.source import as_model
@@ -190,8 +190,7 @@ def design_gain(
         ("n_certify", n_certify, 1),
         ("seed", seed, 0),
     ):
-        if isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < low:
-            raise InvalidInputError(f"expected {name} as an integer >= {low}, got {count!r:.80}")
+        integer(name, count, low)
     if shape not in SHAPES:
         raise InvalidInputError(f"expected a shape in {SHAPES}, got {shape!r}")
     dq_max = velocity_box(model, dq_max)
