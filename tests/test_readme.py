@@ -114,3 +114,16 @@ def test_batch_benchmark_block_is_bench_output_and_its_ratios_add_up():
     table = [BatchBench(n, 10**6, 7, float(a), float(b), float(d)) for n, a, b, d in rows]
     assert format_batch(table) + "\n" == block  # the ratios are the row's own quotients
     assert table[0].speedup >= 3.0 and all(r.max_difference < 1e-12 for r in table)
+
+
+def test_simulating_any_robot_snippet_runs(capsys):
+    """The snippet runs and prints what it says: 3 s at 1 kHz (samples t = 0 … 3 s) of the
+    Panda's 7 joints, both observers, and a non-zero contact torque during the push."""
+    text = README.read_text()
+    section = text[text.index("## Simulating any robot") : text.index("## Your robot's log")]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    exec(compile(code, "README: Simulating any robot", "exec"), {})
+    printed = capsys.readouterr().out
+    assert printed.startswith("(3001, 7) ['NDO', 'momentum'] ["), printed
+    torques = [float(v) for v in printed.split("[")[-1].strip(" ]\n").split()]
+    assert len(torques) == 7 and max(abs(v) for v in torques) > 0.5, printed

@@ -1,0 +1,87 @@
+"""The README's study numbers come from the committed 200-sample tables, and those tables
+from today's code: each sample is seeded by its index, so any row can be recomputed alone.
+
+``docs/data/study_<robot>.parquet`` are the tables of ``python -m ndo_pin study --samples
+200 [--robot panda]`` (the README's runs); recomputing all 200 samples takes ten minutes, a
+few of them a few seconds.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from ndo_pin.study import preset
+from ndo_pin.study.run import summarize
+from ndo_pin.study.runs import run_sample
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+SECTION = README[README.index("## Robustness studies") : README.index("## The paper's arm")]
+
+
+def _table(robot: str):
+    return pq.read_table(ROOT / "docs" / "data" / f"study_{robot}.parquet")
+
+
+def _same(a: object, b: object) -> bool:
+    both_nan = isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)
+    return a == b or both_nan
+
+
+@pytest.mark.parametrize(("robot", "sample"), [("arm3r", 0), ("arm3r", 137), ("panda", 0)])
+def test_committed_rows_are_what_the_code_computes(robot, sample):
+    stored = [row for row in _table(robot).to_pylist() if row["sample"] == sample]
+    fresh = run_sample(preset(robot), sample)
+    assert [row["observer"] for row in fresh] == [row["observer"] for row in stored]
+    for new, old in zip(fresh, stored, strict=True):
+        assert set(new) == set(old)
+        assert [key for key in new if not _same(new[key], old[key])] == [], new["observer"]
+
+
+def test_arm_table_is_the_summary_of_its_study():
+    table = _table("arm3r")
+    rows = table.to_pylist()
+    names = {
+        "NDO c=50": "NDO c = 50",
+        "momentum K=45": "momentum K = 45",
+        "DOB Q2 w=45": "DOB Q² ω = 45",
+    }
+    for label, stats in summarize(table).items():
+        gains = [r["improvement"] for r in rows if r["observer"] == label]
+        kept = round(stats["kept_share"] * stats["samples"])
+        line = (
+            f"| {names[label]} | {kept} / {stats['samples']} | {stats['improvement_median']:.1f}×"
+            f" | {stats['improvement_p10']:.1f}× | {min(gains):.1f}×"
+            f" | {stats['estimation_relative_median']:.3f} | {stats['settling_median_s']:.2f} s |"
+        )
+        assert line in SECTION
+
+
+def test_panda_sentence_is_the_summary_of_its_study():
+    summary = summarize(_table("panda"))
+    ndo, momentum, dob = (summary[k] for k in ("NDO c=100", "momentum K=45", "DOB Q2 w=45"))
+    worst = min(
+        r["improvement"] for r in _table("panda").to_pylist() if r["observer"] == "NDO c=100"
+    )
+    prose = " ".join(SECTION.split())  # the sentence wraps over lines
+    assert (
+        f"keeps ≥ 5× in {round(ndo['kept_share'] * 200)} / 200 samples (median"
+        f" {ndo['improvement_median']:.0f}×, 10th percentile {ndo['improvement_p10']:.0f}×,"
+        f" worst {worst:.0f}×)"
+    ) in prose
+    assert (
+        f"the momentum observer in {round(momentum['kept_share'] * 200)} / 200 (median"
+        f" {momentum['improvement_median']:.1f}×) and the DOB in {round(dob['kept_share'] * 200)}"
+        f" / 200 (median {dob['improvement_median']:.1f}×)"
+    ) in prose
+    errors = ", ".join(f"{s['estimation_relative_median']:.2f}" for s in (ndo, momentum, dob))
+    assert (
+        f"relative estimation errors {errors.rsplit(', ', 1)[0]} and {errors.rsplit(', ', 1)[1]}"
+        in prose
+    )
+    assert np.isfinite(ndo["improvement_median"])
