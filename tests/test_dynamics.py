@@ -112,3 +112,33 @@ def test_mass_matrix_derivative_by_central_differences(name):
     # Skew-symmetry of Ṁ − 2C, the property the Lyapunov argument uses.
     skew = analytic - 2 * c
     np.testing.assert_allclose(skew, -skew.T, rtol=0, atol=1e-10)
+
+
+_Q_ONLY = {"mass_matrix": dynamics.mass_matrix, "gravity": dynamics.gravity}
+_WITH_DQ = {
+    "nonlinear_effects": dynamics.nonlinear_effects,
+    "coriolis_matrix": dynamics.coriolis_matrix,
+    "mass_matrix_derivative": dynamics.mass_matrix_derivative,
+}
+_BAD_Q = [
+    (np.zeros(2), r"expected q of shape \(3,\), got shape \(2,\)"),
+    ([0.0, np.nan, 0.0], r"expected finite values in q, got \[0.0, nan, 0.0\]"),
+    ([0.0, 1j, 0.0], r"expected q as 3 numbers \(real: not complex"),
+    (["0", "0", "0"], r"expected q as 3 numbers"),
+]
+_BAD_DQ = [
+    (np.zeros(4), r"expected dq of shape \(3,\), got shape \(4,\)"),
+    ([0.0, 0.0, np.inf], r"expected finite values in dq, got \[0.0, 0.0, inf\]"),
+]
+_CASES = (
+    [(f, q, None, m) for f in _Q_ONLY for q, m in _BAD_Q]
+    + [(f, q, np.zeros(3), m) for f in _WITH_DQ for q, m in _BAD_Q]
+    + [(f, np.zeros(3), dq, m) for f in _WITH_DQ for dq, m in _BAD_DQ]
+)
+
+
+@pytest.mark.parametrize(("name", "q", "dq", "match"), _CASES)
+def test_bad_input_is_an_invalid_input_error_naming_the_argument(arm3r, name, q, dq, match):
+    args = (q,) if dq is None else (q, dq)
+    with pytest.raises(ndo_pin.InvalidInputError, match=match):
+        {**_Q_ONLY, **_WITH_DQ}[name](arm3r, *args)
