@@ -260,3 +260,23 @@ def test_the_scene_replaces_meshcats_grid_with_the_floor():
     grid = [c for c in scene._window.record.commands() if b"/Grid" in c]
     assert grid and all(b"GridHelper" not in c for c in grid)
     assert any(b"_meshfile_geometry" in c or b"BufferGeometry" in c for c in grid)
+
+
+def test_locked_visual_fixes_joints_at_neutral_and_names_the_missing_ones():
+    from ndo_pin.viz.geometry import load_visual, locked_visual
+
+    full = load_visual("arm3r")
+    reduced = locked_visual(full, ["joint2"])
+    assert (full.model.nv, reduced.model.nv, reduced.name) == (3, 2, "arm3r")
+    assert reduced.visual_model.ngeoms == full.visual_model.ngeoms
+    assert locked_visual(full, ["joint2"], name="arm2").name == "arm2"
+    # The same tip two ways: the reduced model at (a, c), the full one at (a, 0, c).
+    q = np.array([0.4, -0.7])
+    tips = []
+    for model, qk in ((reduced.model, q), (full.model, np.array([0.4, 0.0, -0.7]))):
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, qk)
+        tips.append(data.oMf[model.getFrameId("tip")].translation.copy())
+    np.testing.assert_allclose(tips[0], tips[1], rtol=0.0, atol=1e-12)
+    with pytest.raises(InvalidInputError, match=r"joints of 'arm3r' to lock, got \['elbow'\]"):
+        locked_visual(full, ["joint1", "elbow"])

@@ -13,6 +13,7 @@ as :func:`ndo_pin.load_model` and returns both together:
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
 
@@ -30,7 +31,14 @@ from ndo_pin.models.loading import (
 )
 from ndo_pin.models.validation import check_model
 
-__all__ = ["VisualRobot", "check_configurations", "load_visual", "main_color", "stick_figure"]
+__all__ = [
+    "VisualRobot",
+    "check_configurations",
+    "load_visual",
+    "locked_visual",
+    "main_color",
+    "stick_figure",
+]
 
 # Stick-figure proportions [m]: thin enough not to hide the tip paths of a 1 m arm.
 _JOINT_RADIUS = 0.05
@@ -168,15 +176,32 @@ def load_visual(source: str | os.PathLike | pin.Model | VisualRobot = "arm3r") -
         return _from_urdf(bundled_urdf_path(name))
     if name in REDUCED_MODELS:  # e.g. "panda_arm": the robot's shapes, its joints locked
         robot, locked = REDUCED_MODELS[name]
-        full = _from_example_robot_data(robot)
-        ids = sorted(full.model.getJointId(joint) for joint in locked)
-        model, visual = pin.buildReducedModel(
-            full.model, full.visual_model, ids, pin.neutral(full.model)
-        )
-        return VisualRobot(model, visual, name)
+        return locked_visual(_from_example_robot_data(robot), locked, name)
     if name not in _known_names():
         load_model(name)  # raises UnknownRobotError listing the known names
     return _from_example_robot_data(name)
+
+
+def locked_visual(
+    visual: VisualRobot, joints: Sequence[str], name: str | None = None
+) -> VisualRobot:
+    """``visual`` with ``joints`` fixed at their neutral position, in the model and the meshes.
+
+    Args:
+        visual: the robot to reduce (not modified).
+        joints: names of the joints to lock.
+        name: the reduced robot's name; ``None`` keeps ``visual.name``.
+
+    Raises:
+        InvalidInputError: a joint the model does not have.
+    """
+    model = visual.model
+    missing = [joint for joint in joints if not model.existJointName(joint)]
+    if missing:
+        raise InvalidInputError(f"expected joints of {model.name!r} to lock, got {missing}")
+    ids = sorted(model.getJointId(joint) for joint in joints)
+    reduced, geometry = pin.buildReducedModel(model, visual.visual_model, ids, pin.neutral(model))
+    return VisualRobot(reduced, geometry, visual.name if name is None else name)
 
 
 def main_color(visual: VisualRobot) -> tuple[float, float, float]:

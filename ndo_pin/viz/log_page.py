@@ -13,7 +13,7 @@ from ndo_pin.errors import InvalidInputError, NdoError
 from ndo_pin.logs import JointLog, configuration
 from ndo_pin.models.loading import REDUCED_MODELS
 from ndo_pin.viz.forces import equivalent_tip_force
-from ndo_pin.viz.geometry import VisualRobot, load_visual
+from ndo_pin.viz.geometry import VisualRobot, load_visual, locked_visual
 from ndo_pin.viz.scene import Scene
 
 __all__ = ["log_page", "tip_frame", "visual_with_locks"]
@@ -39,15 +39,7 @@ def visual_with_locks(robot, lock_joints: Sequence[str] = ()) -> VisualRobot:
         if set(own) < set(names):
             robot, lock_joints = robot.name, [n for n in names if n not in own]
     visual = load_visual(robot)
-    if not lock_joints:
-        return visual
-    model = visual.model
-    missing = [name for name in lock_joints if not model.existJointName(name)]
-    if missing:
-        raise InvalidInputError(f"expected joints of {model.name!r} to lock, got {missing}")
-    ids = [model.getJointId(name) for name in lock_joints]
-    reduced, geometry = pin.buildReducedModel(model, visual.visual_model, ids, pin.neutral(model))
-    return VisualRobot(reduced, geometry, visual.name)
+    return locked_visual(visual, lock_joints) if lock_joints else visual
 
 
 def tip_frame(model: pin.Model) -> str:
