@@ -135,3 +135,17 @@ def test_continuous_joints_round_trip_between_angles_and_configuration():
 def test_configuration_and_positions_refuse_the_wrong_shape(convert, values, message):
     with pytest.raises(LogError, match=message):
         getattr(ndo_pin.logs, convert)("arm3r", values)
+
+
+@pytest.mark.parametrize(
+    ("values", "message"),
+    [
+        ([["0.1", "0.2"]] * 3, r"expected tau as numbers \(real: not complex, strings or booleans"),
+        ([[True, False]] * 3, "expected tau as numbers"),
+        ([[0.1, 0.2], [0.3]] * 2, "expected tau as numbers"),
+    ],
+)
+def test_a_log_refuses_torques_that_are_not_real_numbers(values, message):
+    # NumPy alone would read the strings and booleans as floats without a word
+    with pytest.raises(LogError, match=message):
+        JointLog.from_arrays([0.0, 0.1, 0.2], np.zeros((3, 2)), values)

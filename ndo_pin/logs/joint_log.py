@@ -10,7 +10,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ndo_pin.errors import LogError
+from ndo_pin.checks import real_array
+from ndo_pin.errors import InvalidInputError, LogError
 from ndo_pin.logs.cleaning import CleaningReport, clean_rows
 from ndo_pin.logs.files import LogFiles
 from ndo_pin.logs.model_order import column_order, model_joint_names
@@ -24,9 +25,9 @@ _PER_JOINT = ("q", "dq", "tau", "f_ext", "f_dis")
 
 def _matrix(name: str, value: ArrayLike, n: int, width: int | None) -> np.ndarray:
     try:
-        array = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise LogError(f"expected {name} as numbers, got {type(value).__name__}") from None
+        array = real_array(name, value)  # a copy: the log's arrays are made read-only
+    except InvalidInputError as exc:  # strings, booleans, complex, ragged rows
+        raise LogError(str(exc)) from None
     if array.ndim == 1 and width == 1:
         array = array[:, None]
     if array.ndim != 2 or array.shape[0] != n or (width is not None and array.shape[1] != width):
