@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.errors import InvalidInputError
 
-__all__ = ["FORMS", "FrictionModel", "JointFriction", "friction_torque"]
+__all__ = ["FORMS", "FrictionModel", "JointFriction", "friction_function", "friction_torque"]
 
 FORMS = ("tanh", "band")
 _KEYS = ("coulomb", "viscous", "offset", "form", "velocity_scale")
@@ -195,3 +195,32 @@ def friction_torque(friction: FrictionModel | None, dq: ArrayLike) -> np.ndarray
             f" got {torque.tolist()}"
         )
     return torque
+
+
+def friction_function(
+    friction: FrictionModel | None,
+) -> Callable[[np.ndarray], np.ndarray] | None:
+    """τ_f as a function of one float velocity array, for loops that call it every sample.
+
+    The same numbers as :func:`friction_torque` bit for bit, without its per-call
+    conversion and dispatch: a :class:`JointFriction` becomes one expression over arrays
+    formed here once.
+
+    Args:
+        friction: a :class:`JointFriction`, a callable ``dq -> τ_f``, or ``None``.
+
+    Returns:
+        ``dq (nv,) float array -> τ_f (nv,)`` [N·m], or ``None`` for no friction.
+    """
+    if friction is None:
+        return None
+    if not isinstance(friction, JointFriction):
+        return lambda dq: friction_torque(friction, dq)
+    coulomb, viscous, offset, inv_scale = friction._arrays
+    # 1/v_s as an array: the same products as the scalar, without converting it each call.
+    inv = np.full(friction.nv, inv_scale)
+    if friction.form == "tanh":
+        tanh = np.tanh
+        return lambda dq: coulomb * tanh(dq * inv) + viscous * dq + offset
+    clip = np.clip
+    return lambda dq: coulomb * clip(dq * inv, -1.0, 1.0) + viscous * dq + offset

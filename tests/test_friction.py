@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ndo_pin.errors import InvalidInputError
-from ndo_pin.friction import JointFriction, friction_torque
+from ndo_pin.friction import JointFriction, friction_function, friction_torque
 
 
 def test_torque_is_coulomb_plus_viscous_plus_offset():
@@ -60,3 +60,17 @@ def test_bad_input_says_what_was_expected():
         JointFriction.from_dict({"coulomb": [1.0], "mu": 2})
     with pytest.raises(InvalidInputError, match="shape \\(2,\\)"):
         friction_torque(lambda dq: [1.0], [0.0, 0.0])
+
+
+@pytest.mark.parametrize("form", ["tanh", "band"])
+def test_friction_function_is_friction_torque_bit_for_bit(form):
+    rng = np.random.default_rng(7)
+    friction = JointFriction(rng.random(4), rng.random(4), rng.standard_normal(4), form, 0.05)
+    law = friction_function(friction)
+    for dq in (*rng.standard_normal((50, 4)) * 0.1, np.array([-0.0, 0.0, 0.05, -1e-300])):
+        assert law(dq).tobytes() == friction_torque(friction, dq).tobytes()
+    assert friction_function(None) is None
+    callable_law = friction_function(lambda dq: 2.0 * dq)
+    np.testing.assert_array_equal(callable_law(np.array([1.0, -3.0])), [2.0, -6.0])
+    with pytest.raises(InvalidInputError, match="expected the friction callable to return"):
+        friction_function(lambda dq: [1.0])(np.zeros(2))

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.checks import finite_number, real_array
 from ndo_pin.errors import InvalidInputError
-from ndo_pin.friction import FrictionModel, JointFriction, friction_torque
+from ndo_pin.friction import FrictionModel, JointFriction, friction_function
 from ndo_pin.models.source import as_model
 
 __all__ = ["DisturbanceObserver", "ObserverFactory", "SampledObserver"]
@@ -108,6 +108,7 @@ class SampledObserver:
                 f" {type(friction).__name__}"
             )
         self._friction = friction
+        self._resist = friction_function(friction)
         self._model = model
         self._data = model.createData()
         self._nq, self._nv = model.nq, model.nv
@@ -210,8 +211,8 @@ class SampledObserver:
             self._require_usable(q, dq, "prime the observer")
             self._q, self._dq = q, dq
             return self._f_hat.copy()
-        if self._friction is not None:
-            tau = tau - friction_torque(self._friction, self._dq)
+        if self._resist is not None:
+            tau = tau - self._resist(self._dq)
         new = self._step(self._q, self._dq, q, dq, tau, dt)
         # Two sums (as dot products with ones, the cheapest reduction) instead of four
         # isfinite passes: NaN or inf in dq or tau always reaches the estimate; q is only
@@ -252,7 +253,7 @@ class SampledObserver:
         """
         if self._q is None or type(self).update is not SampledObserver.update:
             return self.update(q, dq, tau, dt)
-        held = tau if self._friction is None else tau - friction_torque(self._friction, self._dq)
+        held = tau if self._resist is None else tau - self._resist(self._dq)
         new = self._step(self._q, self._dq, q, dq, held, dt)
         if not math.isfinite(new.dot(self._ones_v)):
             return self.update(q, dq, tau, dt)
