@@ -15,12 +15,12 @@ already smooth); ``identify`` filters in parallel instead (``parallel``).
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
 from scipy import signal
 
+from ndo_pin.checks import finite_number
 from ndo_pin.errors import InvalidInputError
 
 __all__ = ["ORDER", "FilteredMotion", "filter_motion", "kept_samples", "log_rate"]
@@ -61,7 +61,7 @@ def log_rate(t: np.ndarray, cutoff: float) -> float:
             f"expected strictly increasing time stamps, got a step of {steps.min():.3g} s"
         )
     rate = 1.0 / float(np.median(steps))
-    if not (math.isfinite(cutoff) and 0.0 < cutoff < 0.5 * rate):
+    if not (0.0 < finite_number("cutoff", cutoff, "[Hz]") < 0.5 * rate):
         raise InvalidInputError(
             f"expected a cut-off in (0, {0.5 * rate:.4g}) Hz (Nyquist at the log's median"
             f" rate {rate:.4g} Hz), got {cutoff!r}"

@@ -25,6 +25,7 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
+from ndo_pin.checks import finite_number
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.friction import JointFriction
 from ndo_pin.identification.consistency import solve
@@ -137,7 +138,7 @@ def identify(
     logs = [logs] if isinstance(logs, JointLog) else list(logs)
     if not logs:
         raise InvalidInputError("expected at least one free-motion log, got none")
-    if not (np.isfinite(regularization) and regularization >= 0.0):
+    if finite_number("regularization", regularization, "[N·m²]") < 0.0:
         raise InvalidInputError(f"expected regularization >= 0 [N·m²], got {regularization!r}")
     terms = Terms(inertia, armature, parse_friction(friction), velocity_scale)
     if terms.size(model) == 0:

@@ -26,12 +26,12 @@ identified friction evaluates exactly the law that was fitted (one definition of
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
+from ndo_pin.checks import finite_number
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.friction import JointFriction
 
@@ -89,7 +89,7 @@ class Terms:
     velocity_scale: float = 0.01
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.velocity_scale) and self.velocity_scale > 0.0):
+        if finite_number("velocity_scale", self.velocity_scale, "[rad/s]") <= 0.0:
             raise InvalidInputError(
                 f"expected velocity_scale > 0 [rad/s], got {self.velocity_scale!r}"
             )

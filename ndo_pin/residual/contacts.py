@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from ndo_pin.checks import finite_number
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.logs import JointLog, configuration
 from ndo_pin.wrench import WrenchEstimate, estimate_wrench
@@ -93,7 +94,7 @@ def contact_thresholds(estimate: Any, quiet: tuple[float, float], k: float = 6.0
             f"expected at least 10 samples in the quiet segment {tuple(quiet)} s, got"
             f" {int(inside.sum())} (the estimate spans {t[0]:.3g} to {t[-1]:.3g} s)"
         )
-    if not (np.isfinite(k) and k > 0):
+    if finite_number("k", k) <= 0:
         raise InvalidInputError(f"expected k > 0, got {k!r}")
     return k * np.sqrt(np.mean(f_hat[inside] ** 2, axis=0)) + 1e-12
 
@@ -143,7 +144,7 @@ def detect_contacts(
         limit = np.broadcast_to(np.asarray(threshold, dtype=float), (nv,)).copy()
         if not np.all(np.isfinite(limit) & (limit > 0)):
             raise InvalidInputError(f"expected thresholds > 0 [N·m], got {limit.tolist()}")
-    if not (0.0 < hysteresis <= 1.0):
+    if not (0.0 < finite_number("hysteresis", hysteresis) <= 1.0):
         raise InvalidInputError(f"expected hysteresis in (0, 1], got {hysteresis!r}")
     wrench_args = (model, log, frame)
     if any(a is not None for a in wrench_args) and any(a is None for a in wrench_args):

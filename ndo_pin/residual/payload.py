@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from ndo_pin.checks import finite_number
 from ndo_pin.errors import InvalidInputError, NdoWarning
 from ndo_pin.identification.filtering import filter_motion
 from ndo_pin.identification.regressor import INERTIAL_NAMES
@@ -167,7 +168,7 @@ def estimate_payload(
         raise InvalidInputError(f"expected a JointLog, got {type(log).__name__}")
     if not model.existFrame(frame):
         raise InvalidInputError(f"expected a frame of the model, got {frame!r}")
-    if not (np.isfinite(delay) and delay >= 0.0):
+    if finite_number("delay", delay, "[s]") < 0.0:
         raise InvalidInputError(f"expected a delay >= 0 [s], got {delay!r}")
     log = log.for_model(model)
     residual = _f_hat(f_hat, len(log.t), model.nv)
