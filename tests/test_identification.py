@@ -107,3 +107,18 @@ def test_the_readme_table_numbers(identified, truth):
     assert 30.0 < ratio.min() and ratio.max() < 150.0
     assert 0.95 < nominal.min() and nominal.max() < 2.1
     assert 0.006 < fitted.min() and fitted.max() < 0.06
+
+
+def _tiny_log():
+    """A still Panda for 1 s at 100 Hz: the settings are checked before any sample is used."""
+    t, zeros = np.arange(100) * 0.01, np.zeros((100, 7))
+    return ndo_pin.logs.JointLog(t, zeros, zeros, zeros, tuple(panda().names[1:]))
+
+
+def test_identify_refuses_bad_settings():
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"regularization >= 0 \[N·m²\], got -1"):
+        identify(panda(), [_tiny_log()], regularization=-1.0)
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"regularization \[N·m²\] as a real"):
+        identify(panda(), [_tiny_log()], regularization="1e-6")
+    with pytest.raises(ndo_pin.InvalidInputError, match="expected something to identify"):
+        identify(panda(), [_tiny_log()], friction=None, armature=False, inertia=False)

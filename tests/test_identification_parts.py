@@ -157,3 +157,53 @@ def test_rows_without_logged_velocities_follow_the_positions():
     # without it twice the edge is dropped (the positions' filter has its own start-up)
     assert derived.shape == logged.shape
     np.testing.assert_allclose(derived, logged, atol=1e-3 * np.abs(logged).max())
+
+
+def test_chunked_rows_match_one_chunk(monkeypatch):
+    """Chunks with a 4/cutoff margin give the rows of one long chunk, up to what the filter's
+    impulse response and its edge padding leave after the margin (measured: 3e-6 of the
+    largest entry of W, 1e-5 of the largest unfiltered torque, white here)."""
+    from ndo_pin.identification import parallel
+
+    model = panda()
+    t = np.arange(3000) * 1e-3
+    w = 2 * np.pi * np.arange(1, 8) * 0.15
+    q = 0.3 * np.sin(w * t[:, None]) + np.array([0, -0.3, 0, -1.9, 0, 1.7, 0.8])
+    dq = 0.3 * w * np.cos(w * t[:, None])
+    tau = np.random.default_rng(6).normal(size=q.shape)
+    terms, data = Terms(velocity_scale=VELOCITY_SCALE), model.createData()
+
+    def rows():
+        chunks = list(parallel.filtered_rows(model, data, terms, t, q, dq, tau))
+        return np.vstack([W for W, _ in chunks]), np.concatenate([y for _, y in chunks]), chunks
+
+    W_one, y_one, chunks = rows()
+    assert len(chunks) == 1
+    monkeypatch.setattr(parallel, "_CHUNK", 700)
+    W_many, y_many, chunks = rows()
+    assert len(chunks) == 4  # chunks of 700 samples; the last 0.2 s is trimmed (edge)
+    np.testing.assert_allclose(W_many, W_one, atol=1e-5 * np.abs(W_one).max())
+    np.testing.assert_allclose(y_many, y_one, atol=2e-5 * np.abs(tau).max())
+
+
+def test_bad_inputs_of_the_parts_say_what_was_expected():
+    t = np.arange(100) * 0.01
+    x = np.zeros((100, 1))
+    with pytest.raises(ndo_pin.InvalidInputError, match="at least 16 samples in the log, got 8"):
+        filter_motion(t[:8], x[:8], x[:8])
+    with pytest.raises(ndo_pin.InvalidInputError, match="strictly increasing time stamps"):
+        filter_motion(t[::-1], x, x)
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"cutoff \[Hz\] as a real number"):
+        filter_motion(t, x, x, cutoff="10")
+    with pytest.raises(ndo_pin.InvalidInputError, match="integer stride >= 1, got 0"):
+        filter_motion(t, x, x, stride=0)
+    with pytest.raises(ndo_pin.InvalidInputError, match="longer than twice the trimmed edge"):
+        filter_motion(t, x, x, edge=0.6)
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"velocity_scale > 0 \[rad/s\], got 0"):
+        Terms(velocity_scale=0.0)
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"velocity_scale \[rad/s\] as a real"):
+        Terms(velocity_scale="0.01")
+    with pytest.raises(ndo_pin.InvalidInputError, match="distinct terms .* 'viscous_viscous'"):
+        parse_friction("viscous_viscous")
+    with pytest.raises(ndo_pin.InvalidInputError, match="terms joined by '_' .* got 3"):
+        parse_friction(3)

@@ -203,3 +203,30 @@ def test_contacts_figure_draws_each_joint_its_thresholds_and_the_events():
     red, orange = to_rgb("tab:red"), to_rgb("tab:orange")
     np.testing.assert_allclose(colours, [orange, red, orange], atol=1e-12)
     assert contact_thresholds(estimate, (0.0, 0.9)).shape == (3,)
+
+
+def test_residual_functions_refuse_bad_settings():
+    model = panda()
+    t, zeros = np.arange(200) * 0.01, np.zeros((200, 7))
+    log = ndo_pin.logs.JointLog(t, zeros, zeros, zeros, tuple(model.names[1:]))
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"delay >= 0 \[s\], got -0.01"):
+        estimate_payload(model, log, zeros, FRAME, delay=-0.01)
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"delay \[s\] as a real number"):
+        estimate_payload(model, log, zeros, FRAME, delay="0.01")
+    with pytest.raises(ndo_pin.InvalidInputError, match="expected a JointLog, got dict"):
+        estimate_payload(model, {"t": t}, zeros, FRAME)
+    with pytest.raises(ndo_pin.InvalidInputError, match="samples between start 100.0 and end"):
+        estimate_payload(model, log, zeros, FRAME, start=100.0)
+    estimate = SimpleNamespace(t=t, f_hat=zeros[:, :2])
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"hysteresis in \(0, 1\], got 1.5"):
+        detect_contacts(estimate, threshold=1.0, hysteresis=1.5)
+    with pytest.raises(ndo_pin.InvalidInputError, match="hysteresis as a real number"):
+        detect_contacts(estimate, threshold=1.0, hysteresis="half")
+    with pytest.raises(ndo_pin.InvalidInputError, match="expected k > 0, got 0"):
+        detect_contacts(estimate, quiet=(0.0, 1.0), k=0)
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"quiet as \(t0, t1\) \[s\], got 1.0"):
+        detect_contacts(estimate, quiet=1.0)
+    with pytest.raises(ndo_pin.InvalidInputError, match="an Estimate with t and f_hat, got list"):
+        detect_contacts([1.0], threshold=1.0)
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"f_hat \(N, nv\) with N >= 2"):
+        detect_contacts(SimpleNamespace(t=t, f_hat=zeros[:5]), threshold=1.0)
