@@ -181,3 +181,32 @@ def test_bad_gain(arm3r, gain, match):
 def test_bad_method(arm3r):
     with pytest.raises(ndo_pin.InvalidInputError, match="expected method in"):
         NonlinearDisturbanceObserver(arm3r, gain=1.0, method="rk4")
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda m, **kw: NonlinearDisturbanceObserver(m, 50.0, **kw),
+        lambda m, **kw: NonlinearDisturbanceObserver(m, 5.0, "explicit", **kw),
+        lambda m, **kw: ndo_pin.MomentumObserver(m, 30.0, **kw),
+        lambda m, **kw: ndo_pin.LinearDisturbanceObserver(m, 40.0, **kw),
+    ],
+)
+def test_known_friction_is_the_held_torque_minus_tau_f_at_the_intervals_start(arm3r, make):
+    # Both entry points take τ_k − τ_f(q̇_k) off the torque, bit for bit what an observer
+    # without friction computes from that torque.
+    friction = ndo_pin.JointFriction([0.4, 0.3, 0.2], [0.1, 0.2, 0.05], [0.01, 0.0, -0.02])
+    checked, lean, plain = (
+        make(arm3r, friction=friction),
+        make(arm3r, friction=friction),
+        make(arm3r),
+    )
+    rng = np.random.default_rng(11)
+    dq_prev = None
+    for _ in range(30):
+        q, dq, tau = rng.standard_normal(3), rng.standard_normal(3), rng.standard_normal(3)
+        held = tau if dq_prev is None else tau - friction.torque(dq_prev)
+        expected = plain.update(q, dq, held, 1e-3)
+        np.testing.assert_array_equal(checked.update(q, dq, tau, 1e-3), expected)
+        np.testing.assert_array_equal(lean.update_unchecked(q, dq, tau, 1e-3), expected)
+        dq_prev = dq
