@@ -162,7 +162,10 @@ UNWRITABLE_OUTPUTS = {
         ["identify", "x.csv", "--out", "missing/x.json"],
         "existing folder, missing does not exist",
     ),
-    "identify --out /proc/x.json": (["identify", "x.csv", "--out", "/proc/x.json"], "/proc cannot"),
+    "identify --out /proc/x.json": (
+        ["identify", "x.csv", "--out", "/proc/x.json"],
+        "expected the folder of --out to be a folder that can be written to; /proc cannot",
+    ),
 }
 
 

@@ -146,5 +146,5 @@ def output_file(value: str, option: str = "--out") -> Path:
     if not path.parent.is_dir():
         state = "is a file" if path.parent.exists() else "does not exist"
         fail(f"{option}: expected a file in an existing folder, {path.parent} {state}")
-    output_dir(str(path.parent), option)
+    output_dir(str(path.parent), f"the folder of {option}")
     return path
