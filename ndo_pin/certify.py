@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.certificate import VelocityBox, maximize, norm_bound
 from ndo_pin.certificate.sampling import joint_bounds, sobol_configurations
-from ndo_pin.checks import finite_number, integer, real_array
+from ndo_pin.checks import finite_number, integer, positive_vector
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.models.source import as_model
 from ndo_pin.observers.gains import gain_matrix, lower_triangular_ones
@@ -133,13 +133,7 @@ def certify(
     """
     model = as_model(model)
     nv = model.nv
-    dq_max = real_array("dq_max", dq_max)
-    if dq_max.ndim == 0:
-        dq_max = np.full(nv, float(dq_max))
-    if dq_max.shape != (nv,) or not np.all(np.isfinite(dq_max)) or np.any(dq_max <= 0):
-        raise InvalidInputError(
-            f"expected dq_max as a positive finite scalar or shape ({nv},), got {dq_max!r}"
-        )
+    dq_max = positive_vector("dq_max", dq_max, nv)
     margin = finite_number("margin", margin)
     if not 0.0 <= margin <= 10.0:  # 1000 %: beyond, the certificate is meaningless
         raise InvalidInputError(f"expected a margin >= 0 (at most 10), got {margin!r}")

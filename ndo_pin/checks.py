@@ -16,7 +16,14 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.errors import InvalidInputError
 
-__all__ = ["finite_number", "finite_vector", "integer", "model_data", "real_array"]
+__all__ = [
+    "finite_number",
+    "finite_vector",
+    "integer",
+    "model_data",
+    "positive_vector",
+    "real_array",
+]
 
 _REAL_KINDS = frozenset("iuf")
 
@@ -89,6 +96,22 @@ def finite_vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
         raise InvalidInputError(f"expected {name} of shape ({size},), got shape {array.shape}")
     if not np.all(np.isfinite(array)):
         raise InvalidInputError(f"expected finite values in {name}, got {array.tolist()}")
+    return array
+
+
+def positive_vector(name: str, value: ArrayLike, size: int) -> np.ndarray:
+    """A positive finite scalar (repeated) or (size,) array of real numbers as a new (size,) array.
+
+    Raises:
+        InvalidInputError: not real numbers, the wrong shape, or entries not finite or <= 0.
+    """
+    array = real_array(name, value)
+    if array.ndim == 0:
+        array = np.full(size, float(array))
+    if array.shape != (size,) or not np.all(np.isfinite(array)) or np.any(array <= 0):
+        raise InvalidInputError(
+            f"expected {name} as a positive finite scalar or shape ({size},), got {_short(value)}"
+        )
     return array
 
 

@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ndo_pin.checks import finite_number, finite_vector, integer, model_data, real_array
+from ndo_pin.checks import (
+    finite_number,
+    finite_vector,
+    integer,
+    model_data,
+    positive_vector,
+    real_array,
+)
 from ndo_pin.comparison.arms import arm3r, panda_arm
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.observers.gains import MAX_GAIN, min_symmetric_eigenvalue
@@ -72,3 +79,29 @@ def test_integers_in_range_pass_as_int(value, low):
 def test_anything_else_is_refused_with_its_name_and_value(value):
     with pytest.raises(InvalidInputError, match=r"^expected n as an integer >= 1, got "):
         integer("n", value, 1)
+
+
+def test_positive_vector_repeats_a_scalar_and_copies_an_array():
+    np.testing.assert_array_equal(positive_vector("dq_max", 2, 3), [2.0, 2.0, 2.0])
+    given = np.array([1.0, 0.5])
+    out = positive_vector("sigma", given, 2)
+    np.testing.assert_array_equal(out, given)
+    assert out is not given
+
+
+@pytest.mark.parametrize(
+    ("value", "match"),
+    [
+        (
+            [1.0, 2.0],
+            r"expected dq_max as a positive finite scalar or shape \(3,\), got \[1.0, 2.0\]",
+        ),
+        (0.0, r"positive finite scalar or shape \(3,\), got 0.0"),
+        ([1.0, np.inf, 1.0], "positive finite"),
+        ("1.0", "expected dq_max as numbers"),  # np.array("1.0", dtype=float) would parse it
+        (True, "expected dq_max as numbers"),
+    ],
+)
+def test_positive_vector_refuses_with_the_value(value, match):
+    with pytest.raises(InvalidInputError, match=match):
+        positive_vector("dq_max", value, 3)

@@ -10,7 +10,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ndo_pin.errors import InvalidInputError
+from ndo_pin.checks import positive_vector
 
 __all__ = ["joint_units", "per_joint", "velocity_box"]
 
@@ -19,22 +19,10 @@ def per_joint(model: pin.Model, name: str, value: float | ArrayLike) -> np.ndarr
     """A positive finite scalar or (nv,) array as a new (nv,) array.
 
     Raises:
-        InvalidInputError: wrong shape, not finite, or not positive (the message names it).
+        InvalidInputError: not real numbers, wrong shape, not finite, or not positive (the
+            message names it).
     """
-    nv = model.nv
-    try:
-        array = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidInputError(
-            f"expected {name} as a positive finite scalar or shape ({nv},), got {value!r:.80}"
-        ) from None
-    if array.ndim == 0:
-        array = np.full(nv, float(array))
-    if array.shape != (nv,) or not np.all(np.isfinite(array)) or np.any(array <= 0):
-        raise InvalidInputError(
-            f"expected {name} as a positive finite scalar or shape ({nv},), got {value!r:.80}"
-        )
-    return array
+    return positive_vector(name, value, model.nv)
 
 
 def velocity_box(model: pin.Model, dq_max: float | ArrayLike) -> np.ndarray:
