@@ -32,6 +32,7 @@ import numpy as np
 from scipy.ndimage import uniform_filter1d
 
 from ndo_pin.errors import NdoError
+from ndo_pin.sim.metrics import run_metrics
 from ndo_pin.sim.results import SimulationResult
 from ndo_pin.sim.simulate import scenario_model, simulate
 from ndo_pin.study.sampling import draw
@@ -66,7 +67,7 @@ def _estimation(result: SimulationResult, label: str, transient: float) -> dict[
 
 
 def _tracking(result: SimulationResult, transient: float) -> float:
-    return _norm_rms(result.tracking_error[result.time >= transient - 1e-12])
+    return run_metrics(result, transient).tracking_rmse_norm
 
 
 def run_sample(spec: StudySpec, index: int) -> list[dict]:
