@@ -4,6 +4,8 @@ trees, huge models), silent loss (numbers urdfdom reads differently), valid file
 
 from __future__ import annotations
 
+import contextlib
+import io
 import re
 import warnings
 from pathlib import Path
@@ -465,3 +467,24 @@ def test_package_dirs_with_a_built_model_is_refused(arm3r):
         ModelError, match="package_dirs applies to URDF files, not to a built model"
     ):
         ndo_pin.load_model(arm3r, package_dirs=["."])
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda", "double_pendulum"])
+def test_the_checked_urdf_route_builds_example_robot_datas_own_model(name):
+    """For a loader that only reads a URDF, load_model goes through the URDF checks; the
+    model it builds is the one example-robot-data's own loader builds, bit for bit."""
+    import example_robot_data
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NdoWarning)
+        ours = ndo_pin.load_model(name)
+        with contextlib.redirect_stderr(io.StringIO()):
+            theirs = example_robot_data.load(name).model
+    assert list(ours.names) == list(theirs.names) and (ours.nq, ours.nv) == (theirs.nq, theirs.nv)
+    for j in range(1, ours.njoints):
+        np.testing.assert_array_equal(ours.inertias[j].matrix(), theirs.inertias[j].matrix())
+        np.testing.assert_array_equal(
+            ours.jointPlacements[j].homogeneous, theirs.jointPlacements[j].homogeneous
+        )
+    for field in ("lowerPositionLimit", "upperPositionLimit", "velocityLimit", "armature"):
+        np.testing.assert_array_equal(getattr(ours, field), getattr(theirs, field))
