@@ -33,7 +33,7 @@ from pathlib import Path
 
 import example_robot_data
 import numpy as np
-from IPython.display import display
+from IPython.display import Image, display
 
 import ndo_pin
 import ndo_pin.sim as sim
@@ -114,7 +114,9 @@ assert len(log) == len(driver_log) - repeats
 
 # %%
 estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(model, 45.0), log)
-display(estimate_figure(estimate, title="momentum observer, K = 45: f̂ per joint"))
+figure = estimate_figure(estimate, title="momentum observer, K = 45: f̂ per joint")
+figure.savefig(work / "estimate.png", dpi=80)
+display(Image(filename=str(work / "estimate.png")))
 
 # %% [markdown]
 # The log is simulated, so its truth can be read back from the recording (the bag does not

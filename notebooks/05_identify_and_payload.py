@@ -27,10 +27,12 @@
 
 # %%
 import dataclasses
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-from IPython.display import display
+from IPython.display import Image, display
 
 import ndo_pin
 import ndo_pin.sim as sim
@@ -224,7 +226,9 @@ events = ndo_pin.detect_contacts(estimate, quiet=(0.5, 3.5))
 for event in events:
     print(f"{event.start:.3f}–{event.end:.3f} s: on the link of {event.joint_name} or beyond")
 thresholds = contact_thresholds(estimate, (0.5, 3.5))
-display(contacts_figure(estimate, events, thresholds))
+png = Path(tempfile.mkdtemp(prefix="ndo_contacts_")) / "contacts.png"
+contacts_figure(estimate, events, thresholds).savefig(png, dpi=80)
+display(Image(filename=str(png)))
 assert [e.joint_name for e in events] == ["panda_joint3", "panda_joint6"]
 assert all(0 <= e.start - c.start <= 0.02 for e, c in zip(events, contacts, strict=True))
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 from pathlib import Path
 
 import jupytext
@@ -33,3 +34,21 @@ def test_notebooks_import_the_library_and_define_none(script):
     source = script.read_text()
     assert "import ndo_pin" in source or "from ndo_pin" in source
     assert "\nclass " not in source, "notebooks narrate; library code belongs in ndo_pin/"
+
+
+@pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.stem)
+def test_figures_are_shown_as_images(script):
+    # ndo_pin's figures are matplotlib Figure objects, not pyplot: Jupyter shows a bare one as
+    # the text "<Figure size ...>". A notebook saves it and displays the PNG.
+    bare = [
+        node.lineno
+        for node in ast.walk(ast.parse(script.read_text()))
+        if isinstance(node, ast.Call)
+        and getattr(node.func, "id", "") == "display"
+        and node.args
+        and isinstance(node.args[0], ast.Call)
+        and getattr(node.args[0].func, "id", getattr(node.args[0].func, "attr", "")).endswith(
+            "_figure"
+        )
+    ]
+    assert bare == [], f"{script.name}: display(Image(...)) of a saved PNG, lines {bare}"
