@@ -20,7 +20,6 @@ skew part K only adds noise (‖S + K‖_F² = ‖S‖_F² + ‖K‖_F²; docs/g
 from __future__ import annotations
 
 import numbers
-import time
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -28,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from ndo_pin import timing
 from ndo_pin.certificate import VelocityBox, whitened
 from ndo_pin.certificate.sampling import sobol_configurations
 from ndo_pin.certify import Certificate, certify
@@ -102,9 +102,7 @@ def _solve(mdots, masses, sigma, shape, budget, rate):
         problem = cp.Problem(cp.Maximize(beta), [*constraints, noise <= budget])
     else:
         problem = cp.Problem(cp.Minimize(noise), constraints)
-    start = time.perf_counter()
-    problem.solve(solver=cp.CLARABEL)
-    seconds = time.perf_counter() - start
+    seconds, _ = timing.wall(lambda: problem.solve(solver=cp.CLARABEL))
     if problem.status not in ("optimal", "optimal_inaccurate"):
         return None, np.nan, problem.status, seconds
     value = np.array(y.value, dtype=float)
