@@ -118,3 +118,16 @@ def test_halving_the_plant_substep_leaves_the_metrics_unchanged():
     # The tracking error is ~1e-2 rad; the integration changes it by < 1e-7 rad.
     np.testing.assert_allclose(a.q, b.q, atol=1e-7)
     np.testing.assert_allclose(a.f_dis, b.f_dis, atol=1e-4)
+
+
+def test_readme_case_table_is_what_these_runs_give(cases):
+    # The README's reproduce block, case rows: the 10 s runs of this module's fixture.
+    from pathlib import Path
+
+    from ndo_pin.reproduction.report import format_table
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text().splitlines()
+    lines = format_table(cases, []).splitlines()[:7]  # the header and 3 rows per case
+    assert lines[-1].strip().startswith("improvement")
+    for line in lines:
+        assert line in readme, line
