@@ -10,7 +10,7 @@ import json
 
 import numpy as np
 import pytest
-from _logs import TORQUE_OFFSET
+from _logs import TORQUE_OFFSET, record
 from _robots import VELOCITY_SCALE, panda
 
 import ndo_pin
@@ -122,3 +122,38 @@ def test_identify_refuses_bad_settings():
         identify(panda(), [_tiny_log()], regularization="1e-6")
     with pytest.raises(ndo_pin.InvalidInputError, match="expected something to identify"):
         identify(panda(), [_tiny_log()], friction=None, armature=False, inertia=False)
+
+
+def test_parallel_filtering_beats_filtering_the_signals_first(truth):
+    """docs/identification.md §2: on the 20 s free-motion log, plain least squares on rows
+    built from low-passed q̇, q̈ (``filter_motion``) misses Coulomb by up to ~7 % and viscous
+    by up to ~60 %; the same least squares on rows filtered in parallel is within 1 % / 3 %."""
+    from ndo_pin.identification.filtering import filter_motion, log_rate, lowpass
+    from ndo_pin.identification.parallel import filtered_rows
+    from ndo_pin.identification.regressor import Terms, regressor
+    from ndo_pin.logs import configuration
+
+    true, friction = truth
+    model = panda()
+    log = record(true, friction, 20.0, seed=1).for_model(model)  # the fit log of `identified`
+    data, terms = model.createData(), Terms(velocity_scale=VELOCITY_SCALE)
+
+    def errors(W, y):
+        theta = np.linalg.lstsq(W, y, rcond=None)[0][10 * 7 :]  # armature, viscous, Coulomb, ...
+        return (
+            np.abs(theta[14:21] / friction.coulomb - 1).max(),
+            np.abs(theta[7:14] / friction.viscous - 1).max(),
+        )
+
+    motion = filter_motion(log.t, log.q, log.dq, cutoff=10.0, stride=10)
+    held = np.array(log.tau)
+    held[1:] = 0.5 * (held[1:] + held[:-1])  # the torque matched to a central difference
+    tau = lowpass(held, 10.0, log_rate(log.t, 10.0))[motion.index]
+    W, known = regressor(model, data, terms, configuration(model, motion.q), motion.dq, motion.ddq)
+    coulomb, viscous = errors(W, tau.reshape(-1) - known)
+    print(f"filtered first: Coulomb {100 * coulomb:.1f} %, viscous {100 * viscous:.1f} %")
+    assert coulomb > 0.04 and viscous > 0.3
+    rows = list(filtered_rows(model, data, terms, log.t, log.q, log.dq, log.tau, cutoff=10.0))
+    coulomb, viscous = errors(np.vstack([W for W, _ in rows]), np.concatenate([y for _, y in rows]))
+    print(f"in parallel: Coulomb {100 * coulomb:.1f} %, viscous {100 * viscous:.1f} %")
+    assert coulomb < 0.01 and viscous < 0.035

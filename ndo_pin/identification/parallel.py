@@ -10,9 +10,10 @@ enters W linearly through the q̈ columns and is removed by F like that of τ.
 Filtering the signals BEFORE the nonlinear columns instead (tanh(q̇/v_s), products of
 velocities) breaks the identity wherever the motion has content above the cut-off: at each
 velocity reversal Coulomb friction switches within milliseconds, a step that a closed-loop
-run's acceleration carries and its smooth motor torque does not (measured on the engine's
-Panda: Coulomb off by 17 % and viscous by up to 230 % with filtered signals, within 5 %
-filtered in parallel). This is the "parallel filtering" of the identification literature
+run's acceleration carries and its smooth motor torque does not (measured on the tests'
+20 s Panda log, plain least squares: Coulomb off by up to 7 % and viscous by up to 62 %
+with filtered signals, within 3 % filtered in parallel; ``tests/test_identification.py``).
+This is the "parallel filtering" of the identification literature
 (W. Khalil, E. Dombre, "Modeling, Identification and Control of Robots", Hermes Penton
 Science, 2002).
 
