@@ -204,3 +204,23 @@ def test_mujoco_plant_agrees_loosely_with_the_rk4_plant():
     np.testing.assert_allclose(runs["mujoco"].q, runs["pinocchio"].q, atol=5e-3)
     with pytest.raises(InvalidInputError, match="expected robot 'arm3r' for plant='mujoco'"):
         simulate(Scenario(robot="ur5", plant="mujoco", duration=0.1))
+
+
+def test_mujoco_plant_records_the_contact_torque_at_each_sample():
+    pytest.importorskip("mujoco")
+    wrenches = [(5.0, -3.0, 8.0, 0.0, 0.2, 0.0), (0.0, 2.0, 0.0, 0.0, 0.0, 0.1)]
+    contacts = (
+        ContactForce("tip", wrenches[0], start=0.1, end=0.3),
+        ContactForce("tip", wrenches[1], start=0.2),
+    )
+    scenario = dataclasses.replace(RIPPLE, plant="mujoco", duration=0.5, contacts=contacts)
+    result = simulate(scenario, compensate=False)
+    model = nominal_model("arm3r")
+    data, tip = model.createData(), model.getFrameId("tip")
+    for k in (50, 150, 250, 400):  # none, the first, both, the second
+        t = result.time[k]
+        jacobian = pin.computeFrameJacobian(model, data, result.q[k], tip, pin.LOCAL_WORLD_ALIGNED)
+        active = [w for w, c in zip(wrenches, contacts, strict=True) if c.active(t)]
+        expected = sum((jacobian.T @ np.array(w) for w in active), np.zeros(3))
+        np.testing.assert_allclose(result.f_ext[k], expected, rtol=1e-12, atol=1e-12)
+    assert np.abs(result.f_ext[250]).max() > 1.0

@@ -21,6 +21,7 @@ import pinocchio as pin
 from ndo_pin.errors import InvalidInputError, MissingDependencyError
 from ndo_pin.models.loading import bundled_urdf_path
 from ndo_pin.sim.contacts import TIME_TOLERANCE
+from ndo_pin.sim.drive import contact_torque
 from ndo_pin.sim.payload import with_payload
 
 __all__ = ["MujocoPlant"]
@@ -88,6 +89,7 @@ class MujocoPlant:
         self._attach = scenario.payload.attach_time if scenario.payload else 0.0
         self._offset = np.zeros(nominal.nv) if friction is None else np.array(friction.offset)
         self._contact_ids = [nominal.getFrameId(c.frame) for c in scenario.contacts]
+        self._wrenches = [np.array(c.wrench) for c in scenario.contacts]
         self._q, self._dq, self._t = pin.neutral(nominal), np.zeros(nominal.nv), 0.0
 
     @property
@@ -111,14 +113,12 @@ class MujocoPlant:
 
     def external_torque(self) -> np.ndarray:
         """Σ J_fᵀ w_f of the contacts active now [N·m], (nv,)."""
-        torque = np.zeros(self._nominal.nv)
-        for contact, frame in zip(self._scenario.contacts, self._contact_ids, strict=True):
-            if contact.active(self._t):
-                jacobian = pin.computeFrameJacobian(
-                    self._nominal, self._data_pin, self._q, frame, pin.LOCAL_WORLD_ALIGNED
-                )
-                torque += jacobian.T @ np.array(contact.wrench)
-        return torque
+        contacts = self._scenario.contacts
+        torque = contact_torque(
+            self._nominal, self._data_pin, self._q, self._t, contacts, self._contact_ids,
+            self._wrenches,
+        )  # fmt: skip
+        return np.zeros(self._nominal.nv) if torque is None else torque
 
     def advance(self, tau: np.ndarray, dt: float) -> np.ndarray:
         """Hold τ (plus ripple, offset and contacts at t) over dt; return q̈ at t [rad/s²]."""
