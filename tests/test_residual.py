@@ -41,6 +41,8 @@ def test_payload_from_one_log_with_the_identified_model(truth, identified, mass)
     )
     assert abs(found.mass / mass - 1.0) < 0.03
     assert np.linalg.norm(found.com - COM) < 0.01
+    # the README table (−0.02 % / −0.10 %, 4.0 / 1.0 mm), with a margin
+    assert abs(found.mass / mass - 1.0) < 0.005 and np.linalg.norm(found.com - COM) < 0.005
     assert found.samples > 2000 and found.unexcited == ()
     assert 0 < found.mass_std < 0.03 * mass
 
@@ -64,6 +66,8 @@ def test_payload_from_loaded_minus_unloaded_runs(truth, mass):
     )
     assert abs(found.mass / mass - 1.0) < 0.03
     assert np.linalg.norm(found.com - COM) < 0.01
+    # the README table (−0.20 % / −0.30 %, 2.4 / 2.7 mm), with a margin
+    assert abs(found.mass / mass - 1.0) < 0.005 and np.linalg.norm(found.com - COM) < 0.005
 
 
 def test_payload_with_inertia_on_exact_residuals():
@@ -140,6 +144,7 @@ def test_no_false_alarm_over_60_s_of_quiet_motion(truth, identified):
     worst = np.max(np.abs(estimate.f_hat[log.t > 5.0]) / thresholds)
     print(f"60 s quiet: {len(late)} events, largest |f̂|/T = {worst:.2f}")
     assert late == []
+    assert worst < 1.0  # the README's 0.96: not even a sample too short to count as an event
 
 
 def test_detect_contacts_on_a_synthetic_residual():
