@@ -199,3 +199,28 @@ def test_estimation_columns_match_their_closed_forms():
     columns = _estimation(_synthetic_run(noise, f_dis, dt), "x", 0.0)
     np.testing.assert_allclose(columns["estimate_noise"], np.linalg.norm(sigma), rtol=0.02)
     assert columns["settling_s"] == 0.0  # the mean of white noise sits inside the band
+
+
+def test_observer_choices_and_specs_name_what_is_wrong():
+    from ndo_pin.study.spec import ObserverChoice
+
+    spec = tiny_spec()
+    with pytest.raises(InvalidInputError, match=r"observer kind in .*got 'kalman'"):
+        ObserverChoice("x", "kalman", 1.0)
+    with pytest.raises(InvalidInputError, match=r"gain > 0 for 'x', got nan"):
+        ObserverChoice("x", "ndo", float("nan"))
+    twice = (spec.observers[0], spec.observers[0])
+    label = spec.observers[0].label
+    for change, message in [
+        ({"observers": ()}, r"distinct observer labels, got \[\]"),
+        ({"observers": twice}, rf"distinct observer labels, got \['{label}', '{label}'\]"),
+        ({"model_error": 1.0}, "0 <= model_error < 1, got 1.0"),
+        ({"payload": Range(-1.0, 1.0)}, "payload masses >= 0"),
+        ({"gain_scale": Range(0.0, 1.0)}, "gain_scale > 0"),
+    ]:
+        with pytest.raises(InvalidInputError, match=message):
+            dataclasses.replace(spec, **change)
+    # The NDO at gain × scale: the scale reaches the observer (Y = c·X, X fixed).
+    model = nominal_model("arm3r")
+    base, scaled = (ObserverChoice("n", "ndo", 40.0).build(model, s) for s in (1.0, 1.5))
+    np.testing.assert_allclose(scaled.gain, 1.5 * base.gain, rtol=1e-14, atol=0.0)
