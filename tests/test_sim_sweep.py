@@ -58,6 +58,10 @@ def test_sweep_rejects_negative_payloads():
         payload_sweep([1.0, -2.0])
     with pytest.raises(InvalidInputError, match="payload mass >= 0"):
         sweep_row(-1.0)
+    with pytest.raises(InvalidInputError, match="payload mass \\[kg\\] as a real number, got 'x'"):
+        sweep_row("x")
+    with pytest.raises(InvalidInputError, match="finite payload mass \\[kg\\], got nan"):
+        sweep_row(float("nan"))
 
 
 @pytest.mark.parametrize(

@@ -9,8 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
+from ndo_pin.checks import finite_number
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.sim.metrics import RunMetrics, run_metrics
 from ndo_pin.sim.scenarios import FRICTION_PAYLOAD, Scenario
@@ -80,11 +79,12 @@ def sweep_row(
         observer: an observer spec (class or ``factory(model)``); ``None`` for the NDO.
         duration: simulated time per run [s]; ``None`` for the scenario's.
     """
-    if not (np.isfinite(mass) and mass >= 0.0):
+    mass = finite_number("payload mass", mass, "[kg]")
+    if mass < 0.0:
         raise InvalidInputError(f"expected a finite payload mass >= 0 [kg], got {mass!r}")
     case = scenario.with_payload_mass(mass)
     metrics = [
         run_metrics(simulate(case, compensate, observer, duration), case.transient)
         for compensate in (False, True)
     ]
-    return SweepRow(payload_kg=float(mass), without=metrics[0], with_ndo=metrics[1])
+    return SweepRow(payload_kg=mass, without=metrics[0], with_ndo=metrics[1])
