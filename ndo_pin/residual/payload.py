@@ -103,6 +103,11 @@ def _f_hat(f_hat: Any, count: int, nv: int) -> np.ndarray:
     return values
 
 
+def _resample(at: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``values`` (N, nv) at stamps ``t`` linearly interpolated to ``at``, (n, nv)."""
+    return np.column_stack([np.interp(at, t, column) for column in values.T])
+
+
 def _regressors(model, frame_id, q, dq, ddq) -> np.ndarray:
     data = model.createData()
     rows = np.empty((len(q), model.nv, 10))
@@ -176,9 +181,7 @@ def estimate_payload(
         base_log, base_f = baseline
         base_log = base_log.for_model(model)
         base = _f_hat(base_f, len(base_log.t), model.nv)
-        residual = residual - np.column_stack(
-            [np.interp(log.t, base_log.t, base[:, j]) for j in range(model.nv)]
-        )
+        residual = residual - _resample(log.t, base_log.t, base)
     motion = filter_motion(log.t, log.q, log.dq, cutoff=cutoff, stride=stride)
     keep = (motion.t >= (-np.inf if start is None else start)) & (
         motion.t <= (np.inf if end is None else end) - delay
@@ -187,9 +190,7 @@ def estimate_payload(
         raise InvalidInputError(f"expected samples between start {start} and end {end} s")
     q = configuration(model, motion.q[keep])
     Y = _regressors(model, model.getFrameId(frame), q, motion.dq[keep], motion.ddq[keep])
-    target = -np.column_stack(
-        [np.interp(motion.t[keep] + delay, log.t, residual[:, j]) for j in range(model.nv)]
-    ).reshape(-1)
+    target = -_resample(motion.t[keep] + delay, log.t, residual).reshape(-1)
     A_full = Y.reshape(-1, 10)
     columns = 10 if inertia else 4
     A = A_full[:, :columns] * _SCALE[:columns]
