@@ -2,13 +2,9 @@
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
 import pyarrow as pa
+from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from ndo_pin.study.spec import StudySpec
@@ -16,12 +12,14 @@ from ndo_pin.study.spec import StudySpec
 __all__ = ["study_figure"]
 
 
-def study_figure(table: pa.Table, spec: StudySpec) -> plt.Figure:
+def study_figure(table: pa.Table, spec: StudySpec) -> Figure:
     """Four panels: tracking gain and relative estimation error per observer (histograms),
     tracking gain against the drawn model error, and settling time against noise σ."""
     rows = table.to_pylist()
     labels = [o.label for o in spec.observers]
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), layout="constrained")
+    # A bare Figure, as sim.figures': no pyplot state to leak, no backend switched on import.
+    fig = Figure(figsize=(10, 7), layout="constrained")
+    axes = fig.subplots(2, 2)
     gains, estimation, error, settling, noise = axes[0, 0], axes[0, 1], axes[1, 0], axes[1, 1], {}
     for label in labels:
         mine = [r for r in rows if r["observer"] == label]
