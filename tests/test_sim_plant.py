@@ -221,6 +221,8 @@ def test_plant_rejects_bad_input(model):
         Plant(model, friction=JointFriction((1.0, 1.0), (1.0, 1.0)))
     with pytest.raises(InvalidInputError, match="substeps as an integer"):
         Plant(model, substeps=0)
+    with pytest.raises(InvalidInputError, match="substeps as an integer >= 1, got True"):
+        Plant(model, substeps=True)
     plant.reset(Q0, DQ0)
     with pytest.raises(InvalidInputError, match="became non-finite"):
         plant.step(np.full(3, 1e300), 1e-3)

@@ -224,3 +224,16 @@ def test_observer_choices_and_specs_name_what_is_wrong():
     model = nominal_model("arm3r")
     base, scaled = (ObserverChoice("n", "ndo", 40.0).build(model, s) for s in (1.0, 1.5))
     np.testing.assert_allclose(scaled.gain, 1.5 * base.gain, rtol=1e-14, atol=0.0)
+
+
+@pytest.mark.parametrize(
+    ("samples", "chunk_size", "message"),
+    [
+        (0, 1, "samples as an integer >= 1, got 0"),
+        (True, 1, "samples as an integer >= 1, got True"),
+        (2, 1.5, "chunk_size as an integer >= 1, got 1.5"),
+    ],
+)
+def test_run_study_counts_are_integers(samples, chunk_size, message):
+    with pytest.raises(InvalidInputError, match=message):
+        run_study(tiny_spec(), samples, chunk_size=chunk_size, progress=False)

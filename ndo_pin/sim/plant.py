@@ -35,7 +35,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ndo_pin.checks import finite_vector
+from ndo_pin.checks import finite_vector, integer
 from ndo_pin.errors import InvalidInputError, ModelError
 from ndo_pin.friction import JointFriction
 from ndo_pin.sim.contacts import TIME_TOLERANCE, ContactForce
@@ -80,8 +80,7 @@ class Plant:
         substeps: int = 1,
     ) -> None:
         nv = nominal.nv
-        if not (isinstance(substeps, int) and substeps >= 1):
-            raise InvalidInputError(f"expected substeps as an integer >= 1, got {substeps!r}")
+        substeps = integer("substeps", substeps, 1)
         for part in ([friction] if friction is not None else []) + list(ripples):
             if part.nv != nv:
                 raise InvalidInputError(

@@ -21,7 +21,7 @@ import numpy as np
 import pyarrow as pa
 from tqdm import tqdm
 
-from ndo_pin.errors import InvalidInputError
+from ndo_pin.checks import integer
 from ndo_pin.study import store
 from ndo_pin.study.execution import check_scheduler, run_tasks
 from ndo_pin.study.runs import run_chunk
@@ -78,10 +78,7 @@ def run_study(
         MissingDependencyError: a Dask scheduler without Dask installed.
     """
     start = time.perf_counter()
-    if not (isinstance(samples, int) and samples >= 1):
-        raise InvalidInputError(f"expected samples as an integer >= 1, got {samples!r}")
-    if not (isinstance(chunk_size, int) and chunk_size >= 1):
-        raise InvalidInputError(f"expected chunk_size as an integer >= 1, got {chunk_size!r}")
+    samples, chunk_size = integer("samples", samples, 1), integer("chunk_size", chunk_size, 1)
     check_scheduler(scheduler)
     folder = None if out_dir is None else Path(out_dir)
     done: set[int] = set()
