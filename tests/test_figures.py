@@ -130,3 +130,23 @@ def test_sweep_draws_only_results(cases):
 def test_no_text_is_cut_at_the_figure_edge(figures):
     for key, fig in figures.items():
         assert texts_outside(fig) == [], key  # case 2's long titles wrap instead
+
+
+def test_a_seven_joint_run_gets_a_row_of_panels_per_joint():
+    from ndo_pin.sim.scenarios import Scenario
+    from ndo_pin.sim.simulate import simulate
+
+    run = simulate(Scenario(robot="panda_arm", duration=0.05), compensate=False)
+    figures = case_figures("Panda", run, run)
+    counts = {kind: len(fig.axes) for kind, fig in figures.items()}
+    assert counts == {
+        "disturbance": 7,
+        "joint_angles": 14,
+        "control_input": 7,
+        "tip_trajectory": 2,
+        "tracking_error": 7,
+    }
+    last = figures["disturbance"].axes[6]
+    np.testing.assert_array_equal(last.get_lines()[0].get_ydata(), run.f_dis[:, 6])
+    angles = figures["joint_angles"].axes
+    np.testing.assert_array_equal(angles[13].get_lines()[1].get_ydata(), run.q[:, 6])

@@ -31,7 +31,12 @@ THIN = {"linewidth": 1.0, "linestyle": "-", "color": "0.15"}
 THICK = {"linewidth": 2.2, "linestyle": "--", "color": "tab:red"}
 
 
-def _joint_axes(title: str, rows: int = 3, cols: int = 1, width: float = 7.5):
+def _nv(result: SimulationResult) -> int:
+    """The run's joint count: one row of panels per joint."""
+    return result.tau.shape[1]
+
+
+def _joint_axes(title: str, rows: int, cols: int = 1, width: float = 7.5):
     fig = Figure(figsize=(width, 2.2 * rows + 0.9), layout="constrained")
     axes = fig.subplots(rows, cols, sharex=True, squeeze=False)
     fig.suptitle(title, wrap=True)  # case 2's titles are wider than one column of panels
@@ -46,7 +51,9 @@ def _legend_above(fig: Figure, ax) -> None:
 
 def disturbance_figure(result: SimulationResult, title: str = "") -> Figure:
     """Fig. 2: actual (thin solid) and estimated (thick dashed) disturbance per joint."""
-    fig, axes = _joint_axes(title or f"Disturbance, actual and estimated — {result.scenario}")
+    fig, axes = _joint_axes(
+        title or f"Disturbance, actual and estimated — {result.scenario}", rows=_nv(result)
+    )
     for j, ax in enumerate(axes[:, 0]):
         ax.plot(result.time, result.f_dis[:, j], label="actual $f_{dis}$", **THIN)
         ax.plot(result.time, result.f_hat[:, j], label=r"estimated $\hat f_{dis}$", **THICK)
@@ -62,11 +69,11 @@ def joint_angles_figure(
 ) -> Figure:
     """Figs. 3 and 6: desired (thin solid) and actual (thick dashed) angles, without | with NDO."""
     fig, axes = _joint_axes(
-        title or f"Joint angles — {with_ndo.scenario}", rows=3, cols=2, width=11.0
+        title or f"Joint angles — {with_ndo.scenario}", rows=_nv(with_ndo), cols=2, width=11.0
     )
     for col, (result, label) in enumerate(((without, "without NDO"), (with_ndo, "with NDO"))):
         axes[0, col].set_title(label)
-        for j in range(3):
+        for j in range(_nv(with_ndo)):
             ax = axes[j, col]
             ax.plot(result.time, result.q_desired[:, j], label="desired", **THIN)
             ax.plot(result.time, result.q[:, j], label="actual", **THICK)
@@ -81,7 +88,7 @@ def control_input_figure(
     without: SimulationResult, with_ndo: SimulationResult, title: str = ""
 ) -> Figure:
     """Figs. 4 and 7: control input without (thin solid) and with NDO (thick dashed)."""
-    fig, axes = _joint_axes(title or f"Control input — {with_ndo.scenario}")
+    fig, axes = _joint_axes(title or f"Control input — {with_ndo.scenario}", rows=_nv(with_ndo))
     for j, ax in enumerate(axes[:, 0]):
         ax.plot(without.time, without.tau[:, j], label="without NDO", **THIN)
         ax.plot(with_ndo.time, with_ndo.tau[:, j], label="with NDO", **THICK)
@@ -128,7 +135,7 @@ def tracking_error_figure(
     without: SimulationResult, with_ndo: SimulationResult, title: str = ""
 ) -> Figure:
     """Tracking error |q_d − q| per joint on a log scale, without and with NDO."""
-    fig, axes = _joint_axes(title or f"Tracking error — {with_ndo.scenario}")
+    fig, axes = _joint_axes(title or f"Tracking error — {with_ndo.scenario}", rows=_nv(with_ndo))
     for j, ax in enumerate(axes[:, 0]):
         ax.semilogy(
             without.time, abs(without.tracking_error[:, j]) + 1e-9, label="without NDO", **THIN
