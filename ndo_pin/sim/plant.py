@@ -192,8 +192,8 @@ class Plant:
         actual q̈ under τ: everything the nominal model does not explain (model error,
         payload, friction, ripple, contacts).
         """
-        ddq = self.acceleration(tau)
-        tau = np.asarray(tau, dtype=float)
+        tau = finite_vector("tau", tau, self._nominal.nv)
+        ddq = self._accel(self._t)(self._q, self._dq, self._t, tau)
         return pin.rnea(self._nominal, self._nominal_data, self._q, self._dq, ddq) - tau
 
     def external_torque(self) -> np.ndarray:
