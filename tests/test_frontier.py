@@ -60,6 +60,10 @@ def test_frontier_is_linear_in_the_budget_and_drawn(arm, rows, tmp_path):
         for label in ax.texts:
             box = label.get_window_extent(renderer)
             assert panel.x0 <= box.x0 and box.x1 <= panel.x1, label.get_text()
+        boxes = [label.get_window_extent(renderer) for label in ax.texts]
+        for i, a in enumerate(boxes):  # and no label is written over another
+            for b in boxes[i + 1 :]:
+                assert not (a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1)
 
 
 def test_frontier_reuses_the_comparisons_design(arm, rows, monkeypatch):

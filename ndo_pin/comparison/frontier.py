@@ -207,12 +207,14 @@ def frontier_figure(
         middle = math.sqrt(values[0] * values[-1])  # the log axis's centre
         for i, row in enumerate(compared.get(arm, [])):
             ax.plot(row.feedthrough, row.decay_rate, "k*", markersize=9)
-            right = row.feedthrough > middle  # labels of the right half run leftwards
+            # Labels in the right half run leftwards and sit above their star, clear of the
+            # labels of the left half at the same height.
+            right = row.feedthrough > middle
             ax.annotate(
                 f"{row.label}\n{row.decay_rate:.1f} 1/s, σ(f̂) {row.noise:.2f} N·m",
                 (row.feedthrough, row.decay_rate),
                 textcoords="offset points",
-                xytext=(-6 if right else 6, (-4, -14, -4, 6)[i % 4]),
+                xytext=(-6, 8) if right else (6, (-4, -14, -4, 6)[i % 4]),
                 ha="right" if right else "left",
                 fontsize=7,
             )
