@@ -33,6 +33,7 @@ RANKS = {
     # simulation, drawing, timing of observers
     "ndo_pin.sim": 30,
     "ndo_pin.viz": 30,
+    "ndo_pin.live": 33,  # the observer in a robot's loop: uses sim (franky-sim), viz (live page)
     "ndo_pin.bench": 35,  # the benchmark's sections (the engine's uses sim)
     # the public facade: re-exports models, observers, certify, wrench
     "ndo_pin": 25,
