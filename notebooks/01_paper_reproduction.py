@@ -30,13 +30,14 @@
 
 # %%
 import dataclasses
+import itertools
 import tempfile
 from pathlib import Path
 
 from IPython.display import Image, display
 
-from ndo_pin.sim import scenarios
 from ndo_pin.reproduction import format_table, reproduce, run_case
+from ndo_pin.sim import scenarios
 from ndo_pin.sim.ripple import SinusoidalRipple
 
 # %% [markdown]
@@ -128,7 +129,7 @@ display(Image(str(out_dir / "friction_payload_tracking_error.png")))
 display(Image(str(out_dir / "payload_sweep.png")))
 ratios = [row.improvement for row in result.sweep]
 print("improvement per payload:", ", ".join(f"{r:.0f}x" for r in ratios))
-assert min(ratios) >= 19.0 and all(b > a for a, b in zip(ratios[1:], ratios[2:]))  # 0–5 kg
+assert min(ratios) >= 19.0 and all(b > a for a, b in itertools.pairwise(ratios[1:]))  # 0–5 kg
 
 # %% [markdown]
 # ## Where the observer stops helping: ripple frequency

@@ -35,10 +35,10 @@ import numpy as np
 from IPython.display import Image, display
 
 import ndo_pin.sim as sim
-from ndo_pin.viz import PALETTE, Scene, load_visual
-from ndo_pin.viz.browser import find_chromium, screenshot
 from ndo_pin.reproduction import run_case
 from ndo_pin.reproduction.pages import write_case_pages
+from ndo_pin.viz import PALETTE, Scene, load_visual
+from ndo_pin.viz.browser import find_chromium, screenshot
 from ndo_pin.viz.forces import equivalent_tip_force
 
 out = Path(tempfile.mkdtemp(prefix="ndo-viz-"))
