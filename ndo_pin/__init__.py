@@ -1,10 +1,10 @@
 """ndo_pin: nonlinear disturbance observers for robot manipulators, on Pinocchio.
 
-``dynamics`` and ``study`` are subpackages exposed as namespaces: ``ndo_pin.study.run_study``
-works after ``import ndo_pin`` alone.
+``dynamics``, ``live`` and ``study`` are subpackages exposed as namespaces:
+``ndo_pin.study.run_study`` and ``ndo_pin.live.LiveEstimator`` work after ``import ndo_pin`` alone.
 """
 
-from ndo_pin import dynamics, study
+from ndo_pin import dynamics, live, study
 from ndo_pin.certify import Certificate, certify
 from ndo_pin.errors import (
     GainError,
@@ -80,6 +80,7 @@ __all__ = [
     "estimate_payload",
     "estimate_wrench",
     "identify",
+    "live",
     "load_model",
     "study",
 ]

@@ -60,7 +60,7 @@ RANKS = {
 
 # The facade may expose a higher unit as a namespace (``import ndo_pin; ndo_pin.study.…``):
 # nothing below that unit imports the facade, so no cycle of layers comes of it.
-FACADE_NAMESPACES = {"ndo_pin.study"}
+FACADE_NAMESPACES = {"ndo_pin.live", "ndo_pin.study"}
 
 
 def module_name(path: Path) -> str:

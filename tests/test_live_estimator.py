@@ -1,0 +1,336 @@
+"""The live estimator: offline ``estimate`` on what it recorded gives its estimate, its stamps
+are a JointLog's, its recorder wraps as documented, and its steady state does not grow."""
+
+from __future__ import annotations
+
+import gc
+import subprocess
+import sys
+import tracemalloc
+import warnings
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import ndo_pin
+from ndo_pin.errors import InvalidInputError, NdoWarning
+from ndo_pin.live import CausalVelocityFilter, LiveEstimator, LiveResult
+from ndo_pin.logs import JointLog, model_joint_names
+
+
+@pytest.fixture(scope="module")
+def panda7():
+    return ndo_pin.load_model("panda_arm")
+
+
+def _samples(n, nv=7, seed=0):
+    """A random walk with 0.8–1.2 ms jitter: equality with offline needs no physics."""
+    rng = np.random.default_rng(seed)
+    t = np.cumsum(rng.uniform(0.8e-3, 1.2e-3, n))
+    q = np.cumsum(rng.normal(size=(n, nv)) * 1e-3, axis=0)
+    dq = np.cumsum(rng.normal(size=(n, nv)) * 1e-2, axis=0)
+    tau = rng.normal(size=(n, nv)) * 5.0
+    return t, q, dq, tau
+
+
+FRICTION = ndo_pin.JointFriction([2.0] * 7, [0.5] * 7, [0.1] * 7, velocity_scale=0.05)
+OBSERVERS = {
+    "ndo": lambda m: ndo_pin.NonlinearDisturbanceObserver(m, 100.0),
+    "ndo-friction": lambda m: ndo_pin.NonlinearDisturbanceObserver(m, 100.0, friction=FRICTION),
+    "momentum": lambda m: ndo_pin.MomentumObserver(m, 45.0),
+    "momentum-friction": lambda m: ndo_pin.MomentumObserver(m, 45.0, friction=FRICTION),
+    "dob": lambda m: ndo_pin.LinearDisturbanceObserver(m, 45.0),
+    "dob-friction": lambda m: ndo_pin.LinearDisturbanceObserver(m, 45.0, friction=FRICTION),
+}
+
+
+def _run(est, t, q, dq, tau):
+    live = []
+    for k in range(len(t)):
+        live.append(est.step(t[k], q[k], dq[k], tau[k]).copy())
+    return np.array(live)
+
+
+@pytest.mark.parametrize("name", list(OBSERVERS))
+def test_offline_estimate_on_the_live_log_is_the_live_estimate(name, panda7):
+    t, q, dq, tau = _samples(300, seed=1)
+    est = LiveEstimator(OBSERVERS[name](panda7), capacity=400)
+    live = _run(est, t, q, dq, tau)
+    res = est.finish()
+    assert isinstance(res, LiveResult) and res.dropped == 0 and res.contacts == ()
+    np.testing.assert_array_equal(res.log.t, t)
+    np.testing.assert_array_equal(res.log.q, q)
+    np.testing.assert_array_equal(res.log.dq, dq)
+    np.testing.assert_array_equal(res.log.tau, tau)
+    np.testing.assert_array_equal(res.estimate.f_hat, live)
+    assert res.log.joint_names == model_joint_names(panda7) and res.log.source == "live"
+    offline = ndo_pin.estimate(OBSERVERS[name](panda7), res.log)
+    np.testing.assert_allclose(offline.f_hat, res.estimate.f_hat, rtol=0, atol=1e-12)
+    assert offline.settings == res.estimate.settings and res.estimate.observer == offline.observer
+    assert np.abs(live).max() > 1.0  # the observer did estimate something
+
+
+@pytest.mark.parametrize("kind", [{"cutoff": 150.0}, {"window": 5}])
+def test_with_a_velocity_filter_the_log_keeps_what_the_observer_used(kind, panda7):
+    t, q, dq, tau = _samples(200, seed=2)
+    noisy = dq + np.random.default_rng(3).normal(0.0, 0.05, dq.shape)
+    est = LiveEstimator(
+        OBSERVERS["momentum"](panda7), capacity=200, velocity_filter=CausalVelocityFilter(**kind)
+    )
+    _run(est, t, q, noisy, tau)
+    res = est.finish()
+    np.testing.assert_array_equal(res.dq_measured, noisy)
+    assert np.abs(res.log.dq - noisy).max() > 0.01  # the log holds the filtered velocity
+    offline = ndo_pin.estimate(OBSERVERS["momentum"](panda7), res.log)
+    np.testing.assert_allclose(offline.f_hat, res.estimate.f_hat, rtol=0, atol=1e-12)
+
+
+def test_integer_nanosecond_stamps_are_read_as_from_stamps_reads_them(panda7):
+    _, q, dq, tau = _samples(50, seed=4)
+    rng = np.random.default_rng(5)
+    stamps = 1_700_000_000_123_456_789 + np.cumsum(rng.integers(800_000, 1_200_000, 50))
+    est = LiveEstimator(OBSERVERS["ndo"](panda7), capacity=64)
+    for k, ns in enumerate(stamps):  # NumPy integers for half of them, Python ints for the rest
+        est.step(int(ns) if k % 2 else ns, q[k], dq[k], tau[k])
+    res = est.finish()
+    expected = JointLog.from_stamps(stamps, q, tau, dq=dq, joint_names=model_joint_names(panda7))
+    np.testing.assert_array_equal(res.log.t, expected.t)  # bit for bit: so is every dt
+    assert res.log.start_ns == expected.start_ns == int(stamps[0])
+    np.testing.assert_array_equal(res.log.stamps_ns, stamps)
+    offline = ndo_pin.estimate(OBSERVERS["ndo"](panda7), expected)
+    np.testing.assert_allclose(offline.f_hat, res.estimate.f_hat, rtol=0, atol=1e-12)
+
+
+def test_a_full_ring_overwrites_the_oldest_rows_and_counts_them(panda7):
+    t, q, dq, tau = _samples(250, seed=6)
+    est = LiveEstimator(OBSERVERS["momentum"](panda7), capacity=100, timed=True)
+    live = _run(est, t, q, dq, tau)
+    with pytest.warns(NdoWarning, match=r"capacity of 100 rows: the first 150 were dropped"):
+        res = est.finish()
+    assert res.dropped == 150 and len(res.log) == 100 and est.count == 250
+    np.testing.assert_array_equal(res.log.t, t[150:])
+    np.testing.assert_array_equal(res.log.tau, tau[150:])
+    np.testing.assert_array_equal(res.estimate.f_hat, live[150:])
+    assert res.timing.durations.shape == (100,) and np.all(res.timing.durations > 0)
+    assert res.timing.p50 <= res.timing.p99 <= res.timing.max
+    assert "over 100 steps" in res.timing.summary()
+
+
+def test_a_refused_sample_leaves_the_estimator_unchanged(panda7):
+    t, q, dq, tau = _samples(60, seed=7)
+    reference = _run(LiveEstimator(OBSERVERS["ndo"](panda7), capacity=60), t, q, dq, tau)
+    est = LiveEstimator(OBSERVERS["ndo"](panda7), capacity=60)
+    _run(est, t[:30], q[:30], dq[:30], tau[:30])
+    bad = q[30].copy()
+    bad[3] = np.nan
+    with pytest.raises(InvalidInputError, match=r"expected finite q, got nan at index 3"):
+        est.step(t[30], bad, dq[30], tau[30])
+    with pytest.raises(InvalidInputError, match=r"expected t after the previous sample's"):
+        est.step(t[29], q[30], dq[30], tau[30])
+    rest = _run(est, t[30:], q[30:], dq[30:], tau[30:])
+    np.testing.assert_array_equal(rest, reference[30:])
+    assert est.count == 60
+
+
+def test_steady_state_steps_do_not_grow_memory(panda7):
+    t, q, dq, tau = _samples(1200, seed=8)
+    est = LiveEstimator(
+        OBSERVERS["momentum"](panda7),
+        capacity=1200,
+        velocity_filter=CausalVelocityFilter(window=4),
+        detector=_FakeDetector(threshold=1e9),
+    )
+    _run(est, t[:200], q[:200], dq[:200], tau[:200])  # warm-up: caches, first-call paths
+    step = est.step
+    tracemalloc.start()
+    try:
+        for k in range(200, 300):  # traced: what a step replaces (the observer's last
+            step(t[k], q[k], dq[k], tau[k])  # arrays) is now counted before and after
+        before, _ = tracemalloc.get_traced_memory()
+        tracemalloc.reset_peak()
+        for k in range(300, 1200):
+            step(t[k], q[k], dq[k], tau[k])
+        after, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    # 900 steps: nothing kept (a per-step leak of one float would be 21 kB), and the
+    # transient temporaries of one step stay under 16 kB (7.5 kB measured).
+    assert abs(after - before) < 256
+    assert peak - before < 16384
+
+
+def test_running_holds_the_garbage_collector_off_and_restores_it(panda7):
+    est = LiveEstimator(OBSERVERS["ndo"](panda7), capacity=8)
+    assert gc.isenabled()
+    with pytest.raises(RuntimeError, match="boom"), est.running():
+        assert not gc.isenabled() and gc.get_freeze_count() > 0
+        with est.running():  # nested: the outer block still holds it off
+            pass
+        assert not gc.isenabled()
+        raise RuntimeError("boom")
+    assert gc.isenabled() and gc.get_freeze_count() == 0
+    gc.disable()
+    try:
+        with est.running():
+            pass
+        assert not gc.isenabled()  # a collector that was off stays off
+    finally:
+        gc.enable()
+
+
+class _FakeDetector:
+    """Events where max |f̂| crosses a threshold: enough to test the wiring."""
+
+    def __init__(self, threshold):
+        self.threshold, self.active, self.calls, self.events = threshold, None, 0, []
+
+    def update(self, t, f_hat):
+        self.calls += 1
+        above = float(np.abs(f_hat).max()) > self.threshold
+        if above and self.active is None:
+            self.active = t
+            return ("start", t)
+        if not above and self.active is not None:
+            self.events.append((self.active, t))
+            self.active = None
+            return ("end", t)
+        return None
+
+    def finish(self, t):
+        if self.active is not None:
+            self.events.append((self.active, t))
+        return list(self.events)
+
+
+def test_a_detector_sees_every_estimate_and_on_contact_every_event(panda7):
+    t, q, dq, tau = _samples(300, seed=9)
+    detector, seen = _FakeDetector(threshold=3.0), []
+    est = LiveEstimator(
+        OBSERVERS["momentum"](panda7), capacity=300, detector=detector, on_contact=seen.append
+    )
+    live = _run(est, t, q, dq, tau)
+    res = est.finish()
+    assert detector.calls == 300
+    above = np.abs(live).max(axis=1) > 3.0
+    starts = np.flatnonzero(np.diff(above.astype(int)) == 1) + 1
+    assert len(starts) >= 2  # the test needs events
+    assert [s for s in seen if s[0] == "start"] == [("start", t[k]) for k in starts]
+    assert res.contacts == tuple(detector.events) and len(res.contacts) == len(starts)
+    assert est.finish().contacts == res.contacts  # a second finish does not close twice
+
+
+def test_bad_inputs_say_what_is_wrong(panda7):
+    with pytest.raises(InvalidInputError, match="expected an observer"):
+        LiveEstimator(object(), capacity=10)
+    observer = OBSERVERS["ndo"](panda7)
+    with pytest.raises(InvalidInputError, match="expected capacity as an integer >= 2, got 1"):
+        LiveEstimator(observer, capacity=1)
+    with pytest.raises(InvalidInputError, match="expected a detector with update"):
+        LiveEstimator(observer, capacity=10, detector=object())
+    with pytest.raises(InvalidInputError, match="expected velocity_filter as a Causal"):
+        LiveEstimator(observer, capacity=10, velocity_filter=0.5)
+    with pytest.raises(InvalidInputError, match="expected on_contact as a callable"):
+        LiveEstimator(observer, capacity=10, on_contact=3)
+    wheel = pin.Model()
+    joint = wheel.addJoint(0, pin.JointModelRUBZ(), pin.SE3.Identity(), "wheel")
+    wheel.appendBodyToJoint(joint, pin.Inertia.Random(), pin.SE3.Identity())
+    with pytest.raises(InvalidInputError, match=r"nq = nv, got nq = 2, nv = 1"):
+        LiveEstimator(ndo_pin.MomentumObserver(wheel), capacity=10)
+    est = LiveEstimator(observer, capacity=10)
+    with pytest.raises(InvalidInputError, match="at least one sample before finish"):
+        est.finish()
+    zeros = np.zeros(7)
+    with pytest.raises(InvalidInputError, match=r"expected q of shape \(7,\), got shape \(6,\)"):
+        est.step(0.0, np.zeros(6), zeros, zeros)
+    with pytest.raises(InvalidInputError, match=r"expected tau of shape \(7,\), got shape \(\)"):
+        est.step(0.0, zeros, zeros, 1.0)  # a scalar would broadcast into the row
+    with pytest.raises(InvalidInputError, match="expected dq as 7 numbers"):
+        est.step(0.0, zeros, ["a"] * 7, zeros)
+    with pytest.raises(InvalidInputError, match="expected t as float seconds or integer"):
+        est.step("0.0", zeros, zeros, zeros)
+    est.step(0.0, list(zeros), zeros, zeros)
+    with pytest.raises(InvalidInputError, match="expected t in float seconds as the first"):
+        est.step(1_000_000, zeros, zeros, zeros)
+    with pytest.raises(InvalidInputError, match=r"after the previous sample's 0.0 s, got nan s"):
+        est.step(float("nan"), zeros, zeros, zeros)
+    est.finish()
+    with pytest.raises(InvalidInputError, match="expected step\\(\\) before finish"):
+        est.step(1.0, zeros, zeros, zeros)
+
+
+def test_the_velocity_filter_refuses_what_it_cannot_do(panda7):
+    with pytest.raises(InvalidInputError, match="expected exactly one of cutoff="):
+        CausalVelocityFilter()
+    with pytest.raises(InvalidInputError, match="expected exactly one of cutoff="):
+        CausalVelocityFilter(cutoff=1.0, window=3)
+    with pytest.raises(InvalidInputError, match=r"expected cutoff > 0 \[rad/s\], got -1.0"):
+        CausalVelocityFilter(cutoff=-1.0)
+    with pytest.raises(InvalidInputError, match="expected window as an integer >= 2, got 1"):
+        CausalVelocityFilter(window=1)
+    with pytest.raises(InvalidInputError, match=r"expected nq = nv for the slope of q"):
+        CausalVelocityFilter(window=3).reset(2, 1)
+    with pytest.raises(InvalidInputError, match=r"expected dt > 0 \[s\], got 0.0"):
+        CausalVelocityFilter(window=3).delay(0.0)
+
+
+def _filtered(filt, t, q, dq):
+    filt.reset(q.shape[1], dq.shape[1])
+    out = np.empty_like(dq)
+    for k in range(len(t)):
+        filt.update(t[k], q[k], dq[k], out[k])
+    return out
+
+
+@pytest.mark.parametrize("cutoff", [20.0, 100.0, 400.0])
+def test_the_low_pass_delays_a_velocity_ramp_by_its_stated_delay(cutoff):
+    dt, a = 1e-3, 2.0
+    t = np.arange(4000) * dt
+    v = _filtered(CausalVelocityFilter(cutoff=cutoff), t, np.zeros((4000, 1)), a * t[:, None])
+    delay = CausalVelocityFilter(cutoff=cutoff).delay(dt)
+    # Settled (40 time constants at the lowest corner): v_k = a (t_k − delay) exactly.
+    np.testing.assert_allclose(v[-1000:, 0], a * (t[-1000:] - delay), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(delay, 1.0 / cutoff - dt / 2, rtol=0.05 * cutoff * dt + 1e-3)
+
+
+@pytest.mark.parametrize("window", [2, 5, 12])
+def test_the_slope_is_exact_at_constant_velocity_and_late_by_half_its_window(window):
+    dt, rng = 1e-3, np.random.default_rng(10)
+    t = 5.0 + np.arange(100) * dt
+    filt = CausalVelocityFilter(window=window)
+    line = _filtered(filt, t, (0.3 + 1.5 * (t - 5.0))[:, None], np.zeros((100, 1)))
+    np.testing.assert_allclose(line[1:, 0], 1.5, rtol=1e-9)  # warm-up included
+    a = 3.0
+    v = _filtered(filt, t, (0.5 * a * (t - 5.0) ** 2)[:, None], np.zeros((100, 1)))
+    expected = a * (t - 5.0 - filt.delay(dt))
+    np.testing.assert_allclose(v[window:, 0], expected[window:], rtol=1e-9, atol=1e-10)
+    assert filt.delay(dt) == pytest.approx((window - 1) / 2 * dt)
+    # jittered stamps: still exact for a straight line, delay t_k − t̄ for a parabola
+    stamps = np.cumsum(rng.uniform(0.7e-3, 1.3e-3, 100))
+    v = _filtered(filt, stamps, (0.5 * a * stamps**2)[:, None], np.zeros((100, 1)))
+    k = 60
+    window_t = stamps[k - window + 1 : k + 1]
+    d = window_t - window_t.mean()
+    slope = a * (window_t.mean() + 0.5 * (d**3).sum() / (d**2).sum())
+    np.testing.assert_allclose(v[k, 0], slope, rtol=1e-8)
+
+
+def test_live_is_a_namespace_of_the_facade_without_franky():
+    code = (
+        "import sys, ndo_pin; print(ndo_pin.live.LiveEstimator.__name__,"
+        " 'franky' in sys.modules, 'ndo_pin.live.franka' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["LiveEstimator", "False", "False"]
+    assert "live" in ndo_pin.__all__
+
+
+def test_a_ring_filled_exactly_drops_nothing_and_does_not_warn(panda7):
+    t, q, dq, tau = _samples(20, seed=11)
+    est = LiveEstimator(OBSERVERS["dob"](panda7), capacity=20)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _run(est, t, q, dq, tau)
+        res = est.finish()
+    assert res.dropped == 0
+    np.testing.assert_array_equal(res.log.t, t)
