@@ -151,6 +151,7 @@ def estimate_wrench(
         raise InvalidInputError(f"expected force_only as True or False, got {force_only!r:.80}")
     data = model_data(model, data)
     jacobian = pin.computeFrameJacobian(model, data, q, frame_id, pin.LOCAL_WORLD_ALIGNED)
+    jacobian = np.reshape(jacobian, (6, model.nv))  # eigenpy returns a 6×1 matrix as (6,)
     rows = jacobian[:3] if force_only else jacobian
     u, sigma, vt = np.linalg.svd(rows.T, full_matrices=True)
     size = rows.shape[0]
