@@ -46,7 +46,7 @@ def test_estimate_files_figure_and_page(arm_log, arm3r, tmp_path):
     table = pq.read_table(tmp_path / "e.parquet")
     np.testing.assert_array_equal(table.column("f_hat_joint2").to_numpy(), estimate.f_hat[:, 1])
     fig = estimate_figure(estimate, arm_log)
-    assert len(fig.axes) == 3 and len(fig.axes[0].lines) == 3  # f_dis, f_ext (zeros) and f̂
+    assert len(fig.axes) == 3 and len(fig.axes[0].lines) == 2  # f_dis and f̂ (no contacts)
     page = log_page("arm3r", arm_log, estimate.f_hat, tmp_path / "page.html", fps=10.0)
     text = page.read_text()
     assert "f̂ as a tip force" in text and len(text) > 100_000

@@ -78,7 +78,7 @@ def _friction(path: str | None, nv: int):
     return friction
 
 
-def _write(out: Path, estimate, log, args, model) -> list[str]:
+def _write(out: Path, estimate, log, args, model, known) -> list[str]:
     """Write every result into a fresh folder next to ``out``, then move them in."""
     from ndo_pin.estimation.figure import estimate_figure
 
@@ -87,7 +87,7 @@ def _write(out: Path, estimate, log, args, model) -> list[str]:
     try:
         estimate.write_csv(staging / "estimate.csv")
         estimate.write_parquet(staging / "estimate.parquet")
-        estimate_figure(estimate, log).savefig(staging / "estimate.png", dpi=110)
+        estimate_figure(estimate, log, told=known).savefig(staging / "estimate.png", dpi=110)
         if not args.no_page:
             from ndo_pin.viz.log_page import log_page
 
@@ -112,9 +112,9 @@ def run(args: argparse.Namespace) -> int:
     from ndo_pin.logs import LogCleaningWarning, read_log
 
     out = planned_output_dir(args.out, "--out")
-    model = ndo_pin.load_model(args.robot)
-    friction = _friction(args.friction, model.nv)
-    model, friction = residual_options.apply_identified(args, model, friction)
+    nominal = ndo_pin.load_model(args.robot)
+    friction = _friction(args.friction, nominal.nv)
+    model, friction = residual_options.apply_identified(args, nominal, friction)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LogCleaningWarning)  # printed below instead
         log = read_log(args.log, args.topic)
@@ -139,7 +139,12 @@ def run(args: argparse.Namespace) -> int:
     estimate = ndo_pin.estimate(observer, log)
     delay = 1.0 / gain if args.observer == "momentum" else 0.0  # f̂'s lag behind f_dis
     found = residual_options.interpret(args, model, log, estimate, delay)
-    written = _write(out, estimate, log, args, model)
+    known = None
+    if log.f_dis is not None and (friction is not None or model is not nominal):
+        from ndo_pin.estimation.truth import told_disturbance
+
+        known = told_disturbance(log, model, friction, nominal)  # only for the figure
+    written = _write(out, estimate, log, args, model, known)
 
     dt = np.diff(log.t) * 1e3
     print(f"{args.log}: {len(log)} samples of {log.n} joints over {log.duration:.3f} s")
