@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.viz.shapes import arrow_head_mesh, as_points, color_int, node_name, tube_mesh
 
-__all__ = ["add_arrow_frames", "draw_arrows"]
+__all__ = ["add_arrow_frames", "create_arrow", "draw_arrows", "place_arrow"]
 
 _Z = np.array([0.0, 0.0, 1.0])
 _LONGEST = 0.4  # [m]: default drawn length of the longest vector
@@ -142,3 +142,40 @@ def draw_arrows(
             animation, viewer, node, origins, vectors, scale, _HEAD_LENGTH, key_times, fps
         )
     return colors
+
+
+def create_arrow(viewer, node: str, color: str) -> None:
+    """Create one solid arrow (``node/shaft`` and ``node/head``) for :func:`place_arrow`.
+
+    Args:
+        viewer: the ``meshcat.Visualizer`` to draw into.
+        node: its path, e.g. ``"arrows/estimate"``.
+        color: "#rrggbb".
+    """
+    unit_rod = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    material = mg.MeshBasicMaterial(color=color_int(color))
+    shaft = tube_mesh(unit_rod, _SHAFT_RADIUS, sides=12)
+    head = arrow_head_mesh(_HEAD_LENGTH, _HEAD_RADIUS)
+    viewer[f"{node}/shaft"].set_object(mg.TriangularMeshGeometry(*shaft), material)
+    viewer[f"{node}/head"].set_object(mg.TriangularMeshGeometry(*head), material)
+
+
+def place_arrow(viewer, node: str, origin: np.ndarray, vector: np.ndarray, scale: float) -> None:
+    """Draw the arrow ``node`` from ``origin`` (3,) [m] along ``scale * vector`` (3,) now.
+
+    Two ``set_transform`` commands (the scale is in the matrix), for live views where keying
+    an animation is not possible. A zero vector leaves a point-sized arrow, as in
+    :func:`add_arrow_frames`.
+    """
+    length = float(np.linalg.norm(vector)) * scale
+    direction = vector / np.linalg.norm(vector) if length > 1e-9 else _Z
+    R = pin.Quaternion.FromTwoVectors(_Z, direction).toRotationMatrix()
+    has_head = length > _HEAD_LENGTH
+    rod = length - _HEAD_LENGTH if has_head else length
+    shaft, head = np.eye(4), np.eye(4)
+    shaft[:3, :3] = R * np.array([1.0, 1.0, max(rod, 1e-6)])  # scales the local z column
+    shaft[:3, 3] = origin
+    head[:3, :3] = R if has_head else R * 1e-6
+    head[:3, 3] = origin + direction * rod
+    viewer[f"{node}/shaft"].set_transform(shaft)
+    viewer[f"{node}/head"].set_transform(head)

@@ -145,11 +145,18 @@ class Scene:
     def _check_q(self, name: str, q: ArrayLike, rows: int | None) -> np.ndarray:
         return check_configurations(self._robot(name)[1].model, q, rows, f"q for {name!r}")
 
-    def display(self, q: ArrayLike, name: str = "robot") -> None:
-        """Place robot ``name`` at configuration ``q`` (nq,) [rad or m]."""
+    def display(self, q: ArrayLike, name: str = "robot", *, fit: bool = True) -> None:
+        """Place robot ``name`` at configuration ``q`` (nq,) [rad or m].
+
+        Args:
+            fit: count this pose in what :meth:`fitted_camera` frames; a live view placing
+                the robot many times a second passes False, so the scene does not grow.
+        """
         viz, _ = self._robot(name)
         viz.display(self._check_q(name, q, None))
-        self._extent.append(np.array([M.translation for M in viz.visual_data.oMg]).reshape(-1, 3))
+        if fit:
+            placed = np.array([M.translation for M in viz.visual_data.oMg]).reshape(-1, 3)
+            self._extent.append(placed)
 
     # -- paths --------------------------------------------------------------------------------
     def add_path(

@@ -1,0 +1,108 @@
+"""Subprocess entry point of :class:`ndo_pin.live.view.LiveView`: the live page's drawing loop.
+
+It attaches to the owner's :class:`~ndo_pin.live.slot.SharedSlot`, starts a meshcat server
+(a ``Scene(live=True)``, which dies with this process), draws the robot and one arrow, prints
+``web_url=...`` on stdout and then, on a fixed grid of ``1 / rate`` seconds, takes the latest
+sample, places the robot at q and the arrow at the tip along the equivalent tip force of f̂
+(:func:`ndo_pin.viz.forces.equivalent_tip_force`), and counts the frame in the slot. A tick
+whose sample is the one already drawn draws nothing; a late tick is not made up for.
+
+All the drawing (forward kinematics, least squares, msgpack, the server round trips) happens
+here, in another process, so it never takes the control loop's GIL. It exits on SIGTERM, when
+its owner dies (even by SIGKILL: the same watchdog as the meshcat server's, ``viz._serve``),
+and when the slot is deleted.
+
+Not a public command: run by ``LiveView``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from ndo_pin.live.slot import SharedSlot
+from ndo_pin.viz._serve import _die_with
+from ndo_pin.viz.arrows import create_arrow, place_arrow
+from ndo_pin.viz.camera import fit_camera
+from ndo_pin.viz.forces import equivalent_tip_force
+from ndo_pin.viz.geometry import VisualRobot, stick_figure
+from ndo_pin.viz.live_robot import JointedRobot
+from ndo_pin.viz.log_page import visual_with_locks
+from ndo_pin.viz.scene import Scene
+
+ARM_COLOR = "#3366cc"  # the bundled arm's blue, for every shape (a browser test finds it)
+ARROW_COLOR = "#e6007e"  # the "with NDO" magenta of the case pages
+_ARROW = "arrows/estimate"
+_VIEW = (0.55, -1.0, 0.45)  # the camera's direction from the arm, as ``Scene.fitted_camera``
+
+
+def _visual(robot: str) -> VisualRobot:
+    visual = visual_with_locks(robot)
+    if len(visual.visual_model.geometryObjects) == 0:  # a URDF without <visual> elements
+        return VisualRobot(visual.model, stick_figure(visual.model), visual.name)
+    return visual
+
+
+def _stop(*_: object) -> None:
+    raise SystemExit(0)  # unwinds the ``with Scene``: its server is stopped
+
+
+def run(args: argparse.Namespace) -> int:
+    visual = _visual(args.robot)
+    model = visual.model
+    slot = SharedSlot(model.nq, model.nv, args.slot)
+    data, frame = model.createData(), model.getFrameId(args.frame)
+    period = 1.0 / args.rate
+    with Scene(live=True, port=args.port) as scene:
+        robot = JointedRobot(scene.viewer, visual, "robot", ARM_COLOR)
+        joints = robot.display(pin.neutral(model))
+        create_arrow(scene.viewer, _ARROW, ARROW_COLOR)
+        place_arrow(scene.viewer, _ARROW, np.zeros(3), np.zeros(3), args.scale)
+        reach = 0.6 * np.linalg.norm(joints, axis=1).max()  # where a working arm reaches
+        around = np.vstack([joints, [[reach, reach, 0.0], [-reach, -reach, 0.0]]])
+        scene.set_camera(*fit_camera(around, _VIEW))
+        print(f"web_url={scene.url}", flush=True)
+        drawn, tick = 0, time.monotonic()
+        while slot.path.exists():
+            sample = slot.read()
+            if sample is not None and sample.seq != drawn:
+                robot.display(sample.q)
+                pin.framesForwardKinematics(model, data, sample.q)
+                tip = data.oMf[frame].translation.copy()
+                force = equivalent_tip_force(model, sample.q[None], sample.f_hat[None], args.frame)
+                place_arrow(scene.viewer, _ARROW, tip, force[0], args.scale)
+                drawn = sample.seq
+                slot.record_frame(time.monotonic(), drawn)
+            tick = max(tick + period, time.monotonic())
+            time.sleep(max(0.0, tick - time.monotonic()))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--robot", required=True, help="what load_visual accepts")
+    parser.add_argument("--frame", required=True, help="the frame the force is drawn at")
+    parser.add_argument("--slot", required=True, help="the owner's slot file")
+    parser.add_argument("--rate", type=float, default=30.0, help="drawing rate [Hz]")
+    parser.add_argument("--scale", type=float, default=0.02, help="arrow length [m/N]")
+    parser.add_argument("--port", type=int, default=None, help="HTTP port of the page")
+    parser.add_argument("--parent", type=int, default=None, help="exit when this process dies")
+    parser.add_argument("--pdeathsig", action="store_true", help="also ask Linux for SIGTERM")
+    args = parser.parse_args(argv)
+    if args.parent is not None:
+        _die_with(args.parent, args.pdeathsig)
+    signal.signal(signal.SIGTERM, _stop)
+    try:
+        return run(args)
+    except Exception as exc:
+        print(f"error={type(exc).__name__}: {exc}", flush=True)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

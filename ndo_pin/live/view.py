@@ -1,0 +1,184 @@
+"""``LiveView``: the meshcat page of a running loop, drawn by another process at ≥ 20 Hz.
+
+The control loop calls :meth:`LiveView.publish` with its latest (t, q, f̂) once per cycle;
+that is a seqlock write into shared memory (:class:`~ndo_pin.live.slot.SharedSlot`): no
+allocation, no lock, no system call, a few µs. A viewer process (``ndo_pin/live/_viewer.py``)
+samples the slot on its own clock (30 Hz by default) and moves the arm and the tip-force arrow
+on the page at :attr:`LiveView.url`. Nothing the viewer does can delay the loop: it holds
+another interpreter's GIL, and a slow browser or server only makes it skip samples.
+
+The viewer process and its meshcat server are stopped by :meth:`LiveView.close` (also at the
+end of a ``with`` block, on garbage collection and at exit), and they exit by themselves
+when this process dies, even by SIGKILL (the watchdog of ``ndo_pin.viz._serve``).
+"""
+
+from __future__ import annotations
+
+import os
+import selectors
+import signal
+import subprocess
+import sys
+import threading
+import time
+import weakref
+
+import numpy as np
+
+from ndo_pin.errors import InvalidInputError
+from ndo_pin.live.slot import FrameCounters, SharedSlot
+from ndo_pin.models.loading import load_model
+from ndo_pin.viz.server import ViewerError, ViewerPortInUseError
+
+__all__ = ["LiveView", "end_frame"]
+
+# A cold start imports Pinocchio and meshcat and may load meshes (FR3's: ~6 s on 2 busy cores).
+_START_TIMEOUT = 60.0  # [s]
+
+
+def end_frame(model) -> str:
+    """``"tip"`` if the model has it, else the last body frame on its last joint (FR3's
+    ``link8``, the flange), where a tip force is drawn by default."""
+    if model.existFrame("tip"):
+        return "tip"
+    last = model.njoints - 1
+    bodies = [f.name for f in model.frames if f.type.name == "BODY" and f.parentJoint == last]
+    return bodies[-1] if bodies else model.frames[-1].name
+
+
+def _stop(process: subprocess.Popen, slot: SharedSlot) -> None:
+    if process.poll() is None:
+        process.send_signal(signal.SIGTERM)  # the viewer stops its meshcat server, then exits
+        try:
+            process.wait(timeout=10.0)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    if process.stdout is not None:
+        process.stdout.close()
+    slot.close()
+
+
+def _first_line(process: subprocess.Popen, timeout: float) -> str:
+    """The viewer's first stdout line, read raw with a deadline."""
+    pending, fd = b"", process.stdout.fileno()
+    deadline = time.monotonic() + timeout
+    with selectors.DefaultSelector() as selector:
+        selector.register(fd, selectors.EVENT_READ)
+        while b"\n" not in pending:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0 or not selector.select(timeout=remaining):
+                raise ViewerError(f"the live viewer printed no URL within {timeout} s")
+            chunk = os.read(fd, 4096)
+            if not chunk:
+                raise ViewerError(f"the live viewer exited (code {process.wait()}) before its URL")
+            pending += chunk
+    return pending.split(b"\n", 1)[0].decode(errors="replace").strip()
+
+
+class LiveView:
+    """The arm and its estimated tip force on a live meshcat page; a context manager.
+
+    Args:
+        robot: a robot name or URDF path (what ``ndo_pin.load_model`` and
+            ``ndo_pin.viz.load_visual`` take; a URDF without visuals is drawn as a stick
+            figure). q and f̂ are that model's (nq,) and (nv,).
+        frame: where the force is drawn; default :func:`end_frame`.
+        rate: the viewer's drawing rate [Hz], in [1, 120].
+        arrow_scale: drawn length per newton [m/N], > 0.
+        port: the page's HTTP port on 127.0.0.1; None takes the first free one from 7000.
+
+    Raises:
+        InvalidInputError: a robot that is not a name or a path, an unknown frame, a rate or
+            scale out of range.
+        ViewerPortInUseError: ``port`` is taken.
+        ViewerError: the viewer did not start.
+    """
+
+    def __init__(
+        self,
+        robot: str | os.PathLike,
+        *,
+        frame: str | None = None,
+        rate: float = 30.0,
+        arrow_scale: float = 0.02,
+        port: int | None = None,
+    ) -> None:
+        if not isinstance(robot, str | os.PathLike):
+            raise InvalidInputError(
+                f"expected the robot as a name or a URDF path (the viewer process loads it),"
+                f" got {type(robot).__name__}"
+            )
+        model = load_model(robot)
+        frame = end_frame(model) if frame is None else frame
+        if not model.existFrame(frame):
+            raise InvalidInputError(f"expected a frame of {model.name!r}, got {frame!r}")
+        if not (isinstance(rate, int | float) and 1.0 <= rate <= 120.0):
+            raise InvalidInputError(f"expected rate in [1, 120] [Hz], got {rate!r}")
+        if not (isinstance(arrow_scale, int | float) and np.isfinite(arrow_scale)
+                and arrow_scale > 0.0):  # fmt: skip
+            raise InvalidInputError(f"expected arrow_scale > 0 [m/N], got {arrow_scale!r}")
+        self.frame, self.nq, self.nv = frame, model.nq, model.nv
+        self._slot = SharedSlot(model.nq, model.nv)
+        command = [sys.executable, "-u", "-m", "ndo_pin.live._viewer", "--robot", os.fspath(robot)]
+        command += ["--frame", frame, "--slot", str(self._slot.path), "--rate", repr(float(rate))]
+        command += ["--scale", repr(float(arrow_scale)), "--parent", str(os.getpid())]
+        if threading.current_thread() is threading.main_thread():
+            command.append("--pdeathsig")  # fires when the creating THREAD ends
+        if port is not None:
+            command += ["--port", str(port)]
+        self._process = subprocess.Popen(
+            command, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, start_new_session=True
+        )
+        self._finalizer = weakref.finalize(self, _stop, self._process, self._slot)
+        try:
+            line = _first_line(self._process, _START_TIMEOUT)
+            key, _, value = line.partition("=")
+            if key != "web_url":
+                if "ViewerPortInUseError" in value:
+                    raise ViewerPortInUseError(value.partition(": ")[2])
+                raise ViewerError(f"the live viewer could not start: {value or line}")
+        except BaseException:
+            self.close()
+            raise
+        self.url = value
+        self._publish = self._slot.publish  # a bound method made once, not per cycle
+
+    def __enter__(self) -> LiveView:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def publish(self, t: float, q: np.ndarray, f_hat: np.ndarray) -> None:
+        """Hand the latest sample to the viewer; allocation-free, never waits.
+
+        Args:
+            t: time [s].
+            q: configuration [rad], float64 (nq,).
+            f_hat: estimated disturbance [N·m], float64 (nv,).
+        """
+        self._publish(t, q, f_hat)
+
+    @property
+    def publisher(self):
+        """``publish`` itself, ``(t, q, f_hat) -> None``, to hand to a loop as its callback."""
+        return self._publish
+
+    @property
+    def pid(self) -> int:
+        """The viewer process's id."""
+        return self._process.pid
+
+    @property
+    def running(self) -> bool:
+        """Whether the viewer process is alive."""
+        return self._process.poll() is None
+
+    def frames(self) -> FrameCounters:
+        """The viewer's own counters: frames drawn, first and last frame time, their rate."""
+        return self._slot.frames()
+
+    def close(self) -> None:
+        """Stop the viewer and its meshcat server and delete the slot (idempotent)."""
+        self._finalizer()
