@@ -145,14 +145,21 @@ def finite_number(name: str, value: object, unit: str = "") -> float:
     return number
 
 
-def integer(name: str, value: object, low: int = 0) -> int:
-    """``value`` as an int >= ``low``: an integer (NumPy's too), not a bool or a float.
+def integer(name: str, value: object, low: int = 0, high: int | None = None) -> int:
+    """``value`` as an int >= ``low`` (and <= ``high`` if given): an integer (NumPy's too), not
+    a bool or a float.
 
     Raises:
-        InvalidInputError: anything else, or an integer below ``low``.
+        InvalidInputError: anything else, or an integer outside [low, high].
     """
-    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral) or value < low:
-        raise InvalidInputError(f"expected {name} as an integer >= {low}, got {value!r:.80}")
+    if (
+        isinstance(value, bool | np.bool_)
+        or not isinstance(value, numbers.Integral)
+        or value < low
+        or (high is not None and value > high)
+    ):
+        bound = f">= {low}" if high is None else f"from {low} to {high}"
+        raise InvalidInputError(f"expected {name} as an integer {bound}, got {value!r:.80}")
     return int(value)
 
 

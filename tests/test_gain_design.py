@@ -121,8 +121,8 @@ def test_mixed_prismatic_and_revolute_per_joint_noise():
         ({"noise": [1.0]}, "positive finite noise or rate"),
         ({"noise": 1.0, "agreement": float("nan")}, "agreement"),
         ({"noise": 1.0, "agreement": 1.0}, r"agreement in \[0, 1\)"),
-        ({"noise": 1.0, "n_samples": 8.0}, "n_samples as an integer >= 1"),
-        ({"noise": 1.0, "n_certify": 0}, "n_certify as an integer >= 1"),
+        ({"noise": 1.0, "n_samples": 8.0}, "n_samples as an integer from 1 to 4096"),
+        ({"noise": 1.0, "n_certify": 0}, "n_certify as an integer from 1 to 1048576"),
         ({"noise": 1.0, "seed": -1}, "seed as an integer >= 0"),
     ],
 )

@@ -19,6 +19,7 @@ from collections.abc import Iterable, Iterator
 import numpy as np
 import pinocchio as pin
 
+from ndo_pin.checks import integer
 from ndo_pin.errors import InvalidInputError, LogError
 from ndo_pin.estimation.result import Estimate, observer_settings
 from ndo_pin.friction import friction_torque
@@ -33,6 +34,8 @@ __all__ = ["CHUNK", "estimate", "estimate_chunks"]
 
 CHUNK = 16384
 """Samples per chunk: the mass matrices of one chunk take CHUNK·nv² doubles (6 MB at nv = 7)."""
+MAX_THREADS = 256
+"""Threads of the batched RNEA at most: each holds a copy of the model and its data."""
 
 
 class _Stream:
@@ -46,7 +49,10 @@ class _Stream:
         self.observer, self.model = observer, observer.model
         self.friction = getattr(observer, "friction", None)
         self.kind = _fast_path(observer)
-        self.threads = threads or max(1, min(2, os.cpu_count() or 1))
+        if threads is None:
+            self.threads = max(1, min(2, os.cpu_count() or 1))
+        else:
+            self.threads = integer("threads", threads, 1, MAX_THREADS)
         if self.kind is not None:
             self.pool = pin.ModelPool(self.model, self.threads)
             self.data = self.model.createData()
@@ -69,6 +75,7 @@ class _Stream:
             update = self.observer.update
             for k in range(len(dts)):
                 out[first + k] = update(q[k + 1], dq[k + 1], held[k], dts[k])
+            _finite(out[first:], t[1:], f"{type(self.observer).__name__}.update")
         elif len(dts):
             if self.friction is not None:  # as the observer does: τ − τ_f(q̇) at t_k
                 held = held - friction_torque(self.friction, dq[:-1])
@@ -111,6 +118,16 @@ def _ndo_implicit(stream, q, dq, held, dts, out):
     gain = np.ascontiguousarray(stream.observer.gain)
     f0 = stream.observer.estimate
     _check(kernels.ndo_implicit_filter(effects - held, mass, dq, dts, gain, f0, out), dts)
+
+
+def _finite(out: np.ndarray, t: np.ndarray, source: str) -> None:
+    """Refuse NaN/inf rows of ``out`` (an observer subclass may return them from ``update``)."""
+    bad = np.flatnonzero(~np.all(np.isfinite(out), axis=1))
+    if bad.size:
+        raise InvalidInputError(
+            f"expected finite estimates from {source}, got {out[bad[0]].tolist()} at"
+            f" t = {float(t[bad[0]])!r} s"
+        )
 
 
 def _check(singular: int, dts: np.ndarray) -> None:
@@ -157,6 +174,20 @@ def _fast_path(observer):
     return None
 
 
+def _joint_log(log: object, observer: object) -> JointLog:
+    """``log`` if it is a JointLog; the message says the order when the two are swapped."""
+    if isinstance(log, DisturbanceObserver) and isinstance(observer, JointLog):
+        raise InvalidInputError(
+            "expected estimate(observer, log), the observer first; got the log first"
+        )
+    if not isinstance(log, JointLog):
+        raise InvalidInputError(
+            "expected log as a JointLog (ndo_pin.logs.read_log(path) or"
+            f" JointLog.from_arrays(...)), got {type(log).__name__}"
+        )
+    return log
+
+
 def _arrays(log: JointLog, model: pin.Model):
     log = log.for_model(model)
     if log.dq is None:
@@ -189,17 +220,19 @@ def estimate(
 
     Raises:
         LogError: fewer than two samples, joints that do not match, no velocities.
-        InvalidInputError: not an observer, or an estimate that became non-finite.
+        InvalidInputError: not an observer or not a log (or the two swapped), ``chunk_size``
+            not an integer >= 1, ``threads`` not None or an integer from 1 to
+            ``MAX_THREADS``, or an estimate that became non-finite.
     """
+    log = _joint_log(log, observer)
     if len(log) < 2:
         raise LogError(f"{log.source}: expected at least two samples, got {len(log)}")
-    if int(chunk_size) < 1:
-        raise InvalidInputError(f"expected chunk_size >= 1, got {chunk_size!r}")
+    chunk_size = integer("chunk_size", chunk_size, 1)
     stream = _Stream(observer, threads)
     log, q = _arrays(log, stream.model)
     f_hat = np.empty((len(log), stream.model.nv))
-    for start in range(0, len(log), int(chunk_size)):
-        stop = start + int(chunk_size)
+    for start in range(0, len(log), chunk_size):
+        stop = start + chunk_size
         f_hat[start:stop] = stream.feed(
             log.t[start:stop], q[start:stop], log.dq[start:stop], log.tau[start:stop]
         )
@@ -222,7 +255,7 @@ def estimate_chunks(
     """
     stream = _Stream(observer, threads)
     for log in logs:
-        log, q = _arrays(log, stream.model)
+        log, q = _arrays(_joint_log(log, observer), stream.model)
         if stream.last is not None and log.t[0] <= stream.last[3]:
             raise LogError(
                 f"{log.source}: expected the piece to start after {stream.last[3]!r} s,"

@@ -22,7 +22,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ndo_pin.checks import real_array
-from ndo_pin.errors import InvalidInputError
+from ndo_pin.errors import GainError, InvalidInputError
 from ndo_pin.models.source import as_model
 from ndo_pin.observers.gains import gain_matrix
 
@@ -66,7 +66,8 @@ def bandwidth(model: pin.Model | str, gain: float | ArrayLike, q_samples: ArrayL
 
     Raises:
         InvalidInputError: q_samples not real numbers, of the wrong shape or not finite.
-        GainError: the gain is invalid.
+        GainError: the gain is invalid, or its poles are not all positive (a gain so small
+            that they underflow to zero, a non-symmetric Y with a pole of negative real part).
     """
     model = as_model(model)
     y = np.asarray(gain_matrix(model.nv, gain))
@@ -80,12 +81,19 @@ def bandwidth(model: pin.Model | str, gain: float | ArrayLike, q_samples: ArrayL
     kappa = 1.0
     for k, q in enumerate(qs):
         system = y @ np.linalg.inv(pin.crba(model, data, q))
+        if not np.all(np.isfinite(system)):
+            raise GainError(f"expected Y M(q)⁻¹ finite, got inf at pose {k} (q = {q.tolist()})")
         values, vectors = np.linalg.eig(system)
         poles[k] = np.sort(values.real)
         scalar = np.abs(system - values.real.mean() * np.eye(model.nv)).max()
         if scalar > 1e-9 * np.abs(system).max():  # λ·I: any basis works, κ = 1
             kappa = max(kappa, float(np.linalg.cond(vectors)))
     slowest, fastest = float(poles[:, 0].min()), float(poles[:, -1].max())
+    if not slowest > 0.0:  # a gain of 5e-324 has poles that underflow to 0
+        raise GainError(
+            f"expected the poles of Y M(q)⁻¹ > 0 at every pose, got a slowest pole of"
+            f" {slowest!r} 1/s: the gain is not positive definite or too small for float64"
+        )
     return Bandwidth(
         poles=poles,
         slowest=slowest,

@@ -32,14 +32,19 @@ from ndo_pin.certificate import VelocityBox, whitened
 from ndo_pin.certificate.sampling import sobol_configurations
 from ndo_pin.certify import Certificate, certify
 from ndo_pin.checks import finite_number, integer
-from ndo_pin.errors import InvalidInputError
+from ndo_pin.errors import GainError, InvalidInputError
 from ndo_pin.gain.units import per_joint, velocity_box
 from ndo_pin.models.source import as_model
 from ndo_pin.observers.gains import lower_triangular_ones
+from ndo_pin.solvers import solve
 
 __all__ = ["SHAPES", "GainDesign", "design_gain"]
 
 SHAPES = ("symmetric", "diagonal", "paper")
+MAX_SAMPLES = 1 << 12
+"""Configurations in the SDP at most: two LMIs each to start, more as cutting planes."""
+MAX_CERTIFY = 1 << 20
+"""Configurations ``certify`` searches at most (its memory is O(n_certify·nv²))."""
 
 
 @dataclass(frozen=True)
@@ -102,7 +107,7 @@ def _solve(mdots, masses, sigma, shape, budget, rate):
         problem = cp.Problem(cp.Maximize(beta), [*constraints, noise <= budget])
     else:
         problem = cp.Problem(cp.Minimize(noise), constraints)
-    seconds, _ = timing.wall(lambda: problem.solve(solver=cp.CLARABEL))
+    seconds, _ = timing.wall(lambda: solve(problem, "the gain SDP", GainError))
     if problem.status not in ("optimal", "optimal_inaccurate"):
         return None, np.nan, problem.status, seconds
     value = np.array(y.value, dtype=float)
@@ -162,8 +167,11 @@ def design_gain(
     Raises:
         InvalidInputError: not exactly one of ``noise`` and ``rate``, a budget that is not a
             positive finite number, an unknown shape, bad ``dq_max`` / ``velocity_noise``,
-            ``agreement`` outside [0, 1), or ``n_samples``, ``n_certify``, ``seed`` not
-            integers in range.
+            ``agreement`` outside [0, 1), or ``n_samples`` (≤ ``MAX_SAMPLES``),
+            ``n_certify`` (≤ ``MAX_CERTIFY``), ``seed`` not integers in range; an SDP that
+            is infeasible or unbounded for these numbers.
+        GainError: Clarabel failed on the SDP (numbers it cannot scale, e.g. dq_max or
+            velocity_noise of 1e300) or panicked.
     """
     model = as_model(model)
     if (noise is None) == (rate is None):
@@ -183,12 +191,12 @@ def design_gain(
     agreement = finite_number("agreement", agreement)
     if not 0.0 <= agreement < 1.0:
         raise InvalidInputError(f"expected agreement in [0, 1), got {agreement!r}")
-    for name, count, low in (
-        ("n_samples", n_samples, 1),
-        ("n_certify", n_certify, 1),
-        ("seed", seed, 0),
+    for name, count, low, high in (
+        ("n_samples", n_samples, 1, MAX_SAMPLES),
+        ("n_certify", n_certify, 1, MAX_CERTIFY),
+        ("seed", seed, 0, None),
     ):
-        integer(name, count, low)
+        integer(name, count, low, high)
     if shape not in SHAPES:
         raise InvalidInputError(f"expected a shape in {SHAPES}, got {shape!r}")
     dq_max = velocity_box(model, dq_max)
@@ -220,8 +228,10 @@ def design_gain(
             )
             solve_time, rounds = solve_time + seconds, rounds + 1
             if gain is None:
+                wanted = f"rate {goal!r} 1/s" if noise is None else f"noise budget {noise!r}"
                 raise InvalidInputError(
-                    f"the gain SDP is {status}: no {shape} gain reaches rate {goal!r} 1/s"
+                    f"the gain SDP is {status}: no {shape} gain for {wanted} at dq_max"
+                    f" {dq_max.tolist()}, velocity_noise {sigma.tolist()}"
                 )
             slow, vertices = _slowest(box, stacked_terms, stacked_masses, gain, exact)
             behind = np.flatnonzero(slow < beta - 1e-4 * abs(beta) - 1e-6)
