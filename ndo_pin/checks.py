@@ -19,6 +19,8 @@ from ndo_pin.errors import InvalidInputError
 __all__ = [
     "finite_number",
     "finite_vector",
+    "int64_array",
+    "int64_number",
     "integer",
     "model_data",
     "positive_vector",
@@ -26,6 +28,14 @@ __all__ = [
 ]
 
 _REAL_KINDS = frozenset("iuf")
+_INT64 = (-(2**63), 2**63 - 1)
+
+
+def _has_bool(value: object) -> bool:
+    """A bool anywhere in nested lists/tuples (NumPy would make it 1.0 without a word)."""
+    if isinstance(value, bool | np.bool_):
+        return True
+    return isinstance(value, list | tuple) and any(_has_bool(v) for v in value)
 
 
 def _short(value: object) -> str:
@@ -55,7 +65,7 @@ def real_array(
         return np.array(value, dtype=float) if copy else np.asarray(value, dtype=float)
     try:
         # NumPy turns a bool inside a list of floats into 1.0 without a word.
-        if isinstance(value, list | tuple) and any(isinstance(v, bool | np.bool_) for v in value):
+        if isinstance(value, list | tuple) and _has_bool(value):
             raise TypeError
         raw = np.asarray(value)
         if raw.dtype.kind == "O":  # huge Python ints, or mixed types: each element decides
@@ -161,6 +171,76 @@ def integer(name: str, value: object, low: int = 0, high: int | None = None) -> 
         bound = f">= {low}" if high is None else f"from {low} to {high}"
         raise InvalidInputError(f"expected {name} as an integer {bound}, got {value!r:.80}")
     return int(value)
+
+
+def int64_number(name: str, value: object, unit: str = "[ns]") -> int:
+    """``value`` as an int within int64 (a time stamp in ns, a seed of NumPy's size).
+
+    Raises:
+        InvalidInputError: not an integer (a float, a string, a bool, None), or beyond int64.
+    """
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
+        raise InvalidInputError(f"expected {name} {unit} as an integer, got {_short(value)}")
+    if not _INT64[0] <= int(value) <= _INT64[1]:
+        raise InvalidInputError(
+            f"expected {name} {unit} within int64 (|x| < 2**63 ≈ 9.2e18), got {_short(value)}"
+        )
+    return int(value)
+
+
+def int64_array(name: str, value: ArrayLike) -> np.ndarray:
+    """``value`` as an int64 array (integer time stamps [ns]), exactly or not at all.
+
+    Floats are accepted only where they hold integers (a float array of stamps would
+    otherwise be truncated toward zero); unsigned values ≥ 2**63 would wrap to negative.
+
+    Raises:
+        InvalidInputError: strings, booleans, complex, fractional or non-finite floats, or
+            values beyond int64.
+    """
+    try:
+        if isinstance(value, list | tuple) and _has_bool(value):
+            raise TypeError
+        raw = np.asarray(value)
+        if raw.dtype.kind == "O":  # Python ints beyond int64, or mixed types
+            items = raw.ravel().tolist()
+            if not all(isinstance(v, numbers.Integral) and not isinstance(v, bool) for v in items):
+                raise TypeError
+            if items and not (_INT64[0] <= min(items) and max(items) <= _INT64[1]):
+                raise OverflowError
+            return raw.astype(np.int64)
+    except OverflowError:
+        raise InvalidInputError(
+            f"expected {name} within int64 (|x| < 2**63 ≈ 9.2e18), got {_short(value)}"
+        ) from None
+    except (TypeError, ValueError):
+        raise InvalidInputError(
+            f"expected {name} as integers (not strings, booleans or complex), got {_short(value)}"
+        ) from None
+    if raw.dtype.kind == "i":
+        return raw.astype(np.int64)
+    if raw.dtype.kind == "u":
+        if raw.size and int(raw.max()) > _INT64[1]:
+            raise InvalidInputError(
+                f"expected {name} within int64 (< 2**63), got the unsigned {int(raw.max())}"
+            )
+        return raw.astype(np.int64)
+    if raw.dtype.kind == "f":
+        with np.errstate(invalid="ignore"):
+            whole = np.isfinite(raw) & (raw == np.round(raw))
+            inside = (raw >= -(2.0**63)) & (raw < 2.0**63)
+        bad = np.flatnonzero(~(whole & inside))
+        if bad.size:
+            raise InvalidInputError(
+                f"expected {name} as integers within int64, got {float(raw.ravel()[bad[0]])!r} at"
+                f" index {int(bad[0])} (a float: would be truncated)"
+            )
+        return raw.astype(np.int64)
+    raise InvalidInputError(
+        f"expected {name} as integers (not strings, booleans or complex), got {_short(value)}"
+    )
 
 
 def model_data(model: pin.Model, data: pin.Data | None) -> pin.Data:

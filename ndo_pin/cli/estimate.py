@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     import ndo_pin
-    from ndo_pin.logs import LogCleaningWarning, read_log
+    from ndo_pin.logs import LogCleaningWarning, model_joint_names, read_log
 
     out = planned_output_dir(args.out, "--out")
     nominal = ndo_pin.load_model(args.robot)
@@ -117,7 +117,9 @@ def run(args: argparse.Namespace) -> int:
     model, friction = residual_options.apply_identified(args, nominal, friction)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LogCleaningWarning)  # printed below instead
-        log = read_log(args.log, args.topic)
+        # Ignored joints are not read at all: a gripper's columns may lack dq or truth.
+        joints = model_joint_names(model) if args.ignore_extra_joints else None
+        log = read_log(args.log, args.topic, joint_names=joints)
     if log.cleaning.non_finite and not args.clean:
         fail(
             f"{args.log}: {log.cleaning.non_finite} rows with NaN or inf values; --clean drops them"

@@ -17,8 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ndo_pin.errors import LogError, LogNotFoundError
+from ndo_pin.errors import LogError, NdoError
 from ndo_pin.logs.joint_log import JointLog
+from ndo_pin.logs.paths import atomic_output, bag_files
 
 __all__ = ["BAG_FORMATS", "JOINT_STATE", "read_bag", "write_bag"]
 
@@ -43,13 +44,32 @@ def write_bag(
         topic: the topic name.
         format: ``"sqlite3"`` or ``"mcap"`` (ROS 2) or ``"ros1"``.
 
+    The bag is written beside ``path`` and moved there at the end
+    (``ndo_pin.logs.paths.atomic_output``): a failed write leaves nothing. rosbags (and so
+    ``read_bag``) reads a path ending in ``.bag`` as ROS 1 and any other as ROS 2, so a
+    ROS 1 bag must be named ``*.bag`` and a ROS 2 bag must not.
+
     Raises:
-        LogError: an unknown format, or a path that exists.
+        LogError: an unknown format, a path that exists, or a name of the other kind.
     """
-    if format not in BAG_FORMATS:
-        raise LogError(f"expected a bag format in {BAG_FORMATS}, got {format!r}")
-    if os.path.exists(path):
+    if not isinstance(format, str) or format not in BAG_FORMATS:
+        raise LogError(f"expected a bag format in {BAG_FORMATS}, got {format!r:.40}")
+    if not isinstance(topic, str) or not topic.startswith("/"):
+        raise LogError(f"expected topic as a ROS name starting with '/', got {topic!r:.80}")
+    if os.path.lexists(path):
         raise LogError(f"{path}: exists already; a bag is written to a new path")
+    ros1 = format == "ros1"
+    if ros1 != (Path(path).suffix == ".bag"):
+        wanted = "named *.bag" if ros1 else "a directory not named *.bag"
+        raise LogError(
+            f"{path}: a {format} bag must be {wanted} (rosbags, and read_bag, take *.bag for"
+            " ROS 1 and any other name for a ROS 2 bag directory)"
+        )
+    with atomic_output(path) as target:
+        _write(log, target, topic, format)
+
+
+def _write(log: JointLog, path: Path, topic: str, format: str) -> None:
     ros1 = format == "ros1"
     store = _typestore(ros1)
     types = store.types
@@ -117,17 +137,47 @@ def read_bag(
         LogNotFoundError: no such bag.
         LogError: not a bag, no or several JointState topics, no efforts, no usable message.
     """
-    from rosbags.highlevel import AnyReader, AnyReaderError
-
     path = Path(path)
-    if not path.exists():
-        raise LogNotFoundError(f"{path}: no such bag")
-    bag = path.parent if path.is_file() and path.suffix in (".db3", ".mcap") else path
+    bag, ros1 = bag_files(path)
+    if joint_names is not None and (
+        isinstance(joint_names, str) or not all(isinstance(j, str) for j in joint_names)
+    ):
+        raise LogError(f"expected joint_names as a list of strings, got {joint_names!r:.80}")
     try:
-        reader = AnyReader([bag], default_typestore=_typestore(bag.suffix == ".bag"))
-        reader.open()
-    except (AnyReaderError, OSError) as error:
-        raise LogError(f"{path}: not a readable ROS bag ({error})") from None
+        stamps, rows, malformed, names = _messages(bag, ros1, topic, joint_names, path)
+    except NdoError:
+        raise
+    except Exception as error:  # rosbags, its YAML, sqlite3 and mcap readers, on a bad file
+        what = f"{type(error).__name__}: {error}"[:300]
+        raise LogError(f"{path}: not a readable ROS bag ({what})") from None
+    if not rows:
+        lacking = "" if joint_names is None else f"; or they lack one of {list(joint_names)}"
+        raise LogError(
+            f"{path}: no usable JointState messages ({malformed} malformed: names and arrays"
+            f" of different lengths{lacking})"
+        )
+    q, dq, tau = (np.array([row[i] for row in rows]) for i in range(3))
+    if np.isnan(tau).all():
+        raise LogError(f"{path}: the JointState messages carry no effort (torque)")
+    velocity = None if np.isnan(dq).all() else dq
+    return JointLog.from_stamps(
+        stamps,
+        q,
+        tau,
+        dq=velocity,
+        joint_names=names,
+        clean=clean,
+        source=str(path),
+        malformed=malformed,
+    )
+
+
+def _messages(bag: Path, ros1: bool, topic, joint_names, path):
+    """Stamps [ns], rows (q, dq, tau) and the count of malformed messages of the topic."""
+    from rosbags.highlevel import AnyReader
+
+    reader = AnyReader([bag], default_typestore=_typestore(ros1))
+    reader.open()
     try:
         stamps, rows, malformed, names = [], [], 0, joint_names
         for connection, received, raw in reader.messages(_pick_topic(reader, topic, path)):
@@ -142,22 +192,7 @@ def read_bag(
             rows.append(row)
     finally:
         reader.close()
-    if not rows:
-        raise LogError(f"{path}: no usable JointState messages ({malformed} malformed)")
-    q, dq, tau = (np.array([row[i] for row in rows]) for i in range(3))
-    if np.isnan(tau).all():
-        raise LogError(f"{path}: the JointState messages carry no effort (torque)")
-    velocity = None if np.isnan(dq).all() else dq
-    return JointLog.from_stamps(
-        np.array(stamps, dtype=np.int64),
-        q,
-        tau,
-        dq=velocity,
-        joint_names=names,
-        clean=clean,
-        source=str(path),
-        malformed=malformed,
-    )
+    return stamps, rows, malformed, names
 
 
 def _row(message, names: Sequence[str]):

@@ -146,6 +146,8 @@ def clean_rows(
             fewer than one row left.
     """
     n = len(t)
+    if not n:
+        raise LogError(f"{source}: expected at least one row, got none ({malformed} malformed)")
     blocks = [np.asarray(v).reshape(n, -1) for v in values]
     counts = {}
     keep = np.ones(n, bool)
@@ -170,7 +172,7 @@ def clean_rows(
     if not keep.any():
         raise LogError(f"{source}: no usable rows ({report.summary()})")
     if report.dropped:
-        warnings.warn(f"{source}: {report.summary()}", LogCleaningWarning, stacklevel=3)
+        warnings.warn(f"{source}: {report.summary()}", LogCleaningWarning, stacklevel=4)
     return keep, report
 
 

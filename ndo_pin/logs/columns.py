@@ -14,9 +14,15 @@ column                  meaning                                     unit
 ``label``               per-sample label (optional)                 text
 ======================  ==========================================  =========
 
-The joints are the ``q_`` columns, in file order. Other layouts take a map from these
-names to the file's: ``columns={"t": "stamp", "q_joint1": "pos0", "tau_joint1": "eff0"}``;
-file columns that are neither mapped nor named by default are ignored.
+The joints are the names ``<j>`` that have both a ``q_<j>`` and a ``tau_<j>`` column, in
+file order: a Franka log's desired positions ``q_d1`` … ``q_d7`` beside ``q_1`` … ``q_7``
+are not joints (there is no ``tau_d1``), nor is any other ``q_`` column without a torque;
+``joint_names=`` chooses the joints explicitly (then only their columns are read, so extra
+joints with partial columns, a gripper without velocities, do not matter). Other layouts
+take a map from these names to the file's:
+``columns={"t": "stamp", "q_joint1": "pos0", "tau_joint1": "eff0"}``. A map that names any
+per-joint column defines the columns: the file's other columns are ignored even when they
+look like default names; a map of only ``t`` (or ``label``) renames just those.
 """
 
 from __future__ import annotations
@@ -27,9 +33,21 @@ import numpy as np
 
 from ndo_pin.errors import LogError
 
-__all__ = ["PREFIXES", "canonical_header", "log_columns", "resolve"]
+__all__ = ["PREFIXES", "canonical_header", "check_time_unit", "log_columns", "resolve"]
 
 PREFIXES = ("q", "dq", "tau", "f_ext", "f_dis")
+_HINT = "; pass joint_names=[...] to choose the joints, or columns={...} to map the file's names"
+
+
+def check_time_unit(value: object) -> str:
+    """``value`` if it is ``"s"`` or ``"ns"``, else a LogError."""
+    if value not in ("s", "ns") or not isinstance(value, str):
+        raise LogError(f"expected time_unit 's' or 'ns', got {value!r:.40}")
+    return value
+
+
+def _per_joint(name: str) -> bool:
+    return any(name.startswith(f"{prefix}_") for prefix in PREFIXES)
 
 
 def log_columns(log) -> dict[str, np.ndarray]:
@@ -55,13 +73,30 @@ def canonical_header(header: Sequence[str], columns: Mapping[str, str] | None, p
     if len(set(header)) != len(header):
         duplicates = sorted({name for name in header if header.count(name) > 1})
         raise LogError(f"{path}: duplicate columns {duplicates}")
-    if not columns:
+    if columns is None:
         return header
+    if not isinstance(columns, Mapping) or not all(
+        isinstance(k, str) and isinstance(v, str) for k, v in columns.items()
+    ):
+        raise LogError(
+            "expected columns as a mapping {default name: file column} of strings, e.g."
+            f" {{'t': 'stamp', 'q_joint1': 'pos0'}}, got {columns!r:.80}"
+        )
     absent = [f"{ours}: {theirs}" for ours, theirs in columns.items() if theirs not in header]
     if absent:
         raise LogError(f"{path}: the column map names columns the file lacks: {absent}")
     inverse = {theirs: ours for ours, theirs in columns.items()}
-    return [inverse.get(name, name if name not in columns else None) for name in header]
+    if len(inverse) != len(columns):
+        raise LogError(f"{path}: the column map uses a file column twice: {dict(columns)}")
+    defining = any(_per_joint(ours) for ours in columns)
+    return [
+        inverse[name]
+        if name in inverse
+        else None
+        if name in columns or (defining and _per_joint(name))
+        else name
+        for name in header
+    ]
 
 
 def resolve(
@@ -77,19 +112,38 @@ def resolve(
     if "t" not in position:
         raise LogError(f"{path}: expected a time column 't' (or a column map), got {list(names)}")
     if joint_names is None:
-        joint_names = [name[2:] for name in names if name and name.startswith("q_")]
+        torques = {name[4:] for name in names if name and name.startswith("tau_")}
+        joint_names = [
+            name[2:] for name in names if name and name.startswith("q_") and name[2:] in torques
+        ]
+    elif isinstance(joint_names, str) or not all(isinstance(j, str) for j in joint_names):
+        raise LogError(f"expected joint_names as a list of strings, got {joint_names!r:.80}")
     joints = tuple(joint_names)
     if not joints:
-        raise LogError(f"{path}: expected position columns 'q_<joint>', got {list(names)}")
+        shown = [name for name in names if name][:20]
+        unpaired = [f"tau_{name[2:]}" for name in names if name and name.startswith("q_")]
+        if unpaired:
+            raise LogError(
+                f"{path}: missing columns {unpaired[:20]}: a joint <j> needs both q_<j> and"
+                f" tau_<j>; got {shown}{_HINT}"
+            )
+        raise LogError(
+            f"{path}: expected joints as pairs of columns 'q_<joint>' and 'tau_<joint>', got"
+            f" {shown}{_HINT}"
+        )
+    if len(set(joints)) != len(joints):
+        raise LogError(f"{path}: expected unique joint_names, got {list(joints)}")
     fields: dict[str, list[int] | int | None] = {"t": position["t"]}
     for prefix in PREFIXES:
         wanted = [f"{prefix}_{joint}" for joint in joints]
         found = [position.get(name) for name in wanted]
         missing = [name for name, i in zip(wanted, found, strict=True) if i is None]
         if prefix in ("q", "tau") and missing:
-            raise LogError(f"{path}: missing columns {missing}")
+            raise LogError(f"{path}: missing columns {missing}{_HINT}")
         if missing and len(missing) < len(wanted):
-            raise LogError(f"{path}: expected {prefix} for every joint or none, missing {missing}")
+            raise LogError(
+                f"{path}: expected {prefix} for every joint or none, missing {missing}{_HINT}"
+            )
         fields[prefix] = None if missing else found
     fields["label"] = position.get("label")
     return joints, fields

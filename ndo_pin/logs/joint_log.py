@@ -10,7 +10,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ndo_pin.checks import real_array
+from ndo_pin.checks import int64_array, int64_number, integer, real_array
 from ndo_pin.errors import InvalidInputError, LogError
 from ndo_pin.logs.cleaning import CleaningReport, clean_rows
 from ndo_pin.logs.files import LogFiles
@@ -21,6 +21,41 @@ from ndo_pin.models.source import as_model
 __all__ = ["JointLog"]
 
 _PER_JOINT = ("q", "dq", "tau", "f_ext", "f_dis")
+
+
+def _stamps(value: ArrayLike, source: str) -> np.ndarray:
+    """Time stamps [s] as a float vector (N,): real numbers, one per sample."""
+    try:
+        t = real_array("t", value)
+    except InvalidInputError as exc:  # complex (t + 1j), strings, booleans
+        raise LogError(f"{source}: {exc}") from None
+    if t.ndim != 1:
+        raise LogError(f"{source}: expected t of shape (N,), got shape {t.shape}")
+    if not len(t):
+        raise LogError(f"{source}: expected at least one sample, got 0 rows")
+    return t
+
+
+def _names(value: object, width: int | None, source: str) -> tuple[str, ...] | None:
+    """Joint names as a tuple of n strings (``None`` stays ``None``)."""
+    if value is None:
+        return None
+    unordered = isinstance(value, str | bytes | set | frozenset | dict)
+    if unordered or not hasattr(value, "__iter__"):
+        raise LogError(f"{source}: expected joint_names as a list of strings, got {value!r:.80}")
+    names = tuple(value)
+    if not all(isinstance(name, str | np.str_) for name in names):
+        raise LogError(f"{source}: expected joint_names as strings, got {list(names)!r:.120}")
+    if width is not None and len(names) != width:
+        raise LogError(f"{source}: expected {width} joint_names, got {len(names)}")
+    return tuple(str(name) for name in names)
+
+
+def _start(value: object, source: str) -> int:
+    try:
+        return int64_number("start_ns", value)
+    except InvalidInputError as exc:  # 'x', nan, None, 10**30
+        raise LogError(f"{source}: {exc}") from None
 
 
 def _matrix(name: str, value: ArrayLike, n: int, width: int | None) -> np.ndarray:
@@ -34,6 +69,15 @@ def _matrix(name: str, value: ArrayLike, n: int, width: int | None) -> np.ndarra
         shape = f"({n}, {width if width is not None else 'n'})"
         raise LogError(f"expected {name} of shape {shape}, got shape {array.shape}")
     return array
+
+
+def _labels(value: object, n: int, source: str) -> np.ndarray:
+    if isinstance(value, str | bytes):
+        raise LogError(f"{source}: expected labels as one string per sample, got {value!r:.80}")
+    labels = np.array(value, dtype=str).reshape(-1)
+    if labels.shape != (n,):
+        raise LogError(f"{source}: expected labels of shape ({n},), got {labels.shape}")
+    return labels
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,16 +118,11 @@ class JointLog(LogFiles, LogTransforms):
     cleaning: CleaningReport = field(default_factory=CleaningReport)
 
     def __post_init__(self) -> None:
-        names = tuple(str(name) for name in self.joint_names)
+        names = _names(self.joint_names, None, self.source)
         if len(set(names)) != len(names) or not names:
             raise LogError(f"{self.source}: expected unique joint names, got {list(names)}")
-        try:
-            t = np.array(self.t, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            raise LogError(f"{self.source}: expected time stamps as numbers") from None
+        t = _stamps(self.t, self.source)
         n = len(names)
-        if len(t) < 1:
-            raise LogError(f"{self.source}: expected at least one sample, got none")
         if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):
             raise LogError(f"{self.source}: expected finite, strictly increasing time stamps")
         arrays: dict[str, Any] = {"t": t, "joint_names": names}
@@ -103,11 +142,16 @@ class JointLog(LogFiles, LogTransforms):
                 )
             arrays[name] = array
         if self.labels is not None:
-            labels = np.array(self.labels, dtype=str).reshape(-1)
-            if labels.shape != t.shape:
-                raise LogError(f"expected labels of shape ({len(t)},), got {labels.shape}")
-            arrays["labels"] = labels
-        arrays["start_ns"] = int(self.start_ns)
+            arrays["labels"] = _labels(self.labels, len(t), self.source)
+        start_ns = _start(self.start_ns, self.source)
+        ends = [round(float(x) * 1e9) for x in (t[0], t[-1])]
+        ends += [start_ns + end for end in ends]
+        if not all(-(2**63) <= end < 2**63 for end in ends):  # stamps_ns would overflow
+            raise LogError(
+                f"{self.source}: expected start_ns + t·1e9 within int64 [ns], got start_ns"
+                f" {start_ns} and t from {float(t[0])!r} to {float(t[-1])!r} s"
+            )
+        arrays["start_ns"] = start_ns
         for name, value in arrays.items():
             if isinstance(value, np.ndarray):
                 value.flags.writeable = False
@@ -151,18 +195,30 @@ class JointLog(LogFiles, LogTransforms):
             LogError: inconsistent shapes, names that do not match the columns, no usable row,
                 or (``clean=False``) a row that breaks a rule.
         """
-        try:
-            t = np.array(t, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            raise LogError(f"{source}: expected time stamps as numbers") from None
+        fields, _ = cls._cleaned_arrays(
+            t, q, tau, dq, joint_names, f_ext=f_ext, f_dis=f_dis, labels=labels,
+            start_ns=start_ns, clean=clean, source=source, malformed=malformed,
+        )  # fmt: skip
+        return cls(**fields)
+
+    @classmethod
+    def _cleaned_arrays(
+        cls, t, q, tau, dq, joint_names, *, f_ext, f_dis, labels, start_ns, clean, source,
+        malformed,
+    ) -> tuple[dict[str, Any], np.ndarray]:  # fmt: skip
+        """The fields of :meth:`from_arrays`' log, and the mask of the rows it kept (N,)."""
+        source = str(source)
+        t = _stamps(t, source)
         n = len(t)
+        try:
+            malformed = integer("malformed", malformed)
+        except InvalidInputError as exc:
+            raise LogError(f"{source}: {exc}") from None
+        start_ns = _start(start_ns, source)
+        joint_names = _names(joint_names, None, source)
         q = _matrix("q", q, n, None if joint_names is None else len(joint_names))
         width = q.shape[1]
-        names = (
-            tuple(f"joint_{i + 1}" for i in range(width))
-            if joint_names is None
-            else tuple(joint_names)
-        )
+        names = joint_names or tuple(f"joint_{i + 1}" for i in range(width))
         per_joint = {
             "q": q,
             "tau": _matrix("tau", tau, n, width),
@@ -170,9 +226,7 @@ class JointLog(LogFiles, LogTransforms):
             "f_ext": None if f_ext is None else _matrix("f_ext", f_ext, n, width),
             "f_dis": None if f_dis is None else _matrix("f_dis", f_dis, n, width),
         }
-        label_array = None if labels is None else np.array(labels, dtype=str).reshape(-1)
-        if label_array is not None and label_array.shape != t.shape:
-            raise LogError(f"expected labels of shape ({n},), got {label_array.shape}")
+        label_array = None if labels is None else _labels(labels, n, source)
         measured = [per_joint[k] for k in ("q", "dq", "tau") if per_joint[k] is not None]
         truth = [per_joint[k] for k in ("f_ext", "f_dis") if per_joint[k] is not None]
         keep, report = clean_rows(
@@ -184,7 +238,7 @@ class JointLog(LogFiles, LogTransforms):
             strict=not clean,
         )
         kept = {k: None if a is None else a[keep] for k, a in per_joint.items()}
-        return cls(
+        fields = dict(
             t=t[keep],
             joint_names=names,
             labels=None if label_array is None else label_array[keep],
@@ -193,6 +247,7 @@ class JointLog(LogFiles, LogTransforms):
             cleaning=report,
             **kept,
         )
+        return fields, keep
 
     @classmethod
     def from_stamps(cls, stamps_ns: ArrayLike, q: ArrayLike, tau: ArrayLike, **kwargs) -> JointLog:
@@ -206,15 +261,28 @@ class JointLog(LogFiles, LogTransforms):
             stamps_ns: integer stamps [ns], (N,).
             q, tau, **kwargs: as :meth:`from_arrays` (not ``t`` nor ``start_ns``).
         """
+        source = str(kwargs.get("source", "arrays"))
+        if "t" in kwargs or "start_ns" in kwargs:
+            raise LogError(f"{source}: from_stamps takes the stamps, not t or start_ns")
         try:
-            ns = np.asarray(stamps_ns, dtype=np.int64).reshape(-1)
-        except (TypeError, ValueError, OverflowError):
-            source = kwargs.get("source", "arrays")
-            raise LogError(f"{source}: expected integer time stamps [ns]") from None
-        middle = np.int64(np.median(ns)) if len(ns) else np.int64(0)
-        log = cls.from_arrays((ns - middle) / 1e9, q, tau, **kwargs)
-        kept = middle + np.rint(log.t * 1e9).astype(np.int64)
-        return replace(log, t=(kept - kept[0]) / 1e9, start_ns=int(kept[0]))
+            ns = int64_array("stamps_ns", stamps_ns)
+        except InvalidInputError as exc:
+            raise LogError(f"{source}: {exc}") from None
+        if ns.ndim != 1 or not len(ns):
+            raise LogError(f"{source}: expected stamps_ns of shape (N,), N >= 1, got {ns.shape}")
+        middle = np.int64(np.sort(ns)[len(ns) // 2])
+        t = _offsets(ns, middle) / 1e9
+        defaults = dict(dq=None, joint_names=None, f_ext=None, f_dis=None, labels=None)
+        options = {"clean": True, "source": source, "malformed": 0, **defaults, **kwargs}
+        fields, keep = cls._cleaned_arrays(t, q, tau, start_ns=0, **options)
+        kept = ns[keep]
+        offsets = _offsets(kept, kept[0])
+        if offsets.dtype.kind == "f":  # a difference beyond int64
+            raise LogError(
+                f"{source}: the kept stamps span more than int64 ns (292 years): from"
+                f" {int(kept[0])} to {int(kept.max())} ns"
+            )
+        return cls(**{**fields, "t": offsets / 1e9, "start_ns": int(kept[0])})
 
     @property
     def stamps_ns(self) -> np.ndarray:
@@ -273,3 +341,17 @@ class JointLog(LogFiles, LogTransforms):
             if getattr(self, name) is not None
         }
         return replace(self, joint_names=wanted, **changes)
+
+
+def _offsets(ns: np.ndarray, origin: np.int64) -> np.ndarray:
+    """ns − origin, exact where it fits int64; where it wraps (a stamp 292 years off, which
+    int64 subtraction would turn into a few ns), the float difference instead, negative
+    only where the stamp is before the origin."""
+    difference = ns - origin  # wraps silently on overflow
+    wrapped = (ns > origin) != (difference > 0)
+    wrapped &= ns != origin
+    if not wrapped.any():
+        return difference
+    exact = difference.astype(float)
+    exact[wrapped] = ns[wrapped].astype(float) - float(origin)
+    return exact

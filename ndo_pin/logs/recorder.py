@@ -24,6 +24,13 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from ndo_pin.checks import (
+    finite_number,
+    finite_vector,
+    int64_number,
+    integer,
+    positive_vector,
+)
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.model_order import model_joint_names, positions
@@ -36,8 +43,8 @@ START_NS = 1_700_000_000_000_000_000
 
 
 def _nonnegative(name: str, value: float) -> float:
-    value = float(value)
-    if not (np.isfinite(value) and value >= 0.0):
+    value = finite_number(name, value)
+    if not value >= 0.0:
         raise InvalidInputError(f"expected {name} >= 0, got {value!r}")
     return value
 
@@ -100,7 +107,8 @@ def record(
             probability outside [0, 1).
     """
     model = as_model(model)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(integer("seed", seed))
+    start_ns = int64_number("start_ns", start_ns)
     time = np.asarray(result.time, dtype=float)
     sim_rate = 1.0 / float(np.median(np.diff(time)))
     rate = sim_rate if rate is None else float(rate)
@@ -108,13 +116,12 @@ def record(
         raise InvalidInputError(f"expected 0 < rate <= {sim_rate:.6g} Hz, got {rate!r}")
     jitter, velocity_noise = _nonnegative("jitter", jitter), _nonnegative("noise", velocity_noise)
     current_noise = _nonnegative("current_noise", current_noise)
-    if not 0.0 <= float(repeat_probability) < 1.0:
+    if not 0.0 <= finite_number("repeat_probability", repeat_probability) < 1.0:
         raise InvalidInputError(f"expected repeat_probability in [0, 1), got {repeat_probability}")
     nv = model.nv
-    gains = np.broadcast_to(np.asarray(torque_constant, dtype=float), (nv,))
-    if not np.all(np.isfinite(gains) & (gains > 0.0)):
-        raise InvalidInputError(f"expected torque_constant > 0 [N·m/A], got {gains.tolist()}")
-    offset = np.broadcast_to(np.asarray(torque_offset, dtype=float), (nv,))
+    gains = positive_vector("torque_constant [N·m/A]", torque_constant, nv)
+    offset = np.asarray(torque_offset) if np.ndim(torque_offset) else np.full(nv, torque_offset)
+    offset = finite_vector("torque_offset [N·m]", offset, nv)
 
     index = _indices(time, rate, jitter, rng)
     ns = np.rint((time[index] - time[index[0]]) * 1e9).astype(np.int64)

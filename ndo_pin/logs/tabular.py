@@ -52,7 +52,6 @@ def log_from_blocks(
         malformed=malformed,
     )
     if time_unit == "ns":
-        stamps = np.asarray(time).astype(np.int64)
-        return JointLog.from_stamps(stamps, blocks["q"], blocks["tau"], **kwargs)
+        return JointLog.from_stamps(time, blocks["q"], blocks["tau"], **kwargs)
     t = np.array(time, dtype=float)
     return JointLog.from_arrays(t, blocks["q"], blocks["tau"], start_ns=start_ns, **kwargs)

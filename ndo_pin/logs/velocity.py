@@ -32,6 +32,11 @@ __all__ = ["noise_gain", "velocity_from_positions"]
 UNIFORM = 1e-9
 """Relative spread of dt under which a grid counts as uniform (scipy's filter is used)."""
 
+MIN_STEP = 1e-9
+"""Smallest median sample interval [s] differentiated (1 ns, a ROS stamp's resolution): a
+log stamped in finer steps has its time in the wrong unit, and at 5e-324 s the filter's
+coefficients 1/h overflow."""
+
 
 def _check(n: int, window: int, order: int) -> None:
     if not (isinstance(window, int) and window >= 3 and window % 2 == 1):
@@ -73,6 +78,11 @@ def velocity_from_positions(
     _check(len(t), window, order)
     dt = np.diff(t)
     step = float(np.median(dt))
+    if not (np.all(dt > 0) and step >= MIN_STEP):
+        raise LogError(
+            f"expected strictly increasing t with a median step >= {MIN_STEP:g} s, got a"
+            f" median step of {step!r} s (smallest {float(dt.min())!r} s)"
+        )
     if np.max(np.abs(dt - step)) <= UNIFORM * step:
         return savgol_filter(q, window, order, deriv=1, delta=step, axis=0, mode="interp")
     half, n = window // 2, len(t)
