@@ -157,8 +157,9 @@ def test_detect_contacts_on_a_synthetic_residual():
     event = events[0]
     assert (event.start, event.end, event.joint, event.joint_name) == (1.0, 1.199, 1, "joint_2")
     np.testing.assert_allclose(event.peak, [2.0, -3.0, 0.0])
-    with pytest.raises(ndo_pin.InvalidInputError, match="exactly one of threshold"):
-        detect_contacts(SimpleNamespace(t=t, f_hat=f_hat))
+    # tared on a quiet first 0.9 s: the same event (the floor 0.3 N·m under a zero spread)
+    (tared,) = detect_contacts(SimpleNamespace(t=t, f_hat=f_hat), quiet=(0.0, 0.9))
+    assert (tared.start, tared.end, tared.joint) == (1.0, 1.199, 1)
 
 
 def test_contact_thresholds_need_a_real_quiet_segment():
@@ -166,7 +167,10 @@ def test_contact_thresholds_need_a_real_quiet_segment():
     estimate = SimpleNamespace(t=t, f_hat=np.zeros((100, 2)))
     with pytest.raises(ndo_pin.InvalidInputError, match="at least 10 samples in the quiet"):
         detect_contacts(estimate, quiet=(5.0, 6.0))
-    with pytest.raises(ndo_pin.InvalidInputError, match=r"thresholds > 0 \[N·m\], got \[-1.0"):
+    with pytest.raises(
+        ndo_pin.InvalidInputError,
+        match=r"threshold as a positive finite scalar or shape \(2,\), got \[-1.0",
+    ):
         detect_contacts(estimate, threshold=[-1.0, 1.0])
     with pytest.raises(ndo_pin.InvalidInputError, match="model, log and frame together"):
         detect_contacts(estimate, threshold=1.0, frame="tip")
@@ -229,8 +233,8 @@ def test_residual_functions_refuse_bad_settings():
         detect_contacts(estimate, threshold=1.0, hysteresis="half")
     with pytest.raises(ndo_pin.InvalidInputError, match="expected k > 0, got 0"):
         detect_contacts(estimate, quiet=(0.0, 1.0), k=0)
-    with pytest.raises(ndo_pin.InvalidInputError, match=r"quiet as \(t0, t1\) \[s\], got 1.0"):
-        detect_contacts(estimate, quiet=1.0)
+    with pytest.raises(ndo_pin.InvalidInputError, match=r"quiet as \(t0, t1\) \[s\], got \(1.0,\)"):
+        detect_contacts(estimate, quiet=(1.0,))
     with pytest.raises(ndo_pin.InvalidInputError, match="an Estimate with t and f_hat, got list"):
         detect_contacts([1.0], threshold=1.0)
     with pytest.raises(ndo_pin.InvalidInputError, match=r"f_hat \(N, nv\) with N >= 2"):

@@ -3,8 +3,9 @@
 ``--identified FILE`` replaces the URDF's inertias, armature and (unless ``--friction`` is
 given) friction by those of an ``identify`` JSON; ``--payload-frame FRAME`` prints the mass
 and centre of mass of a load at FRAME (``estimate_payload``, from ``--payload-start`` on);
-``--contacts`` prints the contact events (``detect_contacts``, thresholds 6·RMS over the
-``--quiet`` segment, default the log's first second) and draws them into contacts.png.
+``--contacts`` prints the contact events (``detect_contacts`` with its defaults: tare and
+thresholds from the ``--quiet`` segment, default the estimate's first second as in the API)
+and draws them into contacts.png.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from ndo_pin.cli.args import fail, non_negative_float
 
 __all__ = ["add_arguments", "apply_identified", "interpret", "report"]
 
-QUIET = 1.0  # [s]: the default contact-free segment at the start of the log
+from ndo_pin.residual.thresholds import QUIET  # [s]: the API's default quiet window
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -64,9 +65,9 @@ def interpret(args: argparse.Namespace, model, log, estimate, delay: float) -> d
             model, log, estimate, args.payload_frame, start=args.payload_start, delay=delay
         )
     if args.contacts:
-        quiet = tuple(args.quiet) if args.quiet is not None else (log.t[0], log.t[0] + QUIET)
+        quiet = tuple(args.quiet) if args.quiet is not None else QUIET
         thresholds = contact_thresholds(estimate, quiet)
-        found["contacts"] = (detect_contacts(estimate, threshold=thresholds), thresholds)
+        found["contacts"] = (detect_contacts(estimate, quiet=quiet), thresholds)
     return found
 
 

@@ -1,14 +1,20 @@
 """What the residual means: the load a robot carries, and where it was touched.
 
 ``payload`` (``estimate_payload``: mass, centre of mass, inertia of a rigid load from f̂) and
-``contacts`` (``detect_contacts``: events, isolation to a link, the wrench at a frame).
+``contacts`` (``detect_contacts``: events, isolation to a link, the wrench at a frame), the
+same events one sample at a time (``ContactDetector``, for a robot's loop).
 """
 
 from ndo_pin.residual.contacts import Contact, contact_thresholds, detect_contacts
+from ndo_pin.residual.detector import ENDED, NOTHING, STARTED, ContactDetector
 from ndo_pin.residual.payload import PayloadEstimate, PoorExcitationWarning, estimate_payload
 
 __all__ = [
+    "ENDED",
+    "NOTHING",
+    "STARTED",
     "Contact",
+    "ContactDetector",
     "PayloadEstimate",
     "PoorExcitationWarning",
     "contact_thresholds",

@@ -1,197 +1,203 @@
 """``detect_contacts``: events in the residual, which link was touched, and the wrench.
 
-Once the model explains free motion (identified inertias, friction told to the observer),
-the residual f̂ is noise plus whatever touches the robot. Per joint j a threshold T_j is
-given, or set from a quiet segment (no contact) as T_j = k·RMS_j(f̂) with k = 6 by default
-(for Gaussian noise a sample exceeds 6σ with probability 2e-9; the RMS about zero rather than
-the standard deviation also counts any bias left in the quiet segment). An event starts at
-the first sample where some |f̂_j| > T_j and lasts while some |f̂_j| > h·T_j (hysteresis
-h = 0.5), so noise around the threshold does not split it; events shorter than
-``min_duration`` are dropped.
+Once the model explains the arm's motion (or the arm is held still), the residual f̂ is a
+static model error plus noise plus whatever touches the robot. ``detect_contacts`` runs the
+streaming ``ContactDetector`` (``ndo_pin.residual.detector``) over an estimate, so the
+offline events are exactly those a robot's loop sees live: tare and thresholds from a quiet
+window (``ndo_pin.residual.thresholds``: the window's mean; k·std with floors), hysteresis
+relative to each joint's threshold, re-taring when the residual settles on a new level
+after a touch (stiction), ``min_duration``.
 
 Isolation: on a serial chain, a force on link i produces joint torque J_iᵀ w only in joints
 1..i (joints after i do not move the contact point), so the most distal joint whose peak
-|f̂_j| exceeds T_j bounds the contact: it is on that joint's link or beyond (a force whose
-line passes through joint i's axis leaves joint i silent, which moves the bound towards the
-base, never past the truth). With ``model``, ``log`` and ``frame``, the wrench at that
-frame is estimated at the event's peak (``ndo_pin.estimate_wrench``, with its rank: which
-wrench directions the joints could see there).
+|f̂_j − μ_j| exceeds T_j bounds the contact: it is on that joint's link or beyond (a force
+whose line passes through joint i's axis leaves joint i silent, which moves the bound
+towards the base, never past the truth). With ``model``, ``log`` and ``frame``, the wrench
+at that frame is estimated at the event's peak from the tared residual
+(``ndo_pin.estimate_wrench``, with its rank: which wrench directions the joints could see).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import dataclasses
+import os
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ndo_pin.checks import finite_number
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.logs import JointLog, configuration
-from ndo_pin.wrench import WrenchEstimate, estimate_wrench
+from ndo_pin.models.source import as_model
+from ndo_pin.residual import detector as _detector
+from ndo_pin.residual.detector import ContactDetector
+from ndo_pin.residual.event import Contact
+from ndo_pin.residual.thresholds import FLOOR, MIN_QUIET_SAMPLES, QUIET, RELATIVE_FLOOR, K
+from ndo_pin.wrench import estimate_wrench
 
 __all__ = ["Contact", "contact_thresholds", "detect_contacts"]
 
 
-@dataclass(frozen=True, eq=False)
-class Contact:
-    """One contact event.
-
-    Attributes:
-        start: first sample above a threshold [s] (the detection time).
-        end: last sample above the hysteresis level [s].
-        peak_time: the sample where max_j |f̂_j|/T_j peaks [s].
-        peak: per joint, f̂_j where |f̂_j| is largest within the event [N·m], (nv,).
-        significant: per joint, whether its peak exceeds its threshold, (nv,).
-        joint: index (velocity order) of the most distal significant joint.
-        joint_name: its name: the contact is on the link it moves, or beyond.
-        wrench: the wrench at the chosen frame at the peak, or None if not asked.
-    """
-
-    start: float
-    end: float
-    peak_time: float
-    peak: np.ndarray
-    significant: tuple[bool, ...]
-    joint: int
-    joint_name: str
-    wrench: WrenchEstimate | None
-
-    def __post_init__(self) -> None:
-        self.peak.flags.writeable = False
-
-    @property
-    def duration(self) -> float:
-        """end − start [s]."""
-        return self.end - self.start
-
-
 def _series(estimate: Any) -> tuple[np.ndarray, np.ndarray]:
     try:
-        t = np.asarray(estimate.t, dtype=float)
-        f_hat = np.asarray(estimate.f_hat, dtype=float)
+        t, f_hat = estimate.t, estimate.f_hat
     except AttributeError:
         raise InvalidInputError(
             f"expected an Estimate with t and f_hat, got {type(estimate).__name__}"
         ) from None
+    try:
+        t, f_hat = np.asarray(t, dtype=float), np.asarray(f_hat, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInputError("expected t and f_hat of the estimate as real numbers") from None
     if t.ndim != 1 or f_hat.ndim != 2 or len(f_hat) != len(t) or len(t) < 2:
         raise InvalidInputError(
             f"expected t (N,) and f_hat (N, nv) with N >= 2, got {t.shape} and {f_hat.shape}"
         )
+    step = np.diff(t)
+    if not np.all(step > 0):
+        i = int(np.flatnonzero(~(step > 0))[0])
+        raise InvalidInputError(
+            f"expected increasing t [s] in the estimate, got t[{i + 1}] = {t[i + 1]!r} after"
+            f" t[{i}] = {t[i]!r}"
+        )
+    bad = ~np.isfinite(f_hat)
+    if bad.any():
+        i, j = (int(x[0]) for x in np.nonzero(bad))
+        raise InvalidInputError(
+            f"expected finite f_hat, got {f_hat[i, j]!r} at sample {i} (t = {t[i]:.6g} s),"
+            f" joint {j + 1}"
+        )
     return t, f_hat
 
 
-def contact_thresholds(estimate: Any, quiet: tuple[float, float], k: float = 6.0) -> np.ndarray:
-    """T_j = k·RMS_j(f̂) over the quiet segment [t0, t1] [N·m], (nv,)."""
+def _run(t: np.ndarray, f_hat: np.ndarray, detector: ContactDetector) -> ContactDetector:
+    update = detector.update
+    for time, row in zip(t.tolist(), f_hat, strict=True):
+        update(time, row)
+    detector.finish()
+    return detector
+
+
+def contact_thresholds(
+    estimate: Any,
+    quiet: float | tuple[float, float] = QUIET,
+    k: float = K,
+    *,
+    floor: float = FLOOR,
+    relative_floor: float = RELATIVE_FLOOR,
+    threshold: float | ArrayLike | None = None,
+) -> np.ndarray:
+    """T per joint [N·m], (nv,), from the quiet window: max(k·std, floors, ``threshold``).
+
+    Args:
+        estimate: an ``Estimate`` (``t`` (N,) [s], ``f_hat`` (N, nv) [N·m]).
+        quiet: a duration [s] from the first sample, or (t0, t1) [s].
+        k, floor, relative_floor, threshold: as ``detect_contacts``.
+    """
     t, f_hat = _series(estimate)
-    if not (isinstance(quiet, tuple | list) and len(quiet) == 2):
-        raise InvalidInputError(f"expected quiet as (t0, t1) [s], got {quiet!r}")
-    inside = (t >= quiet[0]) & (t <= quiet[1])
-    if inside.sum() < 10:
-        raise InvalidInputError(
-            f"expected at least 10 samples in the quiet segment {tuple(quiet)} s, got"
-            f" {int(inside.sum())} (the estimate spans {t[0]:.3g} to {t[-1]:.3g} s)"
-        )
-    if finite_number("k", k) <= 0:
-        raise InvalidInputError(f"expected k > 0, got {k!r}")
-    return k * np.sqrt(np.mean(f_hat[inside] ** 2, axis=0)) + 1e-12
+    detector = ContactDetector(
+        f_hat.shape[1], quiet=quiet, threshold=threshold, k=k, floor=floor,
+        relative_floor=relative_floor,
+    )  # fmt: skip
+    for time, row in zip(t.tolist(), f_hat, strict=True):
+        detector.update(time, row)
+        if detector.ready:
+            return detector.thresholds
+    raise InvalidInputError(_short_window(quiet, t))
+
+
+def _short_window(quiet: object, t: np.ndarray) -> str:
+    return (
+        f"expected at least {MIN_QUIET_SAMPLES} samples in the quiet window {quiet!r} [s] and"
+        f" a sample after it, in an estimate from {t[0]:.6g} to {t[-1]:.6g} s"
+    )
 
 
 def detect_contacts(
     estimate: Any,
     *,
     threshold: float | ArrayLike | None = None,
-    quiet: tuple[float, float] | None = None,
-    k: float = 6.0,
-    hysteresis: float = 0.5,
-    min_duration: float = 0.005,
-    model: pin.Model | None = None,
+    quiet: float | tuple[float, float] | None = None,
+    k: float = K,
+    floor: float = FLOOR,
+    relative_floor: float = RELATIVE_FLOOR,
+    hysteresis: float = _detector.HYSTERESIS,
+    settle: float = _detector.SETTLE,
+    release: float = _detector.RELEASE,
+    track: float | None = _detector.TRACK,
+    min_duration: float = _detector.MIN_DURATION,
+    model: pin.Model | str | os.PathLike | None = None,
     log: JointLog | None = None,
     frame: str | None = None,
-    joint_names: tuple[str, ...] | None = None,
+    joint_names: Sequence[str] | None = None,
 ) -> list[Contact]:
-    """Find contact events in a residual.
+    """Find contact events in a residual: ``ContactDetector`` run over the estimate.
 
     Args:
-        estimate: an ``Estimate`` (or anything with ``t`` (N,) [s] and ``f_hat`` (N, nv)
-            [N·m]).
-        threshold: T per joint [N·m], a number or (nv,); or None to use ``quiet``.
-        quiet: (t0, t1) [s], a segment without contact to set T_j = k·RMS_j.
-        k: the multiple of the quiet RMS.
-        hysteresis: h in (0, 1]: an event lasts while some |f̂_j| > h·T_j.
+        estimate: an ``Estimate`` (or anything with ``t`` (N,) [s] increasing and ``f_hat``
+            (N, nv) [N·m] finite).
+        threshold: T per joint [N·m], a number or (nv,). Alone: fixed thresholds on the
+            untared residual. With ``quiet``: a floor under the learned thresholds.
+        quiet: the contact-free window: a duration [s] from the first sample or (t0, t1)
+            [s]; the first ``QUIET`` = 1 s if neither it nor ``threshold`` is given. Tare
+            and thresholds come from it; events are looked for after it.
+        k: the multiple of the window's standard deviation.
+        floor: least threshold [N·m]; relative_floor: least threshold per |tare|.
+        hysteresis: h in (0, 1]: an event lasts while some |f̂_j − μ_j| > h·T_j.
+        settle, release: an event also ends when the residual holds one level for
+            ``settle`` [s] below ``release`` × its peak; that level is the new tare.
+        track: time constant [s] of the tare's drift tracking between events (None: off).
         min_duration: shorter events are dropped [s].
         model, log, frame: to estimate the wrench at ``frame`` at each event's peak (q from
-            the log sample nearest the peak); all three or none.
+            the log sample nearest the peak); all three or none. ``model`` is a
+            ``pinocchio.Model``, a robot name or a URDF path.
         joint_names: names for ``joint_name``; else the estimate's, the model's or joint_j.
 
     Returns:
-        The events, in time order.
+        The events, in time order (an event still open at the end ends at the last sample).
 
     Raises:
-        InvalidInputError: neither or both of threshold and quiet, bad values or shapes.
+        InvalidInputError: bad values, shapes or types (the message names the argument).
     """
     t, f_hat = _series(estimate)
     nv = f_hat.shape[1]
-    if (threshold is None) == (quiet is None):
-        raise InvalidInputError(
-            "expected exactly one of threshold= (N·m per joint) or quiet=(t0, t1) [s]"
-        )
-    if threshold is None:
-        limit = contact_thresholds(estimate, quiet, k)
-    else:
-        limit = np.broadcast_to(np.asarray(threshold, dtype=float), (nv,)).copy()
-        if not np.all(np.isfinite(limit) & (limit > 0)):
-            raise InvalidInputError(f"expected thresholds > 0 [N·m], got {limit.tolist()}")
-    if not (0.0 < finite_number("hysteresis", hysteresis) <= 1.0):
-        raise InvalidInputError(f"expected hysteresis in (0, 1], got {hysteresis!r}")
+    if threshold is None and quiet is None:
+        quiet = QUIET
     wrench_args = (model, log, frame)
     if any(a is not None for a in wrench_args) and any(a is None for a in wrench_args):
         raise InvalidInputError("expected model, log and frame together (for the wrench)")
+    if model is not None:
+        model = as_model(model)
+        if not isinstance(log, JointLog):
+            raise InvalidInputError(f"expected log as a JointLog, got {type(log).__name__}")
+        if not (isinstance(frame, str) and model.existFrame(frame)):
+            raise InvalidInputError(f"expected frame as a frame of the model, got {frame!r}")
+        if model.nv != nv:
+            raise InvalidInputError(
+                f"expected a model with nv = {nv} like f_hat, got nv = {model.nv}"
+            )
     if joint_names is None:
         joint_names = getattr(estimate, "joint_names", None)
     if joint_names is None and model is not None:
         joint_names = tuple(model.names[1:])
-    if joint_names is None:
-        joint_names = tuple(f"joint_{j + 1}" for j in range(nv))
-    if log is not None:
-        log = log.for_model(model)
-        positions = configuration(model, log.q)
-
-    ratio = np.abs(f_hat) / limit
-    above, holding = np.any(ratio > 1.0, axis=1), np.any(ratio > hysteresis, axis=1)
-    events, cursor = [], 0
-    while True:
-        starts = np.flatnonzero(above[cursor:])
-        if len(starts) == 0:
-            break
-        first = cursor + int(starts[0])
-        stops = np.flatnonzero(~holding[first:])
-        last = first + int(stops[0]) - 1 if len(stops) else len(t) - 1
-        cursor = last + 1
-        if t[last] - t[first] < min_duration:
-            continue
-        window = slice(first, last + 1)
-        strongest = np.argmax(np.abs(f_hat[window]), axis=0)
-        peak = f_hat[window][strongest, np.arange(nv)]
-        significant = np.abs(peak) > limit
-        joint = int(np.flatnonzero(significant)[-1])
-        peak_index = first + int(np.argmax(ratio[window].max(axis=1)))
-        wrench = None
-        if model is not None:
-            nearest = int(np.argmin(np.abs(log.t - t[peak_index])))
-            wrench = estimate_wrench(model, positions[nearest], f_hat[peak_index], frame)
-        events.append(
-            Contact(
-                float(t[first]),
-                float(t[last]),
-                float(t[peak_index]),
-                peak,
-                tuple(bool(s) for s in significant),
-                joint,
-                str(joint_names[joint]),
-                wrench,
-            )
-        )
-    return events
+    detector = ContactDetector(
+        nv, quiet=quiet, threshold=threshold, k=k, floor=floor, relative_floor=relative_floor,
+        hysteresis=hysteresis, settle=settle, release=release, track=track,
+        min_duration=min_duration, joint_names=joint_names,
+    )  # fmt: skip
+    if not _run(t, f_hat, detector).ready:
+        raise InvalidInputError(_short_window(quiet, t))
+    events = list(detector.events)
+    if model is None:
+        return events
+    log = log.for_model(model)
+    positions = configuration(model, log.q)
+    found = []
+    for event in events:
+        at = int(np.searchsorted(t, event.peak_time))
+        nearest = int(np.argmin(np.abs(log.t - event.peak_time)))
+        wrench = estimate_wrench(model, positions[nearest], f_hat[at] - event.tare, frame)
+        found.append(dataclasses.replace(event, wrench=wrench))
+    return found

@@ -1,0 +1,395 @@
+"""``ContactDetector``: contact events in a residual, one sample at a time, as a robot's loop needs.
+
+Per sample (t, f̂), O(nv) work into preallocated arrays (no allocation between events):
+
+1. **Learn** (unless given ``threshold`` alone): over the quiet window the tare μ and the
+   thresholds T (``ndo_pin.residual.thresholds``: mean, k·std, floors). Nothing is detected
+   before the window ends; samples before its start are ignored.
+2. **Idle**: d = f̂ − μ. An event starts at the first sample where some |d_j| > T_j. While
+   idle, μ follows slow drifts (``track``: a first-order filter of time constant τ [s]), so a
+   decaying stiction offset left by a touch does not raise an alarm of its own.
+3. **Event**: per joint the peak of d_j; the event lasts while some |d_j| > h·T_j
+   (hysteresis h relative to each joint's threshold). It also ends once the residual has
+   *settled*: every joint within ±T_j of one level for ``settle`` seconds, and there below
+   ``release`` times its peak (or below h·T_j). Joint friction at standstill leaves offsets
+   after a touch (0.5–0.8 N·m on a held Panda, issue 17) that never fall back under h·T_j;
+   the settled level becomes the new tare (re-taring), so the next touch is a new event.
+   A held push stays at its peak, above ``release``, so it is never re-tared away.
+4. Events shorter than ``min_duration`` are dropped: an event is *confirmed* (``STARTED`` is
+   returned, ``on_start`` called) at the first sample ``min_duration`` after its start.
+
+Isolation: the most distal joint whose peak |d_j| exceeds T_j (``ndo_pin.residual.contacts``).
+
+``update`` returns ``NOTHING``, ``STARTED`` or ``ENDED``. The callbacks ``on_start(start,
+joint)`` and ``on_end(contact)`` run inside ``update``, i.e. in the control thread: they
+must be quick (set a flag, put on a queue), never block, print or plot.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ndo_pin.checks import finite_number, finite_vector, integer, positive_vector
+from ndo_pin.errors import InvalidInputError
+from ndo_pin.residual.event import Contact
+from ndo_pin.residual.thresholds import FLOOR, QUIET, RELATIVE_FLOOR, K, QuietWindow
+
+__all__ = ["ENDED", "NOTHING", "STARTED", "ContactDetector"]
+
+NOTHING, STARTED, ENDED = 0, 1, 2
+"""``update``'s codes: no change, an event confirmed at this sample, an event ended."""
+
+HYSTERESIS, SETTLE, RELEASE, TRACK, MIN_DURATION = 0.5, 0.25, 0.5, 2.0, 0.005
+_LEARN, _IDLE, _CANDIDATE, _EVENT = range(4)
+
+
+def _window(quiet: object) -> tuple[float, float, bool]:
+    """(t0, t1, relative): a duration from the first sample, or an absolute (t0, t1)."""
+    if isinstance(quiet, tuple | list):
+        if len(quiet) != 2:
+            raise InvalidInputError(f"expected quiet as (t0, t1) [s], got {quiet!r}")
+        t0, t1 = (finite_number(f"quiet[{i}]", v, "[s]") for i, v in enumerate(quiet))
+        if t1 <= t0:
+            raise InvalidInputError(f"expected quiet (t0, t1) with t0 < t1 [s], got {quiet!r}")
+        return t0, t1, False
+    if isinstance(quiet, bool) or not isinstance(quiet, int | float | np.floating | np.integer):
+        raise InvalidInputError(
+            f"expected quiet as a duration [s] or (t0, t1) [s], got {quiet!r:.80}"
+        )
+    duration = finite_number("quiet", quiet, "[s]")
+    if duration <= 0:
+        raise InvalidInputError(f"expected a quiet duration > 0 [s], got {quiet!r}")
+    return 0.0, duration, True
+
+
+class ContactDetector:
+    """Contact events in a residual, fed one sample at a time (module docstring).
+
+    Args:
+        nv: joints (the length of each f̂).
+        quiet: the contact-free window that sets tare and thresholds: a duration [s] from
+            the first sample, or (t0, t1) [s]; ``None`` to use ``threshold`` (and ``tare``)
+            as given.
+        quiet_samples: instead of a duration, the first ``quiet_samples`` samples.
+        threshold: T per joint [N·m], a number or (nv,): the thresholds if ``quiet`` is
+            None, else a floor under the learned ones.
+        tare: μ per joint [N·m] when ``quiet`` is None (zeros if omitted).
+        k: multiple of the quiet window's standard deviation.
+        floor: least threshold [N·m]; relative_floor: least threshold per |tare|.
+        hysteresis: h in (0, 1]: an event lasts while some |d_j| > h·T_j.
+        settle: [s] the residual must hold one level to end an event by re-taring.
+        release: the settled level must be below this fraction of each joint's peak.
+        track: time constant [s] of the idle tare's drift tracking; ``None`` for none.
+        min_duration: shorter events are dropped [s].
+        joint_names: names for ``Contact.joint_name`` (else joint_1 … joint_nv).
+        on_start: called as ``on_start(start [s], joint)`` when an event is confirmed.
+        on_end: called as ``on_end(contact)`` when an event ends.
+
+    Raises:
+        InvalidInputError: bad settings (each message names its argument).
+    """
+
+    def __init__(
+        self,
+        nv: int,
+        *,
+        quiet: float | tuple[float, float] | None = QUIET,
+        quiet_samples: int | None = None,
+        threshold: float | ArrayLike | None = None,
+        tare: ArrayLike | None = None,
+        k: float = K,
+        floor: float = FLOOR,
+        relative_floor: float = RELATIVE_FLOOR,
+        hysteresis: float = HYSTERESIS,
+        settle: float = SETTLE,
+        release: float = RELEASE,
+        track: float | None = TRACK,
+        min_duration: float = MIN_DURATION,
+        joint_names: Sequence[str] | None = None,
+        on_start: Callable[[float, int], None] | None = None,
+        on_end: Callable[[Contact], None] | None = None,
+    ) -> None:
+        nv = integer("nv", nv, 1)
+        self.nv, self._shape = nv, (nv,)
+        if quiet_samples is not None:
+            self._samples, quiet = integer("quiet_samples", quiet_samples, 2), None
+        else:
+            self._samples = None
+        if quiet is None and self._samples is None and threshold is None:
+            raise InvalidInputError("expected quiet= or quiet_samples= or threshold=")
+        self._quiet = None if quiet is None else _window(quiet)
+        self._given = None if threshold is None else positive_vector("threshold", threshold, nv)
+        self._k = self._positive("k", k)
+        self._floor = self._positive("floor", floor, zero=True)
+        self._relative = self._positive("relative_floor", relative_floor, zero=True)
+        self._h = self._positive("hysteresis", hysteresis)
+        if self._h > 1.0:
+            raise InvalidInputError(f"expected hysteresis in (0, 1], got {hysteresis!r}")
+        self._settle = self._positive("settle", settle, unit="[s]")
+        self._release = self._positive("release", release)
+        self._track = None if track is None else self._positive("track", track, unit="[s]")
+        self._rate = 0.0 if track is None else 1.0 / self._track
+        self._min = self._positive("min_duration", min_duration, zero=True, unit="[s]")
+        if joint_names is None:
+            joint_names = tuple(f"joint_{j + 1}" for j in range(nv))
+        if isinstance(joint_names, str) or len(joint_names) != nv:
+            raise InvalidInputError(f"expected joint_names as {nv} names, got {joint_names!r:.120}")
+        self._names = tuple(str(n) for n in joint_names)
+        self._on_start, self._on_end = on_start, on_end
+        for name, fn in (("on_start", on_start), ("on_end", on_end)):
+            if fn is not None and not callable(fn):
+                raise InvalidInputError(f"expected {name} callable, got {type(fn).__name__}")
+        self._window = QuietWindow(nv)
+        self._steady = QuietWindow(nv)
+        # preallocated state, written in place by update()
+        (self._tare, self._limit, self._low, self._d, self._a, self._peak,
+         self._peak_abs, self._anchor, self._event_tare, self._scratch) = (
+            np.zeros(nv) for _ in range(10))  # fmt: skip
+        self._above = np.zeros(nv, bool)
+        self._finite = np.zeros(nv, bool)
+        self._events: list[Contact] = []
+        self.reset()
+        if quiet is None and self._samples is None:
+            self._limit[:] = self._given
+            if tare is not None:
+                self._tare[:] = finite_vector("tare", tare, nv)
+            np.multiply(self._limit, self._h, out=self._low)
+            self._state = _IDLE
+        elif tare is not None:
+            raise InvalidInputError("expected tare= only without quiet= (the window sets it)")
+
+    @staticmethod
+    def _positive(name: str, value: object, zero: bool = False, unit: str = "") -> float:
+        number = finite_number(name, value, unit)
+        if number < 0 or (number == 0 and not zero):
+            relation = ">=" if zero else ">"
+            raise InvalidInputError(
+                f"expected {name} {relation} 0{' ' + unit if unit else ''}, got {value!r}"
+            )
+        return number
+
+    def reset(self) -> None:
+        """Forget every sample and event (the settings stay; a given threshold stays)."""
+        self._window.reset()
+        self._steady.reset()
+        self._events.clear()
+        self._state = _LEARN if (self._quiet or self._samples) else _IDLE
+        self._first = math.nan
+        self._t = -math.inf
+        self._calm = math.nan
+        self._start = math.nan
+
+    # -- results -------------------------------------------------------------------------
+    @property
+    def ready(self) -> bool:
+        """Whether tare and thresholds are known (the quiet window is over)."""
+        return self._state != _LEARN
+
+    @property
+    def active(self) -> bool:
+        """Whether an event is confirmed and not yet ended."""
+        return self._state == _EVENT
+
+    @property
+    def thresholds(self) -> np.ndarray:
+        """T per joint [N·m], (nv,) (a copy; zeros before the window ends)."""
+        return self._limit.copy()
+
+    @property
+    def tare(self) -> np.ndarray:
+        """The current tare μ per joint [N·m], (nv,) (a copy)."""
+        return self._tare.copy()
+
+    @property
+    def events(self) -> tuple[Contact, ...]:
+        """The ended events, in time order."""
+        return tuple(self._events)
+
+    # -- the loop ------------------------------------------------------------------------
+    def update(self, t: float, f_hat: np.ndarray) -> int:
+        """Take one sample: t [s] (increasing), f̂ [N·m] (nv,) float array.
+
+        Returns:
+            ``STARTED`` if an event is confirmed at this sample, ``ENDED`` if one ended,
+            else ``NOTHING``.
+
+        Raises:
+            InvalidInputError: t not after the previous sample, f̂ of another shape, a
+                non-finite f̂, or a quiet window with fewer than 10 samples.
+        """
+        if not t > self._t:
+            raise InvalidInputError(f"expected increasing t [s], got {t!r} after {self._t!r}")
+        if f_hat.__class__ is not np.ndarray or f_hat.shape != self._shape:
+            raise InvalidInputError(
+                f"expected f_hat as a float array of shape ({self.nv},), got"
+                f" {type(f_hat).__name__} of shape {np.shape(f_hat)}"
+            )
+        dt, self._t = t - self._t, t
+        state = self._state
+        if state == _LEARN:
+            self._check(t, f_hat)
+            if self._learn(t, f_hat):
+                return NOTHING
+            state = self._state
+        d, a, flags = self._d, self._a, self._above
+        np.subtract(f_hat, self._tare, out=d)
+        np.abs(d, out=a)
+        if state == _IDLE:
+            # one comparison tests "no joint above its threshold" and "finite" (NaN fails <=)
+            np.less_equal(a, self._limit, out=flags)
+            if np.count_nonzero(flags) == self.nv:
+                np.less_equal(a, self._low, out=flags)
+                if np.count_nonzero(flags) == self.nv:
+                    self._calm = t
+                if self._rate and dt < math.inf:
+                    d *= min(1.0, dt * self._rate)
+                    self._tare += d
+                return NOTHING
+            self._check(t, f_hat)
+            self._begin(t, f_hat)
+        else:
+            self._check(t, f_hat)
+            self._follow(t)
+        np.greater(a, self._low, out=flags)
+        if not np.count_nonzero(flags):
+            return self._stop(self._last, False)
+        if self._settled(t, f_hat):
+            return self._stop(self._last, True)
+        self._last = t
+        if self._state == _CANDIDATE and t - self._start >= self._min:
+            self._state = _EVENT
+            if self._on_start is not None:
+                self._on_start(self._start, self._joint())
+            return STARTED
+        return NOTHING
+
+    def _check(self, t: float, f_hat: np.ndarray) -> None:
+        np.isfinite(f_hat, out=self._finite)
+        if not self._finite.all():
+            raise InvalidInputError(f"expected finite f_hat at t = {t!r} s, got {f_hat.tolist()}")
+
+    def finish(self, t: float | None = None) -> int:
+        """End an open event at the last sample (``t`` [s] is only checked, if given).
+
+        Returns:
+            ``ENDED`` if an event was open and long enough, else ``NOTHING``.
+        """
+        if t is not None:
+            finite_number("t", t, "[s]")
+        if self._state not in (_CANDIDATE, _EVENT):
+            return NOTHING
+        if self._last - self._start < self._min:
+            self._state = _IDLE
+            return NOTHING
+        if self._state == _CANDIDATE and self._on_start is not None:  # confirmed only now
+            self._on_start(self._start, self._joint())
+        return self._stop(self._last, False)
+
+    # -- the states ----------------------------------------------------------------------
+    def _learn(self, t: float, x: np.ndarray) -> bool:
+        """Take a window sample; True while the window lasts (the sample is used up)."""
+        if math.isnan(self._first):
+            self._first = t
+        if self._samples is not None:
+            inside, after = self._window.count < self._samples, False
+        else:
+            t0, t1, relative = self._quiet
+            if relative:
+                t0, t1 = t0 + self._first, t1 + self._first
+            inside, after = t0 <= t <= t1, t > t1
+        if inside:
+            self._window.add(x)
+            if self._samples is None or self._window.count < self._samples:
+                return True
+            after = True
+        if not after:
+            return True
+        tare, limit = self._window.levels(self._k, self._floor, self._relative, self._given)
+        self._tare[:], self._limit[:] = tare, limit
+        np.multiply(self._limit, self._h, out=self._low)
+        self._state, self._calm = _IDLE, t
+        return inside  # the window's last sample is used up; a later one is detected
+
+    def _begin(self, t: float, x: np.ndarray) -> None:
+        self._state, self._start, self._last = _CANDIDATE, t, t
+        self._onset = self._calm
+        self._event_tare[:] = self._tare
+        self._peak[:] = self._d
+        self._peak_abs[:] = self._a
+        np.divide(self._a, self._limit, out=self._scratch)
+        self._best, self._best_t = float(self._scratch.max()), t
+        self._anchor[:] = x
+        self._steady.reset()
+        self._steady.add(x)
+        self._since = t
+
+    def _follow(self, t: float) -> None:
+        a = self._a
+        np.greater(a, self._peak_abs, out=self._above)
+        np.copyto(self._peak_abs, a, where=self._above)
+        np.copyto(self._peak, self._d, where=self._above)
+        np.divide(a, self._limit, out=self._scratch)
+        ratio = float(self._scratch.max())
+        if ratio > self._best:
+            self._best, self._best_t = ratio, t
+
+    def _settled(self, t: float, x: np.ndarray) -> bool:
+        """Whether the residual has held one level for ``settle`` s, below ``release``·peak."""
+        if t == self._start:
+            return False
+        np.subtract(x, self._anchor, out=self._scratch)
+        np.abs(self._scratch, out=self._scratch)
+        np.greater(self._scratch, self._limit, out=self._above)
+        if self._above.any():  # moved: a new level starts here
+            self._anchor[:] = x
+            self._steady.reset()
+            self._steady.add(x)
+            self._since = t
+            return False
+        self._steady.add(x)
+        if t - self._since < self._settle:
+            return False
+        np.multiply(self._peak_abs, self._release, out=self._scratch)
+        np.maximum(self._scratch, self._low, out=self._scratch)
+        np.greater(self._a, self._scratch, out=self._above)
+        if self._above.any():
+            return False
+        self._steady.mean(self._tare)  # re-tare on the settled level
+        self._last = self._since
+        return True
+
+    def _joint(self) -> int:
+        np.greater(self._peak_abs, self._limit, out=self._above)
+        significant = np.flatnonzero(self._above)
+        return int(significant[-1]) if len(significant) else int(np.argmax(self._peak_abs))
+
+    def _stop(self, end: float, retared: bool) -> int:
+        confirmed = self._state == _EVENT or (
+            self._state == _CANDIDATE and end - self._start >= self._min
+        )
+        self._state = _IDLE
+        self._calm = self._t
+        if not confirmed:
+            return NOTHING
+        joint = self._joint()
+        contact = Contact(
+            start=self._start,
+            end=end,
+            peak_time=self._best_t,
+            peak=self._peak.copy(),
+            significant=tuple(bool(s) for s in self._peak_abs > self._limit),
+            joint=joint,
+            joint_name=self._names[joint],
+            wrench=None,
+            onset=self._onset,
+            tare=self._event_tare.copy(),
+            retared=retared,
+        )
+        self._events.append(contact)
+        if self._on_end is not None:
+            self._on_end(contact)
+        return ENDED

@@ -1,0 +1,113 @@
+"""Contact thresholds from a quiet window: the tare, the spread, and the floors under them.
+
+In a window without contact the residual f̂_j is the model's static error at that pose (the
+tare μ_j) plus noise. The tare is the window's mean; the threshold is
+
+    T_j = max(k·σ_j, FLOOR, RELATIVE_FLOOR·|μ_j|, threshold_j)
+
+with σ_j the window's standard deviation (about the mean: the static error is taken out,
+not counted as noise), k = 6 (a Gaussian sample exceeds 6σ with probability 2e-9) and
+``threshold_j`` the user's own level when one is given with the window. The floors stand for
+what a short quiet window cannot show:
+
+* ``FLOOR`` = 0.3 N·m: a torque sensor or current reading quantised to ~0.01–0.1 N·m can
+  sit on one or two codes for a whole second (σ near 0), and a touch moves the arm a little,
+  which changes the static model error by a few tenths of a N·m on a Panda-sized arm; a
+  hand-tared far joint's threshold of 0.02–0.08 N·m raised false alarms and placed contacts
+  beyond the touched link (issue 17). 0.3 N·m keeps the smallest touches of interest (1 N·m)
+  at more than three thresholds;
+* ``RELATIVE_FLOOR`` = 0.1 of the tare: the static error the tare removes is itself a
+  fraction of the gravity torque, and that fraction comes back, scaled, as soon as the pose
+  changes by the few milliradians a touch and the joints' stiction leave it at.
+
+The numbers are checked on recorded logs of a held Panda by tests/test_contacts_recorded.py.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ndo_pin.errors import InvalidInputError
+
+__all__ = ["FLOOR", "MIN_QUIET_SAMPLES", "QUIET", "RELATIVE_FLOOR", "K", "QuietWindow"]
+
+QUIET = 1.0
+"""[s]: the default quiet window, the first second of the estimate (API and CLI alike)."""
+K = 6.0
+"""The default multiple of the quiet window's standard deviation."""
+FLOOR = 0.3
+"""[N·m]: the least threshold on any joint (module docstring)."""
+RELATIVE_FLOOR = 0.1
+"""The least threshold as a fraction of the joint's |tare| (module docstring)."""
+MIN_QUIET_SAMPLES = 10
+"""Fewer samples in the quiet window give no usable spread."""
+
+
+class QuietWindow:
+    """Running mean and spread of f̂ over a quiet window, O(nv) per sample, no allocation.
+
+    Sums are taken about the window's first sample (shifted sums): a tare of several N·m
+    next to a spread of 0.01 N·m loses no digits in Σx² − (Σx)²/n.
+
+    Args:
+        nv: joints.
+    """
+
+    def __init__(self, nv: int) -> None:
+        self._shift = np.zeros(nv)
+        self._sum = np.zeros(nv)
+        self._squares = np.zeros(nv)
+        self._scratch = np.zeros(nv)
+        self.count = 0
+
+    def reset(self) -> None:
+        """Forget every sample."""
+        self._sum[:] = 0.0
+        self._squares[:] = 0.0
+        self.count = 0
+
+    def add(self, f_hat: np.ndarray) -> None:
+        """Take one sample f̂ [N·m], (nv,)."""
+        if self.count == 0:
+            self._shift[:] = f_hat
+        np.subtract(f_hat, self._shift, out=self._scratch)
+        self._sum += self._scratch
+        self._scratch *= self._scratch
+        self._squares += self._scratch
+        self.count += 1
+
+    def mean(self, out: np.ndarray) -> np.ndarray:
+        """The mean [N·m] into ``out`` (nv,)."""
+        np.divide(self._sum, self.count, out=out)
+        out += self._shift
+        return out
+
+    def levels(
+        self, k: float, floor: float, relative_floor: float, threshold: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(tare μ, thresholds T) [N·m], each (nv,), by the module docstring's rule.
+
+        Raises:
+            InvalidInputError: fewer than ``MIN_QUIET_SAMPLES`` samples, or a non-finite
+                sample among them.
+        """
+        n = self.count
+        if n < MIN_QUIET_SAMPLES:
+            raise InvalidInputError(
+                f"expected at least {MIN_QUIET_SAMPLES} samples in the quiet window, got {n}"
+            )
+        mean = self._sum / n
+        spread = np.sqrt(np.maximum(self._squares / n - mean * mean, 0.0))
+        tare = mean + self._shift
+        if not (np.all(np.isfinite(tare)) and np.all(np.isfinite(spread))):
+            bad = [j for j in range(len(tare)) if not math.isfinite(tare[j] + spread[j])]
+            raise InvalidInputError(
+                f"expected finite f_hat in the quiet window, got NaN or inf on joint(s)"
+                f" {[j + 1 for j in bad]} (numbered from 1)"
+            )
+        limit = np.maximum(k * spread, np.maximum(floor, relative_floor * np.abs(tare)))
+        if threshold is not None:
+            limit = np.maximum(limit, threshold)
+        return tare, limit
