@@ -1,0 +1,302 @@
+"""A Franka through franky (libfranka): the live estimator in the robot's 1 kHz loop.
+
+The only module of ndo_pin that imports franky (``pip install "ndo_pin[franka]"``; wheels
+for CPython 3.10–3.13 on Linux x86_64), and only when a :class:`Franka` is made.
+
+Every mode registers one callback on a franky motion; franky calls it in its control
+thread at every cycle with the robot's state. It reads ``state.time`` (the robot's clock,
+ms), ``state.q``, ``state.dq`` and ``state.tau_J`` (the measured joint torque: the total
+applied, gravity included) and hands them straight to ``estimator.step`` (a
+``LiveEstimator``): franky's properties already return fresh float64 arrays of shape (7,),
+which ``step`` copies into its preallocated rows, so any copy here would be a second one
+(measured in ``ndo_pin.bench.live``). Modes:
+
+* :meth:`Franka.hold`: a ``JointWaypointMotion`` holding the current pose for a while;
+* :meth:`Franka.excite`: a ``JointWaypointMotion`` through given waypoints
+  (``ndo_pin.live.excitation``) at a reduced ``relative_dynamics_factor``; the log is what
+  ``identify`` takes;
+* :meth:`Franka.track`: torque control, ``SimpleTorqueMotion`` (watchdog 0.05 s), the
+  command of a ``TorqueLaw`` (computed torque minus f̂ minus the model's gravity, since
+  the robot adds its own) set at every cycle from the callback.
+
+Contact events (a ``ContactDetector`` whose callbacks are a ``ContactQueue``'s) reach
+``on_contact(event, franka)`` in the calling thread, which waits on the motion in 5 ms
+slices; there it may call :meth:`Franka.stop` or :meth:`Franka.comply`. Ctrl-C stops the
+motion before the ``KeyboardInterrupt`` goes on, so the estimator holds everything seen.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ndo_pin.checks import finite_number
+from ndo_pin.errors import InvalidInputError, MissingDependencyError, NdoError
+from ndo_pin.live.events import ContactEvent, ContactQueue
+from ndo_pin.live.torque import TorqueLaw
+
+__all__ = ["INSTALL", "POLL", "Franka", "FrankaError", "MotionReport"]
+
+INSTALL = 'pip install "ndo_pin[franka]"'
+POLL = 0.005  # [s]: how often the waiting thread looks at events and deadlines
+WATCHDOG = 0.05  # [s]: SimpleTorqueMotion stops if no torque arrives for this long
+
+
+class FrankaError(NdoError, RuntimeError):
+    """The robot refused a motion or the connection failed (franky's message inside)."""
+
+
+class MotionReport(NamedTuple):
+    """How a motion went.
+
+    Attributes:
+        mode: ``"hold"``, ``"excite"`` or ``"track"``.
+        cycles: callbacks run (samples given to the estimator).
+        wall: wall-clock duration [s].
+        stopped: ``"finished"``, ``"stopped"`` (by :meth:`Franka.stop`), ``"complied"``
+            (switched by :meth:`Franka.comply`, then finished) or ``"interrupted"``.
+    """
+
+    mode: str
+    cycles: int
+    wall: float
+    stopped: str
+
+
+def _franky():
+    try:
+        import franky
+    except ImportError as exc:
+        raise MissingDependencyError(
+            f"the Franka adapter needs franky-control (Linux x86_64, CPython 3.10-3.13): {INSTALL}"
+        ) from exc
+    return franky
+
+
+class Franka:
+    """A Franka arm (or franky-sim) driven through franky (module docstring).
+
+    Args:
+        host: the robot's address (FCI), or a ``SimServer``'s ``host``.
+        realtime: require a real-time kernel (``RealtimeConfig.Enforce``, as a real arm
+            should have); ``False`` runs anywhere (``RealtimeConfig.Ignore``).
+        relative_dynamics_factor: the robot's global scale of franky's velocity,
+            acceleration and jerk limits; each motion's own factor multiplies it.
+
+    Raises:
+        MissingDependencyError: franky is not installed.
+        FrankaError: the robot cannot be reached.
+    """
+
+    def __init__(
+        self, host: str, *, realtime: bool = False, relative_dynamics_factor: float = 1.0
+    ) -> None:
+        franky = self._franky = _franky()
+        config = franky.RealtimeConfig.Enforce if realtime else franky.RealtimeConfig.Ignore
+        try:
+            self.robot = franky.Robot(str(host), realtime_config=config)
+            self.robot.relative_dynamics_factor = float(relative_dynamics_factor)
+        except Exception as exc:  # franky's NetworkException, IncompatibleVersionException...
+            raise FrankaError(f"cannot connect to the Franka at {host}: {exc}") from exc
+        self._cycles, self._t, self._t0 = 0, 0.0, None
+        self._error: BaseException | None = None
+        self._stopped, self._stopping, self._torque = "finished", False, False
+        self._preempting = False
+        self._motion = None
+        self._mode = ""
+
+    @property
+    def urdf(self) -> str:
+        """The robot's own URDF (``model_urdf``), for ``ndo_pin.load_model``."""
+        return self.robot.model_urdf
+
+    def pose(self) -> np.ndarray:
+        """The joint positions now [rad], (7,)."""
+        return np.array(self.robot.current_joint_positions, dtype=float)
+
+    # -- modes ---------------------------------------------------------------------------
+    def hold(self, estimator: Any, duration: float, **options: Any) -> MotionReport:
+        """Hold the current pose for ``duration`` [s], estimating at every cycle.
+
+        Args:
+            estimator: a ``LiveEstimator`` (or anything with ``step`` and ``running``).
+            duration: [s], > 0.
+            **options: ``events`` (a ``ContactQueue``) and ``on_contact`` (:meth:`_wait`).
+        """
+        franky = self._franky
+        duration = _positive("duration", duration)
+        hold_for = franky.Duration(round(duration * 1e3))
+        waypoint = franky.JointWaypoint(self.pose(), hold_target_duration=hold_for)
+        motion = franky.JointWaypointMotion([waypoint])
+        return self._run("hold", motion, estimator, end=duration, **options)
+
+    def excite(
+        self,
+        estimator: Any,
+        waypoints: ArrayLike,
+        *,
+        relative_dynamics_factor: float = 0.5,
+        **options: Any,
+    ) -> MotionReport:
+        """Move through ``waypoints`` (N, 7) [rad] (stopping at each), estimating and recording.
+
+        ``relative_dynamics_factor`` scales franky's velocity, acceleration and jerk limits.
+        """
+        franky = self._franky
+        points = np.asarray(waypoints, dtype=float)
+        if points.ndim != 2 or points.shape[1] != 7 or not np.all(np.isfinite(points)):
+            raise InvalidInputError(f"expected waypoints of shape (N, 7), got {points.shape}")
+        factor = franky.RelativeDynamicsFactor(float(relative_dynamics_factor))
+        motion = franky.JointWaypointMotion(
+            [franky.JointWaypoint(p) for p in points], relative_dynamics_factor=factor
+        )
+        return self._run("excite", motion, estimator, **options)
+
+    def track(self, estimator: Any, law: TorqueLaw, **options: Any) -> MotionReport:
+        """Move to ``law.start``, then run ``law`` in torque control for ``law.duration``."""
+        franky = self._franky
+        if not isinstance(law, TorqueLaw):
+            raise InvalidInputError(f"expected law as a TorqueLaw, got {type(law).__name__}")
+        self.robot.move(franky.JointMotion(law.start))  # position control, not recorded
+        motion = franky.SimpleTorqueMotion(signal_timeout=WATCHDOG)
+        return self._run("track", motion, estimator, law=law, end=law.duration, **options)
+
+    # -- reactions -----------------------------------------------------------------------
+    def stop(self, reason: str = "stopped") -> None:
+        """Stop the running motion (from the waiting thread, e.g. inside ``on_contact``)."""
+        if self._motion is None or self._stopping:
+            return
+        self._stopping = True
+        if self._stopped == "finished":
+            self._stopped = reason
+        franky = self._franky
+        stop = franky.TorqueStopMotion() if self._torque else franky.JointStopMotion()
+        self._replace(stop)
+
+    def comply(self, stiffness: float | ArrayLike = 20.0) -> None:
+        """Switch to a soft joint impedance about the current pose [N·m/rad] and keep
+        estimating until the motion's deadline (or for good: :meth:`stop` ends it)."""
+        if self._motion is None or self._stopping or self._stopped != "finished":
+            return
+        self._stopped, self._torque = "complied", True
+        franky = self._franky
+        gains = np.broadcast_to(np.asarray(stiffness, dtype=float), (7,)).copy()
+        self._replace(franky.JointImpedanceMotion(self.pose(), stiffness=gains))
+
+    def _replace(self, motion) -> None:
+        """Run ``motion`` instead of the current one, still estimating (not commanding)."""
+        motion.register_callback(self._estimate)
+        try:
+            self.robot.move(motion, asynchronous=True)  # same control type: a seamless switch
+        except self._franky.InvalidMotionTypeException:  # another control type: preempt first
+            self._preempting = True
+            try:
+                self.robot.stop()
+                self._join(1.0)
+            finally:
+                self._preempting = False
+            self.robot.move(motion, asynchronous=True)
+
+    # -- the loop --------------------------------------------------------------------------
+    def _make_callbacks(self, estimator: Any, law: TorqueLaw | None) -> tuple[Callable, Callable]:
+        """(estimate only, estimate and command): the per-cycle callbacks."""
+        step = estimator.step
+        torque = self._motion
+        def estimate(state, dt, rel_time, abs_time, signal) -> None:
+            try:
+                t = state.time.to_msec() * 1e-3
+                step(t, state.q, state.dq, state.tau_J)
+                self._t = t
+                self._cycles += 1
+            except BaseException as exc:  # never into franky's thread: the waiter raises it
+                self._error = self._error or exc
+
+        def command(state, dt, rel_time, abs_time, signal) -> None:
+            try:
+                t = state.time.to_msec() * 1e-3
+                q, dq = state.q, state.dq
+                f_hat = step(t, q, dq, state.tau_J)
+                if self._t0 is None:
+                    self._t0 = t
+                torque.set_torque(law(law.row(t - self._t0), q, dq, f_hat))
+                self._t = t
+                self._cycles += 1
+            except BaseException as exc:
+                self._error = self._error or exc
+
+        return estimate, command
+
+    def _run(
+        self,
+        mode: str,
+        motion,
+        estimator: Any,
+        *,
+        law: TorqueLaw | None = None,
+        end: float | None = None,
+        events: ContactQueue | None = None,
+        on_contact: Callable[[ContactEvent, Franka], None] | None = None,
+    ) -> MotionReport:
+        """Run ``motion`` with the estimator in its callback, wait in ``POLL`` slices.
+
+        ``on_contact(event, franka)`` gets each event of ``events`` in this thread.
+        ``end`` [s] after the first cycle the motion is stopped (a motion that does not
+        finish on its own: torque control, or a hold switched to ``comply``).
+        """
+        self._mode, self._motion, self._stopped = mode, motion, "finished"
+        self._stopping, self._torque = False, law is not None
+        self._cycles, self._t0, self._error = 0, None, None
+        self._estimate, command = self._make_callbacks(estimator, law)
+        motion.register_callback(self._estimate if law is None else command)
+        started = time.perf_counter()
+        first_t = None
+        with estimator.running():
+            self.robot.move(motion, asynchronous=True)
+            try:
+                while not self._join(POLL):
+                    self._deliver(events, on_contact)
+                    if self._error is not None:
+                        self.stop()
+                    if first_t is None and self._cycles:
+                        first_t = self._t
+                    if end is not None and first_t is not None and self._t - first_t >= end:
+                        self.stop("finished")
+            except KeyboardInterrupt:
+                self._stopped = "interrupted"
+                self.robot.stop()
+                self._join(1.0)
+                raise
+            finally:
+                self._deliver(events, on_contact)
+                self._motion = None
+        if self._error is not None:
+            raise self._error
+        return MotionReport(mode, self._cycles, time.perf_counter() - started, self._stopped)
+
+    def _deliver(self, events: ContactQueue | None, on_contact) -> None:
+        if events is None:
+            return
+        for event in events.drain():
+            if on_contact is not None:
+                on_contact(event, self)
+
+    def _join(self, timeout: float) -> bool:
+        """Whether the motion is over (finished, or preempted after a stop we asked for)."""
+        franky = self._franky
+        try:
+            return bool(self.robot.join_motion(timeout=timeout))
+        except (franky.ControlException, franky.TorqueSignalTimeoutException) as exc:
+            if self._stopping or self._preempting or self._error is not None:
+                return True  # the preemption we asked for
+            raise FrankaError(f"the Franka stopped the {self._mode} motion: {exc}") from exc
+
+
+def _positive(name: str, value: object) -> float:
+    number = finite_number(name, value, "[s]")
+    if number <= 0.0:
+        raise InvalidInputError(f"expected {name} > 0 [s], got {value!r}")
+    return number

@@ -1,0 +1,187 @@
+"""The franky-sim server process: ``python .../ndo_pin/live/simprocess.py SPEC_JSON TRUTH_PATH``.
+
+Run by :class:`ndo_pin.live.simserver.SimServer` as a script, not a public command. It imports
+nothing of ndo_pin (the package's import costs seconds; the spec was checked by the owner's
+``SimSpec``), only franky-sim, MuJoCo and NumPy. It builds franky-sim's
+MuJoCo FR3 (with the spec's payload fixed to the hand), binds the first free loopback
+address, prints ``READY <host>`` on stdout and serves at 1 kHz paced to the wall clock.
+
+Its stdin is the owner's pipe: each line is JSON, ``{"pushes": [...]}`` adds pushes
+(``ndo_pin.live.pushes``); end of file (the owner closed it, or died) stops the server. On
+Linux it also asks the kernel for SIGKILL when the owner's thread ends
+(``prctl(PR_SET_PDEATHSIG)``), so nothing is left running whatever happens to the owner.
+
+The robot's clock of a step: franky-sim numbers its state messages from 0 at each client
+connection, and libfranka's ``RobotState.time`` is that number in ms. The pre-step callback
+reads the number of the message that will follow the step (franky-sim 1.0.4 keeps it in
+``FrankaServer._FrankaServer__message_id``); pushes are scheduled and recorded on it.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import os
+import signal
+import sys
+import threading
+import xml.etree.ElementTree as ET
+from typing import NamedTuple
+
+import numpy as np
+
+_PR_SET_PDEATHSIG = 1
+_MESSAGE_ID = "_FrankaServer__message_id"
+
+
+class Push(NamedTuple):
+    """A push as ``ndo_pin.live.pushes.push_dict`` sends it (checked there)."""
+
+    body: str
+    force: tuple[float, float, float]
+    start: float
+    duration: float
+
+    @property
+    def end(self) -> float:
+        return self.start + self.duration
+
+
+def _die_with_owner() -> None:
+    if sys.platform.startswith("linux"):
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+
+
+def _add_payload(sim, mass: float, com: list) -> None:
+    """A small lump of ``mass`` [kg] fixed to the hand at ``com`` (true inertia, not a force)."""
+    if mass <= 0.0:
+        return
+    for body in sim.worldbody.iter("body"):
+        if body.get("name") == "robot0_hand":
+            load = ET.SubElement(body, "body", name="ndo_payload",
+                                 pos=" ".join(repr(float(v)) for v in com))  # fmt: skip
+            inertia = 1e-4 * mass
+            ET.SubElement(load, "inertial", pos="0 0 0", mass=repr(float(mass)),
+                          diaginertia=f"{inertia} {inertia} {inertia}")  # fmt: skip
+            return
+    raise RuntimeError("franky-sim's scene has no body robot0_hand for the payload")
+
+
+class _Pusher:
+    """The pre-step callback: applies pushes, records Jᵀ F and contact spells."""
+
+    def __init__(self, sim, robot, truth_path: str) -> None:
+        import mujoco
+
+        self._mj = mujoco
+        self._sim, self._robot = sim, robot
+        self._truth = open(truth_path, "a", encoding="utf-8")  # open for the process's life
+        self._lock = threading.Lock()
+        self._pending: list[Push] = []
+        self._active: list[tuple[int, Push, int, list]] = []
+        self._counter = 0
+        self._jacp = self._jacr = None
+        self._resting_contacts: int | None = None
+        self._touching = False
+        self._prev_ms = -1
+
+    def add(self, pushes) -> None:
+        with self._lock:
+            self._pending.extend(pushes)
+            self._pending.sort(key=lambda p: p.start)
+
+    def _robot_ms(self) -> int:
+        server = self._robot.server
+        value = getattr(server, _MESSAGE_ID, None)
+        if value is None:  # not franky-sim 1.0.4: count steps since the last reset
+            value = self._prev_ms + 1
+        if not server.udp_connected:
+            return -1
+        return int(value)
+
+    def __call__(self, sim) -> None:
+        model, data = sim.model, sim.data
+        if self._jacp is None:
+            self._jacp, self._jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+            joint = self._mj.mjtObj.mjOBJ_JOINT
+            ids = [self._mj.mj_name2id(model, joint, f"robot0_fr3_joint{i}") for i in range(1, 8)]
+            self._dofs = [int(model.jnt_dofadr[i]) for i in ids]
+            self._resting_contacts = int(data.ncon)
+        ms = self._robot_ms()
+        self._prev_ms = ms
+        t = ms * 1e-3
+        data.xfrc_applied[:] = 0.0
+        if ms >= 0:
+            self._start_due(model, t)
+            for entry in list(self._active):
+                body, push, _, rows = entry
+                if t > push.end - 1e-9:
+                    self._active.remove(entry)
+                    self._write_push(push, rows)
+                    continue
+                data.xfrc_applied[body, :3] = push.force
+                self._mj.mj_jacBodyCom(model, data, self._jacp, self._jacr, body)
+                tau = self._jacp[:, self._dofs].T @ np.asarray(push.force)
+                rows.append((t, float(data.time), tau.tolist()))
+        touching = int(data.ncon) > self._resting_contacts
+        if touching != self._touching:
+            self._touching = touching
+            self._write({"contact": "start" if touching else "end", "t": t,
+                         "t_sim": float(data.time), "ncon": int(data.ncon)})  # fmt: skip
+
+    def _start_due(self, model, t: float) -> None:
+        with self._lock:
+            while self._pending and self._pending[0].start <= t + 1e-9:
+                push = self._pending.pop(0)
+                name = "robot0_hand" if push.body == "hand" else f"robot0_fr3_{push.body}"
+                body = self._mj.mj_name2id(model, self._mj.mjtObj.mjOBJ_BODY, name)
+                self._active.append((body, push, self._counter, []))
+                self._counter += 1
+
+    def _write_push(self, push: Push, rows: list) -> None:
+        if not rows:
+            return
+        t, t_sim, tau = zip(*rows, strict=True)
+        self._write({"push": self._counter, "body": push.body, "force": list(push.force),
+                     "t": list(t), "t_sim": list(t_sim), "tau": list(tau)})  # fmt: skip
+
+    def _write(self, row: dict) -> None:
+        self._truth.write(json.dumps(row) + "\n")
+        self._truth.flush()
+
+
+def _watch_stdin(pusher: _Pusher, server) -> None:
+    for line in sys.stdin:
+        line = line.strip()
+        if line:
+            message = json.loads(line)
+            pusher.add([Push(**p) for p in message.get("pushes", ())])
+    server.running = False  # the owner closed the pipe or died
+
+
+def main(argv: list[str]) -> int:
+    """Serve until stdin closes or SIGTERM; see the module docstring."""
+    _die_with_owner()
+    from franky_sim import SimulationServer
+    from franky_sim.mujoco_simulator import MujocoSimulator
+
+    spec = json.loads(argv[0])
+    with MujocoSimulator(enable_visualization=False) as sim:
+        initial_q = spec.get("initial_q")
+        robot = sim.add_robot() if initial_q is None else sim.add_robot(tuple(initial_q))
+        _add_payload(sim, spec.get("payload", 0.0), spec.get("payload_com", (0.0, 0.0, 0.1)))
+        pusher = _Pusher(sim, robot, argv[1])
+        pusher.add([Push(**p) for p in spec.get("pushes", ())])
+        sim.register_pre_step_callback(pusher)
+        with SimulationServer(sim) as server:
+            signal.signal(signal.SIGTERM, lambda *_: setattr(server, "running", False))
+            threading.Thread(target=_watch_stdin, args=(pusher, server), daemon=True).start()
+            print(f"READY {robot.hostname}", flush=True)
+            os.dup2(os.open(os.devnull, os.O_WRONLY), 1)  # nobody reads stdout from here on
+            server.run_forever(realtime=True)
+    return 0
+
+
+if __name__ == "__main__":
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the owner decides when to stop (Ctrl-C)
+    sys.exit(main(sys.argv[1:]))
