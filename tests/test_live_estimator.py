@@ -117,6 +117,21 @@ def test_a_full_ring_overwrites_the_oldest_rows_and_counts_them(panda7):
     assert "over 100 steps" in res.timing.summary()
 
 
+def test_the_ring_costs_what_docs_live_says(panda7):
+    plain = LiveEstimator(OBSERVERS["ndo"](panda7), capacity=60_000).ring
+    arrays = (plain.t, plain.q, plain.dq, plain.tau, plain.f_hat)
+    row = sum(a.nbytes for a in arrays) / 60_000
+    assert row == 8 * (1 + 7 + 3 * 7) == 232 and plain.dq_measured is None
+    assert round(row * 60_000 / 1e6) == 14  # "about 14 MB a minute at 1 kHz"
+    full = LiveEstimator(
+        OBSERVERS["ndo"](panda7),
+        capacity=10,
+        velocity_filter=CausalVelocityFilter(cutoff=1.0),
+        timed=True,
+    ).ring
+    assert full.dq_measured.nbytes == 8 * 7 * 10 and full.cost_ns.nbytes == 8 * 10
+
+
 def test_a_refused_sample_leaves_the_estimator_unchanged(panda7):
     t, q, dq, tau = _samples(60, seed=7)
     reference = _run(LiveEstimator(OBSERVERS["ndo"](panda7), capacity=60), t, q, dq, tau)
@@ -291,6 +306,11 @@ def test_the_low_pass_delays_a_velocity_ramp_by_its_stated_delay(cutoff):
     # Settled (40 time constants at the lowest corner): v_k = a (t_k − delay) exactly.
     np.testing.assert_allclose(v[-1000:, 0], a * (t[-1000:] - delay), rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(delay, 1.0 / cutoff - dt / 2, rtol=0.05 * cutoff * dt + 1e-3)
+
+
+def test_the_delays_docs_live_quotes():
+    assert round(CausalVelocityFilter(cutoff=200.0).delay(1e-3) * 1e3, 1) == 4.5  # ms
+    assert CausalVelocityFilter(window=5).delay(1e-3) == pytest.approx(2e-3)
 
 
 @pytest.mark.parametrize("window", [2, 5, 12])

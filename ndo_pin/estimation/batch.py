@@ -27,7 +27,7 @@ from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.model_order import configuration
 from ndo_pin.observers.base import DisturbanceObserver
 from ndo_pin.observers.linear_dob import LinearDisturbanceObserver
-from ndo_pin.observers.momentum import MomentumObserver, momentum_terms
+from ndo_pin.observers.momentum import MomentumObserver
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
 
 __all__ = ["CHUNK", "estimate", "estimate_chunks"]
@@ -139,12 +139,20 @@ def _check(singular: int, dts: np.ndarray) -> None:
 
 
 def _momentum(stream, q, dq, held, dts, out):
+    """p = M q̇ and β = Cᵀq̇ − G of ``momentum_terms`` with the RNEA batched: with v = 0
+    and a = q̇, RNEA is M q̇ + G, so on a copy of the model without gravity it is p, and
+    RNEA(q, 0, 0) is G. Only C(q, q̇) is formed sample by sample (one Pinocchio call)."""
     from ndo_pin.estimation import kernels  # numba: imported only when used
 
-    model, data = stream.model, stream.data
-    momentum, beta = np.empty_like(dq), np.empty_like(dq)
-    for k, (qk, dqk) in enumerate(zip(q, dq, strict=True)):
-        momentum[k], beta[k] = momentum_terms(model, data, qk, dqk)
+    if getattr(stream, "weightless", None) is None:
+        weightless = pin.Model(stream.model)
+        weightless.gravity = pin.Motion.Zero()
+        stream.weightless = pin.ModelPool(weightless, stream.threads)
+    zeros = np.zeros_like(dq)
+    momentum = kernels.rnea_batch(stream.weightless, stream.threads, q, zeros, dq)
+    gravity = kernels.rnea_batch(stream.pool, stream.threads, q, zeros, zeros)
+    coriolis = kernels.coriolis_matrices(stream.model, stream.data, q, dq)
+    beta = kernels.transposed_products(coriolis, dq, np.empty_like(dq)) - gravity
     rates = np.ascontiguousarray(np.diag(stream.observer.gain))
     kernels.momentum_filter(momentum, beta, held, dts, rates, stream.observer.estimate, out)
 

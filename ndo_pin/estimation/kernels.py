@@ -15,12 +15,14 @@ import pinocchio as pin
 from numba import njit
 
 __all__ = [
+    "coriolis_matrices",
     "lowpass_filter",
     "mass_matrices",
     "momentum_filter",
     "ndo_implicit_filter",
     "ndo_momentum_filter",
     "rnea_batch",
+    "transposed_products",
 ]
 
 
@@ -37,6 +39,29 @@ def mass_matrices(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray
     crba = pin.crba
     for k, qk in enumerate(q):
         out[k] = crba(model, data, qk)
+    return out
+
+
+def coriolis_matrices(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray):
+    """C(q_k, v_k) for every row [N·m·s], (m, nv, nv), by Pinocchio's Coriolis matrix (the
+    one with Ṁ = C + Cᵀ): no batched call gives it, so this is the one per-sample loop."""
+    out = np.empty((len(q), model.nv, model.nv))
+    coriolis = pin.computeCoriolisMatrix
+    for qk, vk, ck in zip(q, v, out, strict=True):
+        ck[:] = coriolis(model, data, qk, vk)
+    return out
+
+
+@njit(cache=True)
+def transposed_products(matrices, v, out):  # pragma: no cover - compiled
+    """out_k = A_kᵀ v_k for A (m, n, n) and v (m, n), into out (m, n)."""
+    n = v.shape[1]
+    for k in range(v.shape[0]):
+        for i in range(n):
+            total = 0.0
+            for j in range(n):
+                total += matrices[k, j, i] * v[k, j]
+            out[k, i] = total
     return out
 
 

@@ -5,8 +5,8 @@ Every array is allocated once, for ``capacity`` rows; a control loop writes row
 history or blocks. When more than ``capacity`` rows have been committed, each new row
 overwrites the oldest one: the recorder then holds the last ``capacity`` rows, and
 ``dropped`` counts the ones lost (a 1 kHz loop must neither stop nor raise because its
-history is long; size ``capacity`` for the run, 8 bytes · (1 + nq + 4·nv) a row, e.g.
-about 22 MB for ten minutes of a 7-joint arm at 1 kHz).
+history is long; size ``capacity`` for the run: 8·(1 + nq + 3·nv) bytes a row, 232 for a
+7-joint arm, about 14 MB a minute at 1 kHz; docs/live.md).
 """
 
 from __future__ import annotations

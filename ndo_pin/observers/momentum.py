@@ -77,7 +77,8 @@ def momentum_gain(nv: int, gain: float | ArrayLike) -> np.ndarray:
 def momentum_terms(
     model: pin.Model, data: pin.Data, q: np.ndarray, dq: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The momentum observer's terms at one sample (the observer and the batch path share it).
+    """The momentum observer's terms at one sample (its ``update``; the batch path forms the
+    same two by batched RNEA, ``ndo_pin.estimation.batch``).
 
     Args:
         model: the nominal model; ``data`` is its scratch Data (overwritten).
