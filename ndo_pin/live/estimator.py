@@ -160,8 +160,9 @@ class LiveEstimator:
         self._out = np.zeros(self._nv)
         self._view = self._out.view()
         self._view.flags.writeable = False
-        self._ones_q, self._ones_v = np.ones(self._nq), np.ones(self._nv)
+        self._ones = np.ones(self._nq + 2 * self._nv)
         self._ns: bool | None = None  # the stamps' kind, fixed by the first sample
+        self._floats = False
         self._t0_ns, self._last = 0, -math.inf
         self._finished = False
 
@@ -183,6 +184,8 @@ class LiveEstimator:
             yield self
 
     def _seconds(self, t: object) -> float:
+        if self._finished:
+            raise InvalidInputError("expected step() before finish(), got a sample after it")
         kind = type(t)
         ns = (kind is int or isinstance(t, np.integer)) and kind is not bool
         if not ns and not (kind is float or isinstance(t, np.floating)):
@@ -191,6 +194,7 @@ class LiveEstimator:
             )
         if self.ring.count == 0:  # fixed by the first ACCEPTED sample
             self._ns, self._t0_ns = ns, int(t) if ns else 0
+            self._floats = not ns
         elif ns is not self._ns:
             unit = "integer nanoseconds" if self._ns else "float seconds"
             raise InvalidInputError(f"expected t in {unit} as the first sample's, got {t!r:.80}")
@@ -213,6 +217,20 @@ class LiveEstimator:
             )
         row[:] = array
 
+    @staticmethod
+    def _refuse_non_finite(seconds: float, *rows: np.ndarray) -> None:
+        for name, row in zip(("q", "dq", "tau"), rows, strict=True):
+            bad = np.flatnonzero(~np.isfinite(row))
+            if bad.size:
+                raise InvalidInputError(
+                    f"expected finite {name}, got {row[bad[0]]} at index {bad[0]}"
+                    f" (t = {seconds!r} s); the sample was refused"
+                )
+        raise InvalidInputError(  # finite entries whose sum overflows: absurd, refused too
+            f"expected q, dq and tau of a robot, got entries summing beyond 1.8e308 (t ="
+            f" {seconds!r} s); the sample was refused"
+        )
+
     def step(self, t: float | int, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> np.ndarray:
         """Take one sample (a ``JointLog`` row) and return the estimate at it.
 
@@ -231,24 +249,31 @@ class LiveEstimator:
                 velocity filter has seen the sample's q and q̇).
         """
         start = time.perf_counter_ns() if self._timed else 0
-        if self._finished:
-            raise InvalidInputError("expected step() before finish(), got a sample after it")
         ring = self.ring
-        i, seconds = ring.count % ring.capacity, self._seconds(t)
+        # The steady state: float stamps after the last one (finish() sets _last to +inf,
+        # so a sample after it takes the checked path and is refused there).
+        if type(t) is float and self._floats and t > self._last:
+            seconds = t
+        else:
+            seconds = self._seconds(t)
+        i = ring.count % ring.capacity
         q_row, dq_row, tau_row = ring.q[i], ring.dq[i], ring.tau[i]
         measured = dq_row if self._filter is None else ring.dq_measured[i]
-        self._copy("q", q_row, q)
-        self._copy("dq", measured, dq)
-        self._copy("tau", tau_row, tau)
-        ones_v = self._ones_v
-        if not math.isfinite(q_row.dot(self._ones_q) + measured.dot(ones_v) + tau_row.dot(ones_v)):
-            for name, row in (("q", q_row), ("dq", measured), ("tau", tau_row)):
-                bad = np.flatnonzero(~np.isfinite(row))
-                if bad.size:
-                    raise InvalidInputError(
-                        f"expected finite {name}, got {row[bad[0]]} at index {bad[0]}"
-                        f" (t = {seconds!r} s); the sample was refused"
-                    )
+        if (
+            type(q) is type(dq) is type(tau) is np.ndarray
+            and q.dtype is dq.dtype is tau.dtype is _FLOAT64
+            and q.shape == q_row.shape
+            and dq.shape == tau.shape == tau_row.shape
+        ):
+            np.copyto(q_row, q)
+            np.copyto(measured, dq)
+            np.copyto(tau_row, tau)
+        else:
+            self._copy("q", q_row, q)
+            self._copy("dq", measured, dq)
+            self._copy("tau", tau_row, tau)
+        if not math.isfinite(ring.inputs[i].dot(self._ones)):  # one sum for q, q̇ and τ
+            self._refuse_non_finite(seconds, q_row, measured, tau_row)
         if self._filter is not None:
             self._filter.update(seconds, q_row, measured, dq_row)
         if ring.count == 0:
@@ -258,7 +283,7 @@ class LiveEstimator:
             held = ring.tau[(i - 1) % ring.capacity]
             f_hat = self._update(q_row, dq_row, held, seconds - self._last)
         out = self._out
-        out[:] = f_hat
+        np.copyto(out, f_hat)
         ring.f_hat[i] = out
         ring.t[i] = seconds
         ring.count += 1
@@ -306,7 +331,7 @@ class LiveEstimator:
             if not self._finished:
                 self._contacts = tuple(self._detector.finish(self._last))
             contacts = self._contacts
-        self._finished = True
+        self._finished, self._last = True, math.inf
         log = JointLog(
             t=ring.ordered("t"),
             q=ring.ordered("q"),
