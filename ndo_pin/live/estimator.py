@@ -52,15 +52,21 @@ __all__ = ["LiveEstimator", "LiveResult", "StreamingDetector"]
 
 @runtime_checkable
 class StreamingDetector(Protocol):
-    """What the live estimator needs of an online contact detector."""
+    """What the live estimator needs of an online contact detector: the shape of
+    ``ndo_pin.residual.detector.ContactDetector``."""
 
-    def update(self, t: float, f_hat: np.ndarray) -> Any:
-        """Take the estimate at t [s] ((nv,), a view: copy what you keep); return an event
-        object when an event starts or ends at this sample, else ``None``."""
+    def update(self, t: float, f_hat: np.ndarray) -> int:
+        """Take the estimate at t [s] ((nv,), a view: copy what you keep); return a code,
+        nonzero (``STARTED``, ``ENDED``) when an event is confirmed or ends at this sample."""
         ...
 
-    def finish(self, t: float) -> Sequence[Contact]:
-        """Close an event still open at the last sample t [s]; return every event."""
+    def finish(self, t: float | None = None) -> int:
+        """Close an event still open at the last sample t [s]."""
+        ...
+
+    @property
+    def events(self) -> Sequence[Contact]:
+        """The ended events, in time order."""
         ...
 
 
@@ -73,7 +79,8 @@ class LiveResult:
             ``"live"``); its ``dq`` is the velocity the observer used (the filtered one when
             a velocity filter ran), so ``ndo_pin.estimate`` on it gives ``estimate``.
         estimate: the live estimate at every row [N·m], (N, nv).
-        contacts: the detector's events, in time order (empty without a detector).
+        contacts: the detector's events, in time order (empty without a detector); one
+            still open at the last sample ends there.
         timing: the cost of each step, if the estimator was built with ``timed=True``.
         dropped: rows lost because the run outgrew ``capacity`` (the log holds the last
             ``capacity`` rows; offline estimation then starts from zeros at its first row,
@@ -107,9 +114,11 @@ class LiveEstimator:
             overwritten and counted in ``LiveResult.dropped``; nothing stops or raises.
         detector: an online contact detector (``StreamingDetector``), or ``None``.
         velocity_filter: a ``CausalVelocityFilter`` the observer's q̇ goes through, or ``None``.
-        on_contact: called as ``on_contact(event)`` with what the detector's ``update``
-            returns when an event starts or ends. It runs in the control loop's thread, inside
-            ``step``: keep it short (set a flag, hand the event to a queue), never block.
+        on_contact: called as ``on_contact(code, t)`` when the detector's ``update``
+            returns a nonzero code at t [s] (``ContactDetector``'s ``STARTED`` or ``ENDED``;
+            the detector's own ``on_start``/``on_end`` callbacks give the joint and the
+            ``Contact``). It runs in the control loop's thread, inside ``step``: keep it
+            short (set a flag, hand the event to a queue), never block or print.
         timed: measure each step's cost into ``LiveResult.timing``.
 
     Raises:
@@ -139,7 +148,8 @@ class LiveEstimator:
             )
         if detector is not None and not isinstance(detector, StreamingDetector):
             raise InvalidInputError(
-                f"expected a detector with update(t, f_hat) and finish(t), got {detector!r:.80}"
+                "expected a detector with update(t, f_hat), finish(t) and events (a"
+                f" ContactDetector), got {detector!r:.80}"
             )
         if velocity_filter is not None and not isinstance(velocity_filter, CausalVelocityFilter):
             raise InvalidInputError(
@@ -289,9 +299,9 @@ class LiveEstimator:
         ring.count += 1
         self._last = seconds
         if self._detector is not None:
-            event = self._detector.update(seconds, self._view)
-            if event is not None and self._on_contact is not None:
-                self._on_contact(event)
+            code = self._detector.update(seconds, self._view)
+            if code and self._on_contact is not None:
+                self._on_contact(code, seconds)
         if self._timed:
             ring.cost_ns[i] = time.perf_counter_ns() - start
         return self._view
@@ -329,8 +339,10 @@ class LiveEstimator:
         contacts: tuple[Contact, ...] = ()
         if self._detector is not None:
             if not self._finished:
-                self._contacts = tuple(self._detector.finish(self._last))
-            contacts = self._contacts
+                code = self._detector.finish(self._last)
+                if code and self._on_contact is not None:
+                    self._on_contact(code, self._last)
+            contacts = tuple(self._detector.events)
         self._finished, self._last = True, math.inf
         log = JointLog(
             t=ring.ordered("t"),
