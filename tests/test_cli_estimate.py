@@ -81,6 +81,7 @@ def _csv(folder, log):
 def _nan_csv(folder, log):
     path = _csv(folder, log)
     lines = path.read_text().splitlines()
+    lines[0] = lines[0].split(" sha256=")[0]  # a driver's file, not ndo_pin's (no digest)
     lines[6] = ",".join(["nan" if i == 2 else v for i, v in enumerate(lines[6].split(","))])
     path.write_text("\n".join(lines) + "\n")
     return path
