@@ -30,7 +30,7 @@ import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -133,7 +133,7 @@ class LiveEstimator:
         capacity: int,
         detector: StreamingDetector | None = None,
         velocity_filter: CausalVelocityFilter | None = None,
-        on_contact: Callable[[Any], None] | None = None,
+        on_contact: Callable[[int, float], None] | None = None,
         timed: bool = False,
     ) -> None:
         if not isinstance(observer, DisturbanceObserver):
