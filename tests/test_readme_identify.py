@@ -33,10 +33,10 @@ def test_identification_section_prints_what_readme_shows(tmp_path, monkeypatch, 
         assert argv[:3] == ["python", "-m", "ndo_pin"]
         assert main(argv[3:]) == 0
         assert capsys.readouterr().out == expected
-    # the prose: "the held-out torque error drops 71–134×" (of the unrounded report)
+    # the prose: "the held-out torque error drops 74–138×" (of the unrounded report)
     from ndo_pin.identification import Identification
 
     report = Identification.load(tmp_path / "identified.json").report
     drop = np.divide(report.rms_validate_nominal, report.rms_validate)
     print("held-out drop", np.round(drop, 1))
-    assert 70.5 <= drop.min() and drop.max() <= 134.5
+    assert 73.5 <= drop.min() and drop.max() <= 138.0

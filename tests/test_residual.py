@@ -66,7 +66,7 @@ def test_payload_from_loaded_minus_unloaded_runs(truth, mass):
     )
     assert abs(found.mass / mass - 1.0) < 0.03
     assert np.linalg.norm(found.com - COM) < 0.01
-    # the README table (−0.20 % / −0.30 %, 2.4 / 2.7 mm), with a margin
+    # the README table (−0.18 % / −0.18 %, 2.4 / 1.7 mm), with a margin
     assert abs(found.mass / mass - 1.0) < 0.005 and np.linalg.norm(found.com - COM) < 0.005
 
 
@@ -99,7 +99,7 @@ def test_payload_refuses_bad_inputs(truth):
     model = panda()
     log = record(model, truth[1], 1.0, seed=3)
     with pytest.raises(
-        ndo_pin.InvalidInputError, match="expected a frame of the model, got 'nope'"
+        ndo_pin.InvalidInputError, match="expected frame as the name of a frame of the model, got"
     ):
         estimate_payload(model, log, np.zeros_like(log.tau), "nope")
     with pytest.raises(ndo_pin.InvalidInputError, match=r"expected f_hat .* \(\d+, 7\)"):
@@ -218,7 +218,8 @@ def test_residual_functions_refuse_bad_settings():
     model = panda()
     t, zeros = np.arange(200) * 0.01, np.zeros((200, 7))
     log = ndo_pin.logs.JointLog(t, zeros, zeros, zeros, tuple(model.names[1:]))
-    with pytest.raises(ndo_pin.InvalidInputError, match=r"delay >= 0 \[s\], got -0.01"):
+    delay_range = r"expected a delay in \[0, [\d.]+\] s \(>= 0, .*got -0.01"
+    with pytest.raises(ndo_pin.InvalidInputError, match=delay_range):
         estimate_payload(model, log, zeros, FRAME, delay=-0.01)
     with pytest.raises(ndo_pin.InvalidInputError, match=r"delay \[s\] as a real number"):
         estimate_payload(model, log, zeros, FRAME, delay="0.01")

@@ -36,8 +36,9 @@ import cvxpy as cp
 import numpy as np
 
 from ndo_pin.errors import IdentificationError
+from ndo_pin.solvers import solve as solve_problem
 
-__all__ = ["pseudo_inertia", "pseudo_inertia_map", "solve"]
+__all__ = ["project", "pseudo_inertia", "pseudo_inertia_map", "solve"]
 
 _EPSILON = 1e-9
 
@@ -106,12 +107,38 @@ def solve(
     if len(nonnegative):
         constraints.append(x[np.asarray(nonnegative)] >= 0.0)
     problem = cp.Problem(cp.Minimize(objective), constraints)
-    try:
-        problem.solve(solver=cp.CLARABEL)
-    except cp.SolverError as exc:
-        raise IdentificationError(f"the consistency SDP failed in Clarabel: {exc}") from exc
+    solve_problem(problem, "the consistency SDP", IdentificationError)
     if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or x.value is None:
         raise IdentificationError(
             f"expected an optimal solution of the consistency SDP, got status {problem.status!r}"
         )
-    return np.asarray(x.value) * scale
+    return project(np.asarray(x.value) * scale, bodies)
+
+
+def project(theta: np.ndarray, bodies: int) -> np.ndarray:
+    """θ with every body's pseudo-inertia J raised to eigenvalues ≥ ε (the SDP's bound).
+
+    The interior-point solver meets J ⪰ ε·1 only to its tolerance (a body can come back with
+    principal moments of −6e-9 kg·m²); the nearest J with eigenvalues ≥ ε (in the Frobenius
+    norm: its eigenvalues clipped) is a real mass distribution, and θ follows from it exactly:
+    m = J₃₃, h = J[:3, 3], Ī = tr(Σ)·1 − Σ with Σ = J[:3, :3].
+
+    Raises:
+        IdentificationError: a body that is not finite.
+    """
+    theta = np.array(theta, dtype=float)
+    for i in range(bodies):
+        block = theta[10 * i : 10 * i + 10]
+        J = pseudo_inertia(block)
+        if not np.all(np.isfinite(J)):
+            raise IdentificationError(f"the solver returned non-finite parameters for body {i + 1}")
+        values, vectors = np.linalg.eigh(0.5 * (J + J.T))
+        if values.min() >= _EPSILON:
+            continue
+        J = (vectors * np.maximum(values, _EPSILON)) @ vectors.T
+        sigma = J[:3, :3]
+        rotational = np.trace(sigma) * np.eye(3) - sigma
+        block[0], block[1:4] = J[3, 3], J[:3, 3]
+        block[4:] = rotational[[0, 0, 1, 0, 1, 2], [0, 1, 1, 2, 2, 2]]
+        theta[10 * i : 10 * i + 10] = block
+    return theta

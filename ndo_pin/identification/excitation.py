@@ -23,7 +23,9 @@ from typing import NamedTuple
 import numpy as np
 from scipy import linalg
 
-__all__ = ["Excitation", "excitation"]
+from ndo_pin.errors import NdoWarning
+
+__all__ = ["Excitation", "ExcitationWarning", "excitation", "excitation_problems"]
 
 _LEAK = 0.5
 
@@ -79,3 +81,48 @@ def excitation(
         np.flatnonzero(leak > _LEAK),
         sigma,
     )
+
+
+class ExcitationWarning(NdoWarning):
+    """Logs that do not excite what ``identify`` fits: its numbers are not measurements."""
+
+
+_STILL = 0.02  # [rad]: a joint moving less than this over all logs stands still
+_POSE_GRID = 0.05  # [rad]: poses closer than this per joint count as one
+_SHARE = 0.5  # of the parameters unexcited
+
+
+def excitation_problems(
+    positions: list[np.ndarray], parameters: int, unexcited: int, names: tuple[str, ...]
+) -> tuple[str, ...]:
+    """Why the logs cannot support the fit, one sentence each (empty when they can).
+
+    Args:
+        positions: per log, one position per joint [rad], (N, nv).
+        parameters: p, the number of parameters fitted.
+        unexcited: how many of them the data did not fix.
+        names: the joints, (nv,).
+    """
+    stacked = np.concatenate(positions)
+    span = np.ptp(stacked, axis=0)
+    problems = []
+    if np.all(span < _STILL):
+        problems.append(
+            f"the logs stand still (every joint moves less than {_STILL} rad): the fit"
+            " trades offsets against masses and claims nothing about the dynamics"
+        )
+    else:
+        still = [n for n, s in zip(names, span, strict=True) if s < _STILL]
+        if still:
+            problems.append(f"joints {still} stand still (they move less than {_STILL} rad)")
+    poses = len(np.unique(np.round(stacked / _POSE_GRID), axis=0))
+    if poses < parameters:
+        problems.append(
+            f"the logs visit {poses} distinct poses ({_POSE_GRID} rad apart) for {parameters}"
+            " parameters: move through more of the workspace"
+        )
+    if unexcited > _SHARE * parameters:
+        problems.append(
+            f"{unexcited} of {parameters} parameters are not excited (kept near the URDF)"
+        )
+    return tuple(problems)

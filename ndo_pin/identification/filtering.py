@@ -26,6 +26,7 @@ from ndo_pin.errors import InvalidInputError
 __all__ = ["ORDER", "FilteredMotion", "filter_motion", "kept_samples", "log_rate"]
 
 ORDER = 4
+_PERIODS = 4.0  # cut-off periods a log must span at least
 
 
 class FilteredMotion(NamedTuple):
@@ -51,7 +52,7 @@ def log_rate(t: np.ndarray, cutoff: float) -> float:
 
     Raises:
         InvalidInputError: fewer than 16 samples, non-increasing stamps, a cut-off at or
-            above the Nyquist frequency.
+            above the Nyquist frequency or below 4 periods over the log.
     """
     if t.ndim != 1 or len(t) < 16:
         raise InvalidInputError(f"expected at least 16 samples in the log, got {len(t)}")
@@ -65,6 +66,12 @@ def log_rate(t: np.ndarray, cutoff: float) -> float:
         raise InvalidInputError(
             f"expected a cut-off in (0, {0.5 * rate:.4g}) Hz (Nyquist at the log's median"
             f" rate {rate:.4g} Hz), got {cutoff!r}"
+        )
+    low = _PERIODS / float(t[-1] - t[0])
+    if cutoff < low:  # the filter's start-up would cover the log (and its design is singular)
+        raise InvalidInputError(
+            f"expected a cut-off of at least {low:.3g} Hz ({_PERIODS:g} periods over the log's"
+            f" {t[-1] - t[0]:.3g} s; the low-pass settles in about 4 periods), got {cutoff!r}"
         )
     return rate
 

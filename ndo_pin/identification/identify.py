@@ -20,16 +20,22 @@ the first moments, m·ℓ² for the inertias; 0.1 kg·m² for an armature; 1 N·
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 import pinocchio as pin
 
 from ndo_pin.checks import finite_number
-from ndo_pin.errors import InvalidInputError
+from ndo_pin.errors import IdentificationError, InvalidInputError, ModelError
 from ndo_pin.friction import JointFriction
 from ndo_pin.identification.consistency import solve
-from ndo_pin.identification.excitation import excitation
+from ndo_pin.identification.excitation import (
+    ExcitationWarning,
+    excitation,
+    excitation_problems,
+)
 from ndo_pin.identification.normal import NormalEquations
 from ndo_pin.identification.parallel import filtered_rows
 from ndo_pin.identification.regressor import (
@@ -38,8 +44,11 @@ from ndo_pin.identification.regressor import (
     parse_friction,
 )
 from ndo_pin.identification.result import Identification, IdentificationReport, apply_parameters
-from ndo_pin.logs import JointLog
+from ndo_pin.identification.velocity_scale import search_velocity_scale
+from ndo_pin.logs import JointLog, configuration
+from ndo_pin.logs.plausibility import warn_torque_units
 from ndo_pin.models.source import as_model
+from ndo_pin.models.validation import check_model
 
 __all__ = ["identify", "log_arrays"]
 
@@ -81,11 +90,10 @@ def _prior(model: pin.Model, terms: Terms) -> np.ndarray:
     return np.concatenate(parts)
 
 
-def _equations(model, data, terms, logs, scale, cutoff, stride) -> NormalEquations:
+def _equations(model, data, terms, arrays, scale, cutoff, stride) -> NormalEquations:
     """The normal equations of all logs: F[τ − τ_known] against F[W] (``parallel``)."""
     equations = NormalEquations(model.nv, scale)
-    for log in logs:
-        t, positions, dq, tau = log_arrays(log, model)
+    for t, positions, dq, tau in arrays:
         for W, y in filtered_rows(
             model, data, terms, t, positions, dq, tau, cutoff=cutoff, stride=stride
         ):
@@ -105,7 +113,7 @@ def identify(
     armature: bool = True,
     inertia: bool = True,
     validate: JointLog | Sequence[JointLog] = (),
-    velocity_scale: float = 0.01,
+    velocity_scale: float | None = None,
     cutoff: float = 10.0,
     regularization: float = 1e-6,
     stride: int | None = None,
@@ -120,7 +128,8 @@ def identify(
         armature: identify a rotor inertia per joint (else the model's armature is kept).
         inertia: identify the 10 parameters of every body (else the model's are kept).
         validate: held-out logs, reported but not fitted.
-        velocity_scale: v_s of the Coulomb term [rad/s].
+        velocity_scale: v_s of the Coulomb term [rad/s]; None to choose it from the data
+            (``velocity_scale``: a search on held-out samples of the logs).
         cutoff: the zero-phase Butterworth cut-off of W and τ [Hz] (``parallel``).
         regularization: ρ [N·m²] toward the nominal parameters (``consistency``).
         stride: keep every stride-th filtered sample; None for ≥ 10 per cut-off period.
@@ -131,7 +140,12 @@ def identify(
     Raises:
         InvalidInputError: no logs, not JointLogs, unknown friction terms.
         LogError: a log whose joints do not match the model's.
-        IdentificationError: the convex program failed.
+        IdentificationError: the convex program failed, or its model fails ``check_model``.
+
+    Warns:
+        ExcitationWarning: logs that stand still, visit too few poses, or leave most
+            parameters unexcited (also in ``report.warnings``).
+        UnitWarning: torques that look like currents (``ndo_pin.logs.plausibility``).
     """
     robot = str(model) if isinstance(model, str) else None
     model = as_model(model)
@@ -140,13 +154,27 @@ def identify(
         raise InvalidInputError("expected at least one free-motion log, got none")
     if finite_number("regularization", regularization, "[N·m²]") < 0.0:
         raise InvalidInputError(f"expected regularization >= 0 [N·m²], got {regularization!r}")
-    terms = Terms(inertia, armature, parse_friction(friction), velocity_scale)
+    terms = Terms(inertia, armature, parse_friction(friction), velocity_scale or 0.01)
     if terms.size(model) == 0:
         raise InvalidInputError("expected something to identify: inertia, armature or friction")
     validate = [validate] if isinstance(validate, JointLog) else list(validate)
     data = model.createData()
     scale, prior = _scales(model, terms), _prior(model, terms)
-    fitting = _equations(model, data, terms, logs, scale, cutoff, stride)
+    arrays = [log_arrays(log, model) for log in logs]
+    for log, (_, positions, _, tau) in zip(logs, arrays, strict=True):
+        warn_torque_units(model, configuration(model, positions), tau, log.source)
+    source = "given"
+    if velocity_scale is None and "coulomb" in terms.friction:
+        search = search_velocity_scale(
+            model, data, terms, arrays, scale, prior, cutoff, stride, regularization
+        )
+        terms = replace(terms, velocity_scale=search.velocity_scale)
+        source = (
+            f"chosen on held-out samples from {search.candidates[0]:g}–"
+            f"{search.candidates[-1]:g} rad/s"
+        )
+    velocity_scale = terms.velocity_scale
+    fitting = _equations(model, data, terms, arrays, scale, cutoff, stride)
     R, z = fitting.factor()
     nb = model.njoints - 1 if inertia else 0
     first = 10 * nb
@@ -164,6 +192,15 @@ def identify(
         for k, g in enumerate((["armature"] if armature else []) + list(terms.friction))
     }
     identified = apply_parameters(model, theta[:first] if inertia else None, groups.get("armature"))
+    try:
+        check_model(identified, "the identified model", bodies=False)
+    except ModelError as exc:
+        raise IdentificationError(f"the fit is not a valid model, refused: {exc}") from None
+    problems = excitation_problems(
+        [a[1] for a in arrays], len(names), len(found.unexcited), tuple(model.names[1:])
+    )
+    for problem in problems:
+        warnings.warn(f"identify: {problem}", ExcitationWarning, stacklevel=2)
     zeros = np.zeros(model.nv)
     friction_model = None
     if terms.friction:
@@ -175,7 +212,8 @@ def identify(
         )
     held, held_nominal = None, None
     if validate:
-        checking = _equations(model, data, terms, validate, scale, cutoff, stride)
+        held_arrays = [log_arrays(log, model) for log in validate]
+        checking = _equations(model, data, terms, held_arrays, scale, cutoff, stride)
         held, held_nominal = _floats(checking.rms(theta)), _floats(checking.rms(prior))
     report = IdentificationReport(
         joint_names=tuple(model.names[1:]),
@@ -192,5 +230,7 @@ def identify(
         filter=f"Butterworth order 4, {cutoff:g} Hz, zero-phase, on W and tau (parallel)",
         velocity_scale=float(velocity_scale),
         regularization=float(regularization),
+        velocity_scale_source=source,
+        warnings=problems,
     )
     return Identification(identified, friction_model, report, names, theta, robot)

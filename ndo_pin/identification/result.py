@@ -21,6 +21,7 @@ import pinocchio as pin
 
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.friction import JointFriction
+from ndo_pin.identification.stored import read_contents
 from ndo_pin.models.source import as_model
 
 __all__ = ["FORMAT", "Identification", "IdentificationReport", "apply_parameters"]
@@ -51,6 +52,9 @@ class IdentificationReport:
         filter: the velocity/torque filter, e.g. "Butterworth order 4, 10 Hz, zero-phase".
         velocity_scale: v_s of the Coulomb term tanh(q̇/v_s) [rad/s].
         regularization: ρ of the fit [N·m²].
+        velocity_scale_source: "given", or how it was chosen from the data.
+        warnings: what the logs did not excite (``ExcitationWarning``); empty when the
+            fit is supported by the data.
     """
 
     joint_names: tuple[str, ...]
@@ -67,6 +71,8 @@ class IdentificationReport:
     filter: str
     velocity_scale: float
     regularization: float
+    velocity_scale_source: str = "given"
+    warnings: tuple[str, ...] = ()
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> IdentificationReport:
@@ -150,7 +156,8 @@ class Identification:
 
         Raises:
             ModelNotFoundError: the file does not exist.
-            InvalidInputError: not an identification file, or joints that do not match.
+            InvalidInputError: not an identification file, joints that do not match, a
+                missing key, or values that are not physical (``stored``).
         """
         from ndo_pin.errors import ModelNotFoundError
 
@@ -166,20 +173,12 @@ class Identification:
         if model is None and data.get("robot") is None:
             raise InvalidInputError(f"{path} names no robot: pass the nominal model")
         nominal = as_model(data["robot"] if model is None else model)
-        joints = list(nominal.names)[1:]
-        if joints != data["joints"]:
-            raise InvalidInputError(
-                f"expected the joints {data['joints']} of {path}, the model has {joints}"
-            )
-        theta = np.concatenate([body["dynamic_parameters"] for body in data["bodies"]])
-        identified = apply_parameters(nominal, theta, np.asarray(data["armature"]))
-        friction = None if data["friction"] is None else JointFriction.from_dict(data["friction"])
-        names = tuple(data["parameters"])
+        stored = read_contents(path, data, list(nominal.names)[1:])
+        try:
+            report = IdentificationReport.from_dict(stored.report)
+        except TypeError as exc:
+            raise InvalidInputError(f"{path}: 'report': {exc}") from None
+        identified = apply_parameters(nominal, stored.theta, stored.armature)
         return cls(
-            identified,
-            friction,
-            IdentificationReport.from_dict(data["report"]),
-            names,
-            np.array([data["parameters"][n] for n in names], dtype=float),
-            data.get("robot"),
+            identified, stored.friction, report, stored.names, stored.values, data.get("robot")
         )

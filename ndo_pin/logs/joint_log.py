@@ -15,6 +15,7 @@ from ndo_pin.errors import InvalidInputError, LogError
 from ndo_pin.logs.cleaning import CleaningReport, clean_rows
 from ndo_pin.logs.files import LogFiles
 from ndo_pin.logs.model_order import column_order, model_joint_names
+from ndo_pin.logs.plausibility import warn_implausible
 from ndo_pin.logs.transforms import LogTransforms
 from ndo_pin.models.source import as_model
 
@@ -331,8 +332,10 @@ class JointLog(LogFiles, LogTransforms):
             LogError: the model has joints the log lacks, or the log has extra joints and
                 not ``drop_extra``; the message lists the missing and the extra names.
         """
-        wanted = model_joint_names(as_model(model))
+        model = as_model(model)
+        wanted = model_joint_names(model)
         order = column_order(self.joint_names, wanted, drop_extra, self.source)
+        warn_implausible(self.t, self.q[:, order], model, self.source)  # degrees? ms?
         if tuple(order) == tuple(range(self.n)):
             return self
         changes = {

@@ -7,7 +7,12 @@ same events one sample at a time (``ContactDetector``, for a robot's loop).
 
 from ndo_pin.residual.contacts import Contact, contact_thresholds, detect_contacts
 from ndo_pin.residual.detector import ENDED, NOTHING, STARTED, ContactDetector
-from ndo_pin.residual.payload import PayloadEstimate, PoorExcitationWarning, estimate_payload
+from ndo_pin.residual.payload import (
+    PayloadEstimate,
+    PayloadWarning,
+    PoorExcitationWarning,
+    estimate_payload,
+)
 
 __all__ = [
     "ENDED",
@@ -16,6 +21,7 @@ __all__ = [
     "Contact",
     "ContactDetector",
     "PayloadEstimate",
+    "PayloadWarning",
     "PoorExcitationWarning",
     "contact_thresholds",
     "detect_contacts",

@@ -13,11 +13,15 @@ and π follows by least squares over the samples: min Σ_k ‖Y_F,k π + f̂_k�
 * q̈ comes from the zero-phase filtered velocity (``identification.filtering``); f̂ lags
   f_dis by the observer's dynamics, which ``delay`` [s] compensates to first order (a
   momentum observer of gain K lags by 1/K at low frequency).
-* ``baseline=(log0, f_hat0)``: an unloaded run of the same trajectory; its residual,
-  interpolated to the loaded run's time stamps, is subtracted first, which removes what
-  both runs share (model error, friction).
-* Standard errors are σ̂·√diag((YᵀY)⁻¹) with σ̂² the residual variance. Consecutive samples of
-  f̂ are correlated (it is filtered), so they are optimistic (lower bounds).
+* ``baseline=(log0, f_hat0)``: an unloaded run of the same trajectory; the two runs are
+  aligned in time first (``alignment``: the lag from the positions' cross-correlation, as
+  they start at different instants with different jitter), its residual is read at the
+  aligned stamps and subtracted where it exists, which removes what both runs share (model
+  error, friction). A baseline that covers less than half the window is refused.
+* Standard errors are Newey–West (HAC, ``hac``): the residual's samples are correlated over
+  the observer's lag and the trajectory's repeats, and σ̂²(YᵀY)⁻¹ would understate them
+  several times. ``significant`` says whether the mass is above 3 of them; a mass that is
+  not, or a COM beyond the robot's reach, warns (:class:`PayloadWarning`).
 * The poses must excite the parameters: with the columns scaled (1 kg, 0.1 kg·m,
   0.01 kg·m²), directions whose singular value is below ``rcond``·σ_max are not estimated
   (minimum-norm solution: the COM component along them stays 0), reported in
@@ -39,14 +43,20 @@ from ndo_pin.identification.filtering import filter_motion
 from ndo_pin.identification.regressor import INERTIAL_NAMES
 from ndo_pin.logs import JointLog, configuration
 from ndo_pin.models.source import as_model
+from ndo_pin.residual.alignment import _SPAN, align_baseline, resample, residual_array
+from ndo_pin.residual.hac import hac_covariance
 
-__all__ = ["PayloadEstimate", "PoorExcitationWarning", "estimate_payload"]
+__all__ = ["PayloadEstimate", "PayloadWarning", "PoorExcitationWarning", "estimate_payload"]
 
 _SCALE = np.array([1.0, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01])
 
 
 class PoorExcitationWarning(NdoWarning):
     """The poses of a log do not excite some parameter; its estimate is not from the data."""
+
+
+class PayloadWarning(NdoWarning):
+    """A payload estimate that is not a load: a mass not above its noise, a COM out of reach."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,13 +69,17 @@ class PayloadEstimate:
         inertia: rotational inertia about the centre of mass, frame axes [kg·m²], (3, 3);
             None unless estimated (``inertia=True``).
         parameters: π in ``Inertia.toDynamicParameters()`` order, (4,) or (10,).
-        standard_errors: of ``parameters``, same shape (inf where unexcited).
+        standard_errors: of ``parameters`` (Newey–West, ``hac``), same shape (inf where
+            unexcited).
         mass_std: standard error of m [kg].
         com_std: standard errors of c [m], (3,) (first order: δc ≈ (δh − c δm)/m).
         samples: samples used.
         residual_rms: RMS of f̂ + Y π per joint after the fit [N·m], (nv,).
         unexcited: names of the parameters the poses did not excite.
         frame: the frame's name.
+        significant: the mass is distinguishable from zero (m > 3·mass_std, excited).
+        effective_samples: independent samples the correlated residual is worth [1].
+        lag: the baseline's time lag behind the log [s] (0 without a baseline).
     """
 
     mass: float
@@ -79,6 +93,9 @@ class PayloadEstimate:
     residual_rms: np.ndarray
     unexcited: tuple[str, ...]
     frame: str
+    significant: bool
+    effective_samples: float
+    lag: float = 0.0
 
     def __post_init__(self) -> None:
         for array in (
@@ -91,21 +108,6 @@ class PayloadEstimate:
         ):
             if array is not None:
                 array.flags.writeable = False
-
-
-def _f_hat(f_hat: Any, count: int, nv: int) -> np.ndarray:
-    values = np.asarray(getattr(f_hat, "f_hat", f_hat), dtype=float)
-    if values.shape != (count, nv) or not np.all(np.isfinite(values)):
-        raise InvalidInputError(
-            f"expected f_hat as finite values of shape ({count}, {nv}) (one row per log sample),"
-            f" got shape {values.shape}"
-        )
-    return values
-
-
-def _resample(at: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """``values`` (N, nv) at stamps ``t`` linearly interpolated to ``at``, (n, nv)."""
-    return np.column_stack([np.interp(at, t, column) for column in values.T])
 
 
 def _regressors(model, frame_id, q, dq, ddq) -> np.ndarray:
@@ -129,6 +131,20 @@ def _point_inertia(h: np.ndarray, m: float) -> np.ndarray:
     return about[[0, 0, 1, 0, 1, 2], [0, 1, 1, 2, 2, 2]]
 
 
+def _reach(model: pin.Model, frame_id: int) -> float:
+    """Length of the chain from the base to the frame [m]: no point of the arm is farther."""
+    frame = model.frames[frame_id]
+    length, joint = float(np.linalg.norm(frame.placement.translation)), frame.parentJoint
+    while joint > 0:
+        length += float(np.linalg.norm(model.jointPlacements[joint].translation))
+        joint = model.parents[joint]
+    return length
+
+
+def _optional_time(name: str, value: Any) -> float | None:
+    return None if value is None else finite_number(name, value, "[s]")
+
+
 def estimate_payload(
     model: pin.Model | str,
     log: JointLog,
@@ -139,7 +155,7 @@ def estimate_payload(
     baseline: tuple[JointLog, Any] | None = None,
     start: float | None = None,
     end: float | None = None,
-    delay: float | None = None,
+    delay: float = 0.0,
     cutoff: float = 10.0,
     stride: int = 5,
     rcond: float = 1e-3,
@@ -153,53 +169,78 @@ def estimate_payload(
         f_hat: the residual, (N, nv) [N·m], or an ``Estimate`` (its ``f_hat``).
         frame: the frame the load is rigidly fixed to.
         inertia: also estimate the rotational inertia (needs rich rotations).
-        baseline: (unloaded log, its f_hat) of the same trajectory, subtracted first.
+        baseline: (unloaded log, its f_hat) of the same trajectory, aligned in time and
+            subtracted first.
         start: first time used [s] (e.g. after the load was attached); None for the start
             plus the filter's edge.
         end: last time used [s]; None for the end.
-        delay: the residual's delay behind f_dis [s], compensated (≥ 0); None: the
-            ``Estimate``'s own lag (``Estimate.lag``: 1/K of a momentum observer), 0 for
-            a plain array.
+        delay: the residual's delay behind f_dis [s], compensated (≥ 0, below a quarter
+            of the log).
         cutoff: the velocity filter's cut-off [Hz].
         stride: use every stride-th sample (the residual is smooth; ≥ 1).
-        rcond: relative singular value below which a direction counts as unexcited.
+        rcond: relative singular value below which a direction counts as unexcited, in (0, 1).
 
     Returns:
         A :class:`PayloadEstimate`.
 
     Raises:
-        InvalidInputError: unknown frame, shapes that do not fit, no sample in the window.
+        InvalidInputError: an unknown frame, shapes that do not fit, no sample in the
+            window, a delay beyond a quarter of the log, a malformed or too short baseline,
+            settings that are not numbers; each names the argument.
+
+    Warns:
+        PoorExcitationWarning: parameters the poses do not excite.
+        PayloadWarning: a mass not distinguishable from zero, or a COM beyond the reach.
     """
     model = as_model(model)
     if not isinstance(log, JointLog):
         raise InvalidInputError(f"expected a JointLog, got {type(log).__name__}")
-    if not model.existFrame(frame):
-        raise InvalidInputError(f"expected a frame of the model, got {frame!r}")
-    if delay is None:
-        delay = getattr(f_hat, "lag", 0.0)
-    if finite_number("delay", delay, "[s]") < 0.0:
-        raise InvalidInputError(f"expected a delay >= 0 [s], got {delay!r}")
+    if not isinstance(frame, str) or not model.existFrame(frame):
+        raise InvalidInputError(
+            f"expected frame as the name of a frame of the model, got {frame!r}"
+        )
+    delay = finite_number("delay", delay, "[s]")
+    start, end = _optional_time("start", start), _optional_time("end", end)
+    if not 0.0 < finite_number("rcond", rcond) < 1.0:
+        raise InvalidInputError(f"expected rcond in (0, 1), got {rcond!r}")
     log = log.for_model(model)
-    residual = _f_hat(f_hat, len(log.t), model.nv)
+    duration = float(log.t[-1] - log.t[0])
+    if not 0.0 <= delay <= 0.25 * duration:
+        raise InvalidInputError(
+            f"expected a delay in [0, {0.25 * duration:.4g}] s (>= 0, at most a quarter of the"
+            f" log's {duration:.4g} s; a momentum observer of gain K lags by 1/K), got {delay!r}"
+        )
+    residual = residual_array(f_hat, len(log.t), model.nv)
+    low = -np.inf if start is None else start
+    high = np.inf if end is None else end
+    lag, shifted, step = 0.0, None, 0.0
     if baseline is not None:
-        base_log, base_f = baseline
-        base_log = base_log.for_model(model)
-        base = _f_hat(base_f, len(base_log.t), model.nv)
-        residual = residual - _resample(log.t, base_log.t, base)
+        shifted, low, high, lag, step = align_baseline(baseline, log, model, low, high)
     motion = filter_motion(log.t, log.q, log.dq, cutoff=cutoff, stride=stride)
-    keep = (motion.t >= (-np.inf if start is None else start)) & (
-        motion.t <= (np.inf if end is None else end) - delay
-    )
+    keep = (motion.t >= low) & (motion.t + delay <= min(high, log.t[-1]))
     if not np.any(keep):
         raise InvalidInputError(f"expected samples between start {start} and end {end} s")
+    frame_id = model.getFrameId(frame)
     q = configuration(model, motion.q[keep])
-    Y = _regressors(model, model.getFrameId(frame), q, motion.dq[keep], motion.ddq[keep])
-    target = -_resample(motion.t[keep] + delay, log.t, residual).reshape(-1)
+    Y = _regressors(model, frame_id, q, motion.dq[keep], motion.ddq[keep])
     A_full = Y.reshape(-1, 10)
     columns = 10 if inertia else 4
     A = A_full[:, :columns] * _SCALE[:columns]
     u, sigma, vt = np.linalg.svd(A, full_matrices=False)
     strong = sigma > rcond * sigma[0]
+
+    def target_at(at_lag: float) -> np.ndarray:
+        values = residual if shifted is None else residual - shifted(at_lag)
+        return -resample(motion.t[keep] + delay, log.t, values).reshape(-1)
+
+    if shifted is not None:  # the lag that the payload explains best (``alignment``)
+        lags = lag + step * np.linspace(-_SPAN, _SPAN, 41)
+        misfit = []
+        for candidate in lags:
+            b = target_at(candidate)
+            misfit.append(np.linalg.norm(b - u[:, strong] @ (u[:, strong].T @ b)))
+        lag = float(lags[int(np.argmin(misfit))])
+    target = target_at(lag)
     known = np.zeros_like(target)
     for _ in range(1 if inertia else 3):
         x = vt[strong].T @ ((u[:, strong].T @ (target - known)) / sigma[strong])
@@ -207,12 +248,11 @@ def estimate_payload(
         if not inertia:
             known = A_full[:, 4:] @ _point_inertia(theta[1:4], theta[0])
     error = target - known - A @ x
-    dof = max(len(error) - int(strong.sum()), 1)
-    variance = error @ error / dof
     leak = np.linalg.norm(vt[~strong], axis=0) if np.any(~strong) else np.zeros(columns)
     unexcited = tuple(INERTIAL_NAMES[i] for i in np.flatnonzero(leak > 0.5))
-    covariance = vt[strong].T @ np.diag(variance / sigma[strong] ** 2) @ vt[strong]
-    std = np.sqrt(np.diag(covariance)) * _SCALE[:columns]
+    inverse = vt[strong].T @ np.diag(1.0 / sigma[strong] ** 2) @ vt[strong]
+    hac = hac_covariance(A, error, inverse, model.nv)
+    std = np.sqrt(np.maximum(np.diag(hac.covariance), 0.0)) * _SCALE[:columns]
     std[list(INERTIAL_NAMES.index(n) for n in unexcited)] = np.inf
     if unexcited:
         warnings.warn(
@@ -225,6 +265,22 @@ def estimate_payload(
     m = float(theta[0])
     com = theta[1:4] / m if m > 0 else np.zeros(3)
     com_std = np.sqrt(std[1:4] ** 2 + (com * std[0]) ** 2) / abs(m) if m else np.full(3, np.inf)
+    significant = bool(m > 3.0 * std[0])
+    if not significant:
+        warnings.warn(
+            f"payload at {frame!r}: mass {m:.4g} ± {std[0]:.2g} kg is not distinguishable from"
+            " zero (below 3 standard errors): no load, or one too light for this residual",
+            PayloadWarning,
+            stacklevel=2,
+        )
+    reach = _reach(model, frame_id)
+    if significant and np.linalg.norm(com) > reach:
+        warnings.warn(
+            f"payload at {frame!r}: COM {np.linalg.norm(com):.3g} m from the frame, beyond the"
+            f" robot's reach of {reach:.3g} m: not a load it can hold (a model error?)",
+            PayloadWarning,
+            stacklevel=2,
+        )
     rotational = None
     if inertia:
         rotational = pin.Inertia.FromDynamicParameters(theta).inertia if m > 0 else np.zeros((3, 3))
@@ -240,4 +296,7 @@ def estimate_payload(
         residual_rms=np.sqrt(np.mean(error.reshape(-1, model.nv) ** 2, axis=0)),
         unexcited=unexcited,
         frame=frame,
+        significant=significant,
+        effective_samples=hac.effective_samples,
+        lag=lag,
     )
