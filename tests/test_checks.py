@@ -105,3 +105,22 @@ def test_positive_vector_repeats_a_scalar_and_copies_an_array():
 def test_positive_vector_refuses_with_the_value(value, match):
     with pytest.raises(InvalidInputError, match=match):
         positive_vector("dq_max", value, 3)
+
+
+def test_int64_checks_keep_stamps_exact_or_refuse_them():
+    from ndo_pin.checks import int64_array, int64_number
+
+    assert int64_number("start_ns", np.int64(-5)) == -5
+    for bad in (1.0, "5", None, True, 2**63):
+        with pytest.raises(InvalidInputError, match="start_ns"):
+            int64_number("start_ns", bad)
+    np.testing.assert_array_equal(int64_array("s", [0, 2**63 - 1]), [0, 2**63 - 1])
+    np.testing.assert_array_equal(int64_array("s", np.array([3.0, -4.0])), [3, -4])
+    for bad in ([0, 2**63], [True, 1], [1.5], [np.nan], ["1"], [1j], np.array([2**63], np.uint64)):
+        with pytest.raises(InvalidInputError, match="expected s "):
+            int64_array("s", bad)
+
+
+def test_nested_booleans_are_refused_as_numbers():
+    with pytest.raises(InvalidInputError, match="expected q as numbers"):
+        real_array("q", [[0.5, True], [1.0, 2.0]])  # NumPy would make True 1.0

@@ -60,10 +60,10 @@ BAD = {
         r"missing \['joint1', 'joint2', 'joint3'\], extra \['joint_1'",
     ),
     "one sample": (lambda d, log: _csv(d, log.rows(0, 1)), [], "at least two samples, got 1"),
-    "NaN row": (
+    "NaN row with --no-clean": (
         lambda d, log: _nan_csv(d, log),
-        [],
-        r"log.csv: 1 rows with NaN or inf values; --clean drops them",
+        ["--no-clean"],
+        r"log.csv: line 7: .*clean=True \(--clean\) drops it",
     ),
     "bad friction": (
         lambda d, log: _csv(d, log),
@@ -81,6 +81,7 @@ def _csv(folder, log):
 def _nan_csv(folder, log):
     path = _csv(folder, log)
     lines = path.read_text().splitlines()
+    lines[0] = lines[0].split(" sha256=")[0]  # a driver's file, not ndo_pin's (no digest)
     lines[6] = ",".join(["nan" if i == 2 else v for i, v in enumerate(lines[6].split(","))])
     path.write_text("\n".join(lines) + "\n")
     return path
@@ -102,8 +103,8 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(case, log_csv, tmp_pat
     assert not out.exists()
 
 
-def test_nan_rows_are_dropped_with_clean(log_csv, tmp_path, capsys):
+def test_nan_rows_are_dropped_by_default_as_read_log_does(log_csv, tmp_path, capsys):
     path = _nan_csv(tmp_path, log_csv[1])
-    args = ["estimate", str(path), "--robot", "arm3r", "--no-page", "--clean"]
+    args = ["estimate", str(path), "--robot", "arm3r", "--no-page"]
     assert main([*args, "--out", str(tmp_path / "o")]) == 0
     assert "dropped 1 of" in capsys.readouterr().out

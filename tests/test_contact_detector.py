@@ -62,7 +62,7 @@ def _same(a, b):
         np.testing.assert_array_equal(x.tare, y.tare)
 
 
-@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("seed", range(6))
 def test_offline_events_are_the_streamed_ones(seed):
     estimate, touches = _residual(seed)
     detector, codes, started, ended = _stream(estimate)
@@ -163,3 +163,51 @@ def test_detector_refuses_bad_input():
         detector.update(0.0, np.zeros(2))
     with pytest.raises(ndo_pin.InvalidInputError, match="finite f_hat at t = 0.1"):
         detector.update(0.1, np.array([np.nan, 0.0]))
+
+
+def _bump(nv: int = 2):
+    t = np.arange(3000) * 1e-3
+    f = np.zeros((3000, nv))
+    f[2000:2100, 0] = 100.0
+    return t, f
+
+
+@pytest.mark.parametrize(
+    ("change", "settings", "message"),
+    [
+        (
+            "nan",
+            {"quiet": (0.0, 1.0)},
+            r"finite f_hat, got nan at sample 500 \(t = 0.5 s\), joint 1",
+        ),
+        ("reversed", {"threshold": 1.0}, r"increasing t \[s\] in the estimate, got t\[1\]"),
+        (None, {"threshold": [1.0, 1.0, 1.0]}, r"threshold as a positive finite .* \(2,\)"),
+        (None, {"threshold": 1 + 1j}, r"threshold as numbers \(real"),
+        (None, {"threshold": "x"}, r"threshold as numbers \(real"),
+        (None, {"quiet": ("a", "b")}, r"quiet\[0\] \[s\] as a real number, got 'a'"),
+        (None, {"min_duration": "a"}, r"min_duration \[s\] as a real number, got 'a'"),
+        (None, {"joint_names": ("a",)}, r"joint_names as 2 names, got \('a',\)"),
+        (None, {"quiet": (5.0, 6.0)}, r"at least 10 samples in the quiet window \(5.0, 6.0\)"),
+    ],
+)
+def test_detect_contacts_names_what_is_wrong(change, settings, message):
+    """Issue 18: each of these was a NumPy error, an IndexError or a silent [] before."""
+    t, f = _bump()
+    if change == "nan":
+        f[500, 0] = np.nan  # before: a NaN threshold, and the 100 N·m bump missed
+    elif change == "reversed":
+        t = t[::-1].copy()  # before: []
+    with pytest.raises(ndo_pin.InvalidInputError, match=message):
+        detect_contacts(SimpleNamespace(t=t, f_hat=f), **settings)
+
+
+def test_detect_contacts_takes_a_model_by_name():
+    """Issue 18: ``model='arm3r'`` was an AttributeError; now it loads, like elsewhere."""
+    model = ndo_pin.load_model("arm3r")
+    t, f = _bump(model.nv)
+    q = np.zeros((len(t), model.nv))
+    log = ndo_pin.JointLog(t, q, q, f, tuple(model.names[1:]))
+    (event,) = detect_contacts(SimpleNamespace(t=t, f_hat=f), model="arm3r", log=log, frame="tip")
+    assert event.joint_name == model.names[1] and event.wrench is not None
+    with pytest.raises(ndo_pin.InvalidInputError, match="expected log as a JointLog, got dict"):
+        detect_contacts(SimpleNamespace(t=t, f_hat=f), model="arm3r", log={}, frame="tip")

@@ -60,6 +60,8 @@ def test_frontier_is_linear_in_the_budget_and_drawn(arm, rows, tmp_path):
         for label in ax.texts:
             box = label.get_window_extent(renderer)
             assert panel.x0 <= box.x0 and box.x1 <= panel.x1, label.get_text()
+        # σ of f̂ in mathtext: the font draws the combining hat of "f̂" as a bare f
+        assert all(r"$\sigma(\hat f)$" in label.get_text() for label in ax.texts)
         boxes = [label.get_window_extent(renderer) for label in ax.texts]
         for i, a in enumerate(boxes):  # and no label is written over another
             for b in boxes[i + 1 :]:

@@ -149,12 +149,15 @@ def test_a_refused_sample_leaves_the_estimator_unchanged(panda7):
 
 
 def test_steady_state_steps_do_not_grow_memory(panda7):
-    t, q, dq, tau = _samples(1200, seed=8)
+    from ndo_pin.residual.detector import ContactDetector
+
+    t, q, dq, tau = _held_panda_with_pushes(panda7)  # no push before 1.4 s
     est = LiveEstimator(
         OBSERVERS["momentum"](panda7),
         capacity=1200,
         velocity_filter=CausalVelocityFilter(window=4),
-        detector=_FakeDetector(threshold=1e9),
+        detector=ContactDetector(7, quiet=0.15),
+        timed=True,
     )
     _run(est, t[:200], q[:200], dq[:200], tau[:200])  # warm-up: caches, first-call paths
     step = est.step
@@ -169,6 +172,7 @@ def test_steady_state_steps_do_not_grow_memory(panda7):
         after, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
+    assert est.finish().contacts == ()  # the detector watched, and saw no push
     # 900 steps: nothing kept (a per-step leak of one float would be 21 kB), and the
     # transient temporaries of one step stay under 16 kB (7.5 kB measured).
     assert abs(after - before) < 256
@@ -198,31 +202,40 @@ class _FakeDetector:
     """Events where max |f̂| crosses a threshold: enough to test the wiring."""
 
     def __init__(self, threshold):
-        self.threshold, self.active, self.calls, self.events = threshold, None, 0, []
+        self.threshold, self.active, self.calls, self._events = threshold, None, 0, []
 
     def update(self, t, f_hat):
         self.calls += 1
         above = float(np.abs(f_hat).max()) > self.threshold
         if above and self.active is None:
             self.active = t
-            return ("start", t)
+            return 1
         if not above and self.active is not None:
-            self.events.append((self.active, t))
+            self._events.append((self.active, t))
             self.active = None
-            return ("end", t)
-        return None
+            return 2
+        return 0
 
-    def finish(self, t):
-        if self.active is not None:
-            self.events.append((self.active, t))
-        return list(self.events)
+    def finish(self, t=None):
+        if self.active is None:
+            return 0
+        self._events.append((self.active, t))
+        self.active = None
+        return 2
+
+    @property
+    def events(self):
+        return tuple(self._events)
 
 
 def test_a_detector_sees_every_estimate_and_on_contact_every_event(panda7):
     t, q, dq, tau = _samples(300, seed=9)
     detector, seen = _FakeDetector(threshold=3.0), []
     est = LiveEstimator(
-        OBSERVERS["momentum"](panda7), capacity=300, detector=detector, on_contact=seen.append
+        OBSERVERS["momentum"](panda7),
+        capacity=300,
+        detector=detector,
+        on_contact=lambda code, at: seen.append((code, at)),
     )
     live = _run(est, t, q, dq, tau)
     res = est.finish()
@@ -230,9 +243,58 @@ def test_a_detector_sees_every_estimate_and_on_contact_every_event(panda7):
     above = np.abs(live).max(axis=1) > 3.0
     starts = np.flatnonzero(np.diff(above.astype(int)) == 1) + 1
     assert len(starts) >= 2  # the test needs events
-    assert [s for s in seen if s[0] == "start"] == [("start", t[k]) for k in starts]
-    assert res.contacts == tuple(detector.events) and len(res.contacts) == len(starts)
+    assert [s for s in seen if s[0] == 1] == [(1, t[k]) for k in starts]
+    assert res.contacts == detector.events and len(res.contacts) == len(starts)
+    assert len([s for s in seen if s[0] == 2]) == len(res.contacts)  # finish's end too
     assert est.finish().contacts == res.contacts  # a second finish does not close twice
+
+
+def _held_panda_with_pushes(model, seconds=3.0, seed=12):
+    """A Panda held still (q, q̇ with sensor noise) whose joint torques read the gravity
+    torque plus noise, minus two pushes: the observer sees them as f_dis."""
+    rng = np.random.default_rng(seed)
+    n = int(seconds * 1000)
+    t = np.arange(n) * 1e-3
+    pose = np.array([0.0, -0.3, 0.0, -1.9, 0.0, 1.7, 0.8])
+    q = pose + rng.normal(0.0, 1e-5, (n, 7))
+    dq = rng.normal(0.0, 2e-3, (n, 7))
+    gravity = pin.computeGeneralizedGravity(model, model.createData(), pose)
+    tau = gravity + rng.normal(0.0, 0.05, (n, 7))
+    for start, stop, joint, size in ((1.4, 1.7, 3, 4.0), (2.2, 2.6, 5, 2.5)):
+        inside = (t >= start) & (t < stop)
+        tau[inside, joint] -= size
+        tau[inside, :joint] -= 0.3 * size  # the proximal joints feel it too
+    return t, q, dq, tau
+
+
+def test_live_contacts_are_detect_contacts_on_the_live_estimate(panda7):
+    from ndo_pin.residual.detector import ENDED, STARTED, ContactDetector
+
+    t, q, dq, tau = _held_panda_with_pushes(panda7)
+    seen = []
+    detector = ContactDetector(7, quiet=1.0, joint_names=model_joint_names(panda7))
+    est = LiveEstimator(
+        OBSERVERS["momentum"](panda7),
+        capacity=len(t),
+        detector=detector,
+        on_contact=lambda code, at: seen.append((code, at)),
+    )
+    with est.running():
+        _run(est, t, q, dq, tau)
+    res = est.finish()
+    offline = ndo_pin.detect_contacts(res.estimate, quiet=1.0)
+    assert len(res.contacts) == len(offline) == 2
+    for live, batch in zip(res.contacts, offline, strict=True):
+        assert (live.start, live.end, live.joint, live.joint_name) == (
+            batch.start,
+            batch.end,
+            batch.joint,
+            batch.joint_name,
+        )
+        np.testing.assert_array_equal(live.peak, batch.peak)
+    assert [c.joint for c in res.contacts] == [3, 5]
+    assert [c.start for c in res.contacts] == pytest.approx([1.4, 2.2], abs=0.03)
+    assert [code for code, _ in seen] == [STARTED, ENDED, STARTED, ENDED]
 
 
 def test_bad_inputs_say_what_is_wrong(panda7):
@@ -241,7 +303,7 @@ def test_bad_inputs_say_what_is_wrong(panda7):
     observer = OBSERVERS["ndo"](panda7)
     with pytest.raises(InvalidInputError, match="expected capacity as an integer >= 2, got 1"):
         LiveEstimator(observer, capacity=1)
-    with pytest.raises(InvalidInputError, match="expected a detector with update"):
+    with pytest.raises(InvalidInputError, match=r"expected a detector with update\(t, f_hat\)"):
         LiveEstimator(observer, capacity=10, detector=object())
     with pytest.raises(InvalidInputError, match="expected velocity_filter as a Causal"):
         LiveEstimator(observer, capacity=10, velocity_filter=0.5)

@@ -23,7 +23,7 @@ import pytest
 
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.live.slot import SharedSlot
-from ndo_pin.live.view import LiveView, end_frame
+from ndo_pin.live.view import LiveView, Watched, end_frame
 from ndo_pin.viz.browser import find_chromium, screenshot
 
 franky_sim = pytest.importorskip("franky_sim", reason="franky-sim (the FR3 URDF) is not installed")
@@ -118,6 +118,28 @@ def test_bad_input_is_named():
         LiveView(str(FR3), rate=500.0)
     with pytest.raises(InvalidInputError, match="expected a frame of 'fr3', got 'hand'"):
         LiveView(str(FR3), frame="hand")
+
+
+def test_a_watched_estimator_publishes_each_step_and_is_the_estimator_otherwise():
+    import ndo_pin
+    from ndo_pin.live import LiveEstimator
+
+    model = ndo_pin.load_model("arm3r")
+    estimator = LiveEstimator(ndo_pin.MomentumObserver(model, 20.0), capacity=100)
+    slot = SharedSlot(3, 3)
+    try:
+        watched = Watched(estimator, slot.publish)
+        q, dq, tau = np.array([0.1, 0.5, -1.0]), np.zeros(3), np.array([1.0, 30.0, 5.0])
+        with watched.running():
+            for k in range(5):
+                f_hat = watched.step(0.001 * k, q, dq, tau)
+        sample = slot.read()
+        assert (sample.seq, sample.t) == (5, 0.004)
+        np.testing.assert_array_equal(sample.q, q)
+        np.testing.assert_array_equal(sample.f_hat, f_hat)
+        assert len(watched.finish().log) == 5  # finish() is the estimator's
+    finally:
+        slot.close()
 
 
 def test_the_default_frame_is_the_flange():

@@ -275,3 +275,23 @@ def test_a_failed_write_leaves_nothing_behind(tmp_path, log, monkeypatch):
             writer(tmp_path / name)
         monkeypatch.undo()
         assert sorted(os.listdir(tmp_path)) == ["old.csv"]
+
+
+def test_a_damaged_own_file_is_refused_and_an_edited_one_reads_without_its_digest(tmp_path):
+    log = JointLog.from_arrays(T, Q, TAU, start_ns=7)
+    log.write_csv(tmp_path / "log.csv")
+    lines = (tmp_path / "log.csv").read_text().split("\n")
+    assert lines[4].startswith("0.002,")
+    lines[4] = lines[4].replace("0.002", "0.0021", 1)  # one stamp, still increasing
+    (tmp_path / "log.csv").write_text("\n".join(lines))
+    with pytest.raises(LogError, match=r"log.csv: the content differs from what ndo_pin wrote"):
+        read_log(tmp_path / "log.csv")
+    lines[0] = lines[0].split(" sha256=")[0]  # edited on purpose: the digest removed
+    (tmp_path / "log.csv").write_text("\n".join(lines))
+    assert read_log(tmp_path / "log.csv").t[2] == 0.0021
+    log.write_parquet(tmp_path / "log.parquet")
+    table = pq.read_table(tmp_path / "log.parquet")
+    metadata = {**table.schema.metadata, b"ndo_pin.start_ns": b"8"}
+    pq.write_table(table.replace_schema_metadata(metadata), tmp_path / "log.parquet")
+    with pytest.raises(LogError, match=r"log.parquet: the content differs from what ndo_pin"):
+        read_log(tmp_path / "log.parquet")

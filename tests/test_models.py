@@ -176,9 +176,22 @@ def test_pinocchio_parser_error_is_captured(tmp_path):
 
 def test_unknown_name_lists_valid_ones():
     with pytest.raises(
-        ndo_pin.UnknownRobotError, match=r"bundled model \['arm3r'\].*got 'ur55'.*panda.*ur5"
-    ):
+        ndo_pin.UnknownRobotError, match=r"bundled model \['arm3r'\].*got 'ur55'; did you mean"
+    ) as caught:
         ndo_pin.load_model("ur55")
+    assert "'ur5'" in str(caught.value) and len(str(caught.value)) < 250  # not all 70 names
+
+
+def test_a_name_in_another_case_loads_the_robot_of_that_name():
+    from ndo_pin.models.loading import robot_name
+
+    assert robot_name("UR5") == "ur5" and robot_name("Panda") == "panda"
+    assert robot_name("Panda_Arm") == "panda_arm" and robot_name("ARM3R") == "arm3r"
+    assert ndo_pin.load_model("UR5").nv == 6
+    with pytest.raises(ndo_pin.UnknownRobotError, match=r"got 'pandas'; did you mean 'panda'"):
+        robot_name("pandas")
+    with pytest.raises(ndo_pin.UnknownRobotError, match=r"got 'zzzz' \(\d+ known names, e\.g\."):
+        robot_name("zzzz")
 
 
 def test_model_with_indefinite_mass_matrix_is_rejected(arm3r):

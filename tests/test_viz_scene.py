@@ -139,8 +139,21 @@ def test_legend_lists_robots_paths_and_arrows_in_order_with_their_colours():
         LegendEntry("with NDO", PALETTE["with NDO"], "path"),
         LegendEntry("mine", "#123456", "path"),
         LegendEntry("true force", PALETTE["true"], "arrow"),
+        # |(1, 1, 1)| = 1.73 drawn at most 0.4 m: 0.043 per cm, rounded up to 0.05
+        LegendEntry("arrow length: 1 cm per 0.05 N", "", "note"),
     )
     assert default_color("arm without NDO") == PALETTE["without NDO"]
+    assert "<div class=\"note\">arrow length: 1 cm per 0.05 N</div>" in scene.static_html()
+
+
+def test_the_default_arrow_scale_is_one_cm_per_a_round_number():
+    from ndo_pin.viz.arrows import arrow_scale_text, round_scale
+
+    for longest, per_cm in ((100.0, 5.0), (40.0, 1.0), (41.0, 2.0), (7.3, 0.2), (0.0, 0.01)):
+        scale = round_scale(longest)
+        assert 0.01 / scale == pytest.approx(per_cm, rel=1e-12)
+        assert longest * scale <= 0.4 + 1e-12
+    assert arrow_scale_text(0.002) == "arrow length: 1 cm per 5 N"
 
 
 def test_page_is_self_contained_and_carries_legend_camera_and_scene():

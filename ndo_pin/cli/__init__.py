@@ -22,7 +22,7 @@ from typing import NoReturn
 
 from ndo_pin.errors import NdoError
 
-__all__ = ["COMMANDS", "OneLineParser", "build_parser", "main"]
+__all__ = ["COMMANDS", "DefaultsFormatter", "OneLineParser", "build_parser", "main"]
 
 PROG = "python -m ndo_pin"
 DESCRIPTION = (
@@ -48,15 +48,40 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+class DefaultsFormatter(argparse.HelpFormatter):
+    """Help that ends every option's text with ``(default: X)`` when it has a default (not
+    None or False) and its text does not state one already."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            not action.option_strings
+            or default is None
+            or default is False
+            or default is argparse.SUPPRESS
+            or (isinstance(default, list | tuple) and not default)
+            or "default" in text
+        ):
+            return text
+        shown = " ".join(map(str, default)) if isinstance(default, list | tuple) else default
+        return f"{text} (default: {str(shown).replace('%', '%%')})"
+
+
 def build_parser() -> OneLineParser:
     """The parser of every command in ``COMMANDS``."""
+    from ndo_pin import __version__
+
     parser = OneLineParser(prog=PROG, description=DESCRIPTION)
+    parser.add_argument("--version", action="version", version=f"ndo_pin {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, module_name in COMMANDS.items():
         module = importlib.import_module(module_name)
         doc = (module.__doc__ or name).strip()
         doc = doc.replace("``", "")  # reST literals read badly in a terminal
-        command = sub.add_parser(name, help=doc.splitlines()[0], description=doc)
+        command = sub.add_parser(
+            name, help=doc.splitlines()[0], description=doc, formatter_class=DefaultsFormatter
+        )
         command.set_defaults(run=module.run)
         module.add_arguments(command)
     return parser

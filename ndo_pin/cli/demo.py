@@ -22,7 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--duration",
         type=float_between(MIN_DURATION, MAX_DURATION),
         default=2.0,
-        help=f"simulated time [s], {MIN_DURATION:g} to {MAX_DURATION:g} (default 2)",
+        help=f"simulated time [s], {MIN_DURATION:g} to {MAX_DURATION:g}",
     )
     parser.add_argument("--gain", type=positive_float, default=50.0, help="the paper's c > 0")
     parser.add_argument(

@@ -6,8 +6,8 @@ every sample and writes into --out: estimate.csv and estimate.parquet (t, f_hat_
 estimate.png (f_hat per joint over time) and replay.html (the arm replaying the log, f_hat
 drawn as a tip force; offline meshcat page). Velocities missing from the log are made from
 the positions (Savitzky-Golay). Repeated samples, out-of-order or absurd stamps and
-unreadable rows (a truncated last line) are dropped and counted; rows with NaN values
-refuse the log unless --clean. Bad input stops before anything is written.
+unreadable rows (a truncated last line) and rows with NaN values are dropped and counted
+(--no-clean refuses them). Bad input stops before anything is written.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from ndo_pin.cli import residual_options
+from ndo_pin.cli import log_options, residual_options
 from ndo_pin.cli.args import fail, planned_output_dir, positive_float
 
 __all__ = ["OBSERVERS", "add_arguments", "run"]
@@ -29,13 +29,17 @@ OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # observer -> default gain (K [1/s]
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``python -m ndo_pin estimate``."""
-    parser.add_argument("log", metavar="LOG", help="a .csv, .parquet, .bag, .mcap, .db3 or bag dir")
-    parser.add_argument(
+    required = parser.add_argument_group("required arguments")
+    required.add_argument(
+        "log", metavar="LOG", help="a .csv, .parquet, .bag, .mcap, .db3 or bag dir"
+    )
+    required.add_argument(
         "--robot", required=True, metavar="URDF_OR_NAME", help="a URDF path or a robot name"
     )
+    required.add_argument("--out", required=True, metavar="DIR", help="folder for the results")
     parser.add_argument("--topic", help="the JointState topic of a bag (default: the only one)")
     parser.add_argument(
-        "--observer", choices=sorted(OBSERVERS), default="momentum", help="default momentum"
+        "--observer", choices=sorted(OBSERVERS), default="momentum", help="the observer"
     )
     parser.add_argument(
         "--gain",
@@ -43,16 +47,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="K [1/s] of the momentum observer (default 45) or c of the NDO (default 50)",
     )
     parser.add_argument("--friction", metavar="FILE", help="known friction, JSON (JointFriction)")
-    parser.add_argument("--out", required=True, metavar="DIR", help="folder for the results")
     parser.add_argument(
         "--clean",
-        action="store_true",
-        help="drop rows with NaN or inf values (counted) instead of refusing the log",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="drop bad rows (NaN or inf values, repeated or out-of-order stamps, unreadable"
+        " lines) with a count, as read_log does; --no-clean refuses the log at the first one",
     )
     parser.add_argument(
         "--ignore-extra-joints", action="store_true", help="ignore log joints the robot lacks"
     )
     parser.add_argument("--no-page", action="store_true", help="skip the meshcat page")
+    log_options.add_arguments(parser)
     residual_options.add_arguments(parser)
 
 
@@ -91,8 +97,11 @@ def _write(out: Path, estimate, log, args, model, known) -> list[str]:
         if not args.no_page:
             from ndo_pin.viz.log_page import log_page
 
-            robot = args.robot if not os.path.exists(args.robot) else model
-            log_page(robot, log, estimate.f_hat, staging / "replay.html")
+            # a URDF's meshes only when --package-dir resolves them; else its stick figure
+            robot = model if os.path.exists(args.robot) and not args.package_dir else args.robot
+            log_page(
+                robot, log, estimate.f_hat, staging / "replay.html", package_dirs=args.package_dir
+            )
         out.mkdir(parents=True, exist_ok=True)
         names = sorted(p.name for p in staging.iterdir())
         for name in names:
@@ -113,18 +122,15 @@ def run(args: argparse.Namespace) -> int:
     from ndo_pin.logs.plausibility import warn_torque_units
 
     out = planned_output_dir(args.out, "--out")
-    nominal = ndo_pin.load_model(args.robot)
+    nominal = log_options.load_robot(args)
     friction = _friction(args.friction, nominal.nv)
     model, friction = residual_options.apply_identified(args, nominal, friction)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LogCleaningWarning)  # printed below instead
         # Ignored joints are not read at all: a gripper's columns may lack dq or truth.
         joints = model_joint_names(model) if args.ignore_extra_joints else None
-        log = read_log(args.log, args.topic, joint_names=joints)
-    if log.cleaning.non_finite and not args.clean:
-        fail(
-            f"{args.log}: {log.cleaning.non_finite} rows with NaN or inf values; --clean drops them"
-        )
+        options = log_options.reader_options(args)
+        log = read_log(args.log, args.topic, joint_names=joints, clean=args.clean, **options)
     log = log.for_model(model, drop_extra=args.ignore_extra_joints)
     if len(log) < 2:
         fail(f"{args.log}: expected at least two samples, got {len(log)}")
@@ -142,8 +148,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         observer = ndo_pin.NonlinearDisturbanceObserver(model, gain, friction=friction)
     estimate = ndo_pin.estimate(observer, log)
-    delay = 1.0 / gain if args.observer == "momentum" else 0.0  # f̂'s lag behind f_dis
-    found = residual_options.interpret(args, model, log, estimate, delay)
+    found = residual_options.interpret(args, model, log, estimate)
     known = None
     if log.f_dis is not None and (friction is not None or model is not nominal):
         from ndo_pin.estimation.truth import told_disturbance

@@ -30,13 +30,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--jobs",
         type=int_between(1, 256),
         default=1,
-        help="worker processes for the payload sweep (default 1)",
+        help="worker processes for the payload sweep",
     )
     parser.add_argument(
-        "--format", choices=FORMATS, default="png", help="figure file type (default png)"
+        "--format", choices=FORMATS, default="png", help="figure file type"
     )
     parser.add_argument(
-        "--dpi", type=int_between(1, 1200), default=110, help="figure resolution (default 110)"
+        "--dpi", type=int_between(1, 1200), default=110, help="figure resolution"
     )
     parser.add_argument("--no-figures", action="store_true", help="write metrics.json only")
     parser.add_argument(

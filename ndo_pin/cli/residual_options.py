@@ -2,10 +2,11 @@
 
 ``--identified FILE`` replaces the URDF's inertias, armature and (unless ``--friction`` is
 given) friction by those of an ``identify`` JSON; ``--payload-frame FRAME`` prints the mass
-and centre of mass of a load at FRAME (``estimate_payload``, from ``--payload-start`` on);
-``--contacts`` prints the contact events (``detect_contacts`` with its defaults: tare and
-thresholds from the ``--quiet`` segment, default the estimate's first second as in the API)
-and draws them into contacts.png.
+and centre of mass of a load at FRAME (``estimate_payload``, from ``--payload-start`` on,
+the estimate's lag ``--payload-delay``: by default, as the function's, 1/K of a momentum
+observer); ``--contacts`` prints the contact events (``detect_contacts`` with its defaults:
+tare and thresholds from the ``--quiet`` segment, default the estimate's first second as in
+the API) and draws them into contacts.png.
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ from ndo_pin.residual.thresholds import QUIET  # [s]: the API's default quiet wi
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add --identified, --payload-frame, --payload-start, --contacts and --quiet."""
+    """Add --identified, --payload-frame, --payload-start, --payload-delay, --contacts and
+    --quiet."""
     parser.add_argument(
         "--identified", metavar="FILE", help="an identify JSON: identified inertias and friction"
     )
@@ -30,6 +32,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=non_negative_float,
         metavar="T",
         help="use the log from T [s] on for the payload (when it was picked up)",
+    )
+    parser.add_argument(
+        "--payload-delay",
+        type=non_negative_float,
+        metavar="T",
+        help="f_hat's lag behind f_dis [s], compensated (default: the estimate's own, 1/K for"
+        " the momentum observer, 0 for the NDO)",
     )
     parser.add_argument(
         "--contacts", action="store_true", help="print the contact events, plot contacts.png"
@@ -53,7 +62,7 @@ def apply_identified(args: argparse.Namespace, model, friction):
     return found.model, friction if friction is not None else found.friction
 
 
-def interpret(args: argparse.Namespace, model, log, estimate, delay: float) -> dict:
+def interpret(args: argparse.Namespace, model, log, estimate) -> dict:
     """Payload and contacts from the estimate (before anything is written: errors stop)."""
     from ndo_pin.residual import contact_thresholds, detect_contacts, estimate_payload
 
@@ -62,7 +71,12 @@ def interpret(args: argparse.Namespace, model, log, estimate, delay: float) -> d
         if not model.existFrame(args.payload_frame):
             fail(f"--payload-frame: the robot has no frame {args.payload_frame!r}")
         found["payload"] = estimate_payload(
-            model, log, estimate, args.payload_frame, start=args.payload_start, delay=delay
+            model,
+            log,
+            estimate,
+            args.payload_frame,
+            start=args.payload_start,
+            delay=args.payload_delay,
         )
     if args.contacts:
         quiet = tuple(args.quiet) if args.quiet is not None else QUIET

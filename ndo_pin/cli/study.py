@@ -20,26 +20,32 @@ __all__ = ["add_arguments", "run"]
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``python -m ndo_pin study``."""
     parser.add_argument(
-        "--samples", type=int_between(1, 10**6), default=200, help="samples to draw (200)"
+        "--samples", type=int_between(1, 10**6), default=200, help="samples to draw"
     )
     parser.add_argument(
-        "--out", default="study-out", help="the study's folder, resumed if present (study-out/)"
+        "--out", default="study-out", help="the study's folder, resumed if present"
     )
     parser.add_argument(
-        "--robot", choices=("arm3r", "panda"), default="arm3r", help="default arm3r"
+        "--robot",
+        default="arm3r",
+        metavar="URDF_OR_NAME",
+        help="the arm3r and panda studies, or any URDF path or robot name (its study: the"
+        " panda study's ranges on that robot)",
     )
     parser.add_argument(
         "--scheduler",
         default="serial",
-        help="serial (default), processes, local (Dask LocalCluster) or a Dask address",
+        help="serial, processes, local (Dask LocalCluster) or a Dask address",
     )
     parser.add_argument(
-        "--workers", type=int_between(1, 1024), default=2, help="for processes/local (2)"
+        "--workers", type=int_between(1, 1024), default=2, help="for processes/local"
     )
     parser.add_argument(
-        "--chunk-size", type=int_between(1, 10**5), default=10, help="samples per task (10)"
+        "--chunk-size", type=int_between(1, 10**5), default=10, help="samples per task"
     )
-    parser.add_argument("--seed", type=int_between(0, 2**63 - 1), default=0, help="default 0")
+    parser.add_argument(
+        "--seed", type=int_between(0, 2**63 - 1), default=0, help="seed of every draw"
+    )
     parser.add_argument("--no-figure", action="store_true", help="skip study.png")
 
 
@@ -49,8 +55,8 @@ def run(args: argparse.Namespace) -> int:
     from ndo_pin.study.execution import check_scheduler
 
     check_scheduler(args.scheduler)  # a missing Dask is one line and exit 2, before any work
+    spec = preset(args.robot, args.seed)  # an unknown robot stops before --out is made
     out = output_dir(args.out, "--out")
-    spec = preset(args.robot, args.seed)
     result = run_study(
         spec,
         args.samples,

@@ -80,8 +80,8 @@ def comparison_figure(result: ComparisonResult) -> Figure:
     pareto.xaxis.set_minor_formatter(NullFormatter())
     pareto.set(
         xlabel="5 % settling time [s] (gain grows to the left)",
-        ylabel="σ(f̂) with σ(q̇) = 0.01 rad/s [N·m]",
-        title="(b) gain sweep: settling time vs. noise in f̂",
+        ylabel=r"$\sigma(\hat f)$ with $\sigma(\dot q)$ = 0.01 rad/s [N·m]",
+        title=r"(b) gain sweep: settling time vs. noise in $\hat f$",
     )
     if result.sweep:
         pareto.legend(fontsize=7, ncol=2)

@@ -211,7 +211,8 @@ def frontier_figure(
             # labels of the left half at the same height.
             right = row.feedthrough > middle
             ax.annotate(
-                f"{row.label}\n{row.decay_rate:.1f} 1/s, σ(f̂) {row.noise:.2f} N·m",
+                # mathtext: the font draws a combining hat (f̂) as a bare f
+                f"{row.label}\n{row.decay_rate:.1f} 1/s, $\\sigma(\\hat f)$ {row.noise:.2f} N·m",
                 (row.feedthrough, row.decay_rate),
                 textcoords="offset points",
                 xytext=(-6, 8) if right else (6, (-4, -14, -4, 6)[i % 4]),

@@ -38,6 +38,21 @@ class Estimate:
     def __len__(self) -> int:
         return len(self.t)
 
+    @property
+    def lag(self) -> float:
+        """f̂'s low-frequency lag behind f_dis [s]: 1/K for a momentum observer (f̂ = K/(s + K)
+        f_dis per joint; the mean of 1/K_jj for a diagonal gain of several values), else 0
+        (not known in closed form). ``estimate_payload``'s default ``delay``."""
+        if self.observer != "MomentumObserver":
+            return 0.0
+        gain = np.asarray(self.settings.get("gain", 0.0), dtype=float)
+        if gain.ndim != 2 or gain.shape[0] != gain.shape[1]:
+            return 0.0
+        diagonal = np.diag(gain)
+        if np.any(gain != np.diag(diagonal)) or not np.all(diagonal > 0.0):
+            return 0.0
+        return float(np.mean(1.0 / diagonal))
+
     def write_csv(self, path) -> None:
         """Write ``t`` and ``f_hat_<joint>`` columns, the settings in a comment line."""
         from ndo_pin.estimation.output import write_estimate_csv

@@ -30,7 +30,7 @@ import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -52,15 +52,21 @@ __all__ = ["LiveEstimator", "LiveResult", "StreamingDetector"]
 
 @runtime_checkable
 class StreamingDetector(Protocol):
-    """What the live estimator needs of an online contact detector."""
+    """What the live estimator needs of an online contact detector: the shape of
+    ``ndo_pin.residual.detector.ContactDetector``."""
 
-    def update(self, t: float, f_hat: np.ndarray) -> Any:
-        """Take the estimate at t [s] ((nv,), a view: copy what you keep); return an event
-        object when an event starts or ends at this sample, else ``None``."""
+    def update(self, t: float, f_hat: np.ndarray) -> int:
+        """Take the estimate at t [s] ((nv,), a view: copy what you keep); return a code,
+        nonzero (``STARTED``, ``ENDED``) when an event is confirmed or ends at this sample."""
         ...
 
-    def finish(self, t: float) -> Sequence[Contact]:
-        """Close an event still open at the last sample t [s]; return every event."""
+    def finish(self, t: float | None = None) -> int:
+        """Close an event still open at the last sample t [s]."""
+        ...
+
+    @property
+    def events(self) -> Sequence[Contact]:
+        """The ended events, in time order."""
         ...
 
 
@@ -73,7 +79,8 @@ class LiveResult:
             ``"live"``); its ``dq`` is the velocity the observer used (the filtered one when
             a velocity filter ran), so ``ndo_pin.estimate`` on it gives ``estimate``.
         estimate: the live estimate at every row [N·m], (N, nv).
-        contacts: the detector's events, in time order (empty without a detector).
+        contacts: the detector's events, in time order (empty without a detector); one
+            still open at the last sample ends there.
         timing: the cost of each step, if the estimator was built with ``timed=True``.
         dropped: rows lost because the run outgrew ``capacity`` (the log holds the last
             ``capacity`` rows; offline estimation then starts from zeros at its first row,
@@ -107,9 +114,11 @@ class LiveEstimator:
             overwritten and counted in ``LiveResult.dropped``; nothing stops or raises.
         detector: an online contact detector (``StreamingDetector``), or ``None``.
         velocity_filter: a ``CausalVelocityFilter`` the observer's q̇ goes through, or ``None``.
-        on_contact: called as ``on_contact(event)`` with what the detector's ``update``
-            returns when an event starts or ends. It runs in the control loop's thread, inside
-            ``step``: keep it short (set a flag, hand the event to a queue), never block.
+        on_contact: called as ``on_contact(code, t)`` when the detector's ``update``
+            returns a nonzero code at t [s] (``ContactDetector``'s ``STARTED`` or ``ENDED``;
+            the detector's own ``on_start``/``on_end`` callbacks give the joint and the
+            ``Contact``). It runs in the control loop's thread, inside ``step``: keep it
+            short (set a flag, hand the event to a queue), never block or print.
         timed: measure each step's cost into ``LiveResult.timing``.
 
     Raises:
@@ -124,7 +133,7 @@ class LiveEstimator:
         capacity: int,
         detector: StreamingDetector | None = None,
         velocity_filter: CausalVelocityFilter | None = None,
-        on_contact: Callable[[Any], None] | None = None,
+        on_contact: Callable[[int, float], None] | None = None,
         timed: bool = False,
     ) -> None:
         if not isinstance(observer, DisturbanceObserver):
@@ -139,7 +148,8 @@ class LiveEstimator:
             )
         if detector is not None and not isinstance(detector, StreamingDetector):
             raise InvalidInputError(
-                f"expected a detector with update(t, f_hat) and finish(t), got {detector!r:.80}"
+                "expected a detector with update(t, f_hat), finish(t) and events (a"
+                f" ContactDetector), got {detector!r:.80}"
             )
         if velocity_filter is not None and not isinstance(velocity_filter, CausalVelocityFilter):
             raise InvalidInputError(
@@ -160,8 +170,9 @@ class LiveEstimator:
         self._out = np.zeros(self._nv)
         self._view = self._out.view()
         self._view.flags.writeable = False
-        self._ones_q, self._ones_v = np.ones(self._nq), np.ones(self._nv)
+        self._ones = np.ones(self._nq + 2 * self._nv)
         self._ns: bool | None = None  # the stamps' kind, fixed by the first sample
+        self._floats = False
         self._t0_ns, self._last = 0, -math.inf
         self._finished = False
 
@@ -183,6 +194,8 @@ class LiveEstimator:
             yield self
 
     def _seconds(self, t: object) -> float:
+        if self._finished:
+            raise InvalidInputError("expected step() before finish(), got a sample after it")
         kind = type(t)
         ns = (kind is int or isinstance(t, np.integer)) and kind is not bool
         if not ns and not (kind is float or isinstance(t, np.floating)):
@@ -191,6 +204,7 @@ class LiveEstimator:
             )
         if self.ring.count == 0:  # fixed by the first ACCEPTED sample
             self._ns, self._t0_ns = ns, int(t) if ns else 0
+            self._floats = not ns
         elif ns is not self._ns:
             unit = "integer nanoseconds" if self._ns else "float seconds"
             raise InvalidInputError(f"expected t in {unit} as the first sample's, got {t!r:.80}")
@@ -213,6 +227,20 @@ class LiveEstimator:
             )
         row[:] = array
 
+    @staticmethod
+    def _refuse_non_finite(seconds: float, *rows: np.ndarray) -> None:
+        for name, row in zip(("q", "dq", "tau"), rows, strict=True):
+            bad = np.flatnonzero(~np.isfinite(row))
+            if bad.size:
+                raise InvalidInputError(
+                    f"expected finite {name}, got {row[bad[0]]} at index {bad[0]}"
+                    f" (t = {seconds!r} s); the sample was refused"
+                )
+        raise InvalidInputError(  # finite entries whose sum overflows: absurd, refused too
+            f"expected q, dq and tau of a robot, got entries summing beyond 1.8e308 (t ="
+            f" {seconds!r} s); the sample was refused"
+        )
+
     def step(self, t: float | int, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> np.ndarray:
         """Take one sample (a ``JointLog`` row) and return the estimate at it.
 
@@ -231,24 +259,31 @@ class LiveEstimator:
                 velocity filter has seen the sample's q and q̇).
         """
         start = time.perf_counter_ns() if self._timed else 0
-        if self._finished:
-            raise InvalidInputError("expected step() before finish(), got a sample after it")
         ring = self.ring
-        i, seconds = ring.count % ring.capacity, self._seconds(t)
+        # The steady state: float stamps after the last one (finish() sets _last to +inf,
+        # so a sample after it takes the checked path and is refused there).
+        if type(t) is float and self._floats and t > self._last:
+            seconds = t
+        else:
+            seconds = self._seconds(t)
+        i = ring.count % ring.capacity
         q_row, dq_row, tau_row = ring.q[i], ring.dq[i], ring.tau[i]
         measured = dq_row if self._filter is None else ring.dq_measured[i]
-        self._copy("q", q_row, q)
-        self._copy("dq", measured, dq)
-        self._copy("tau", tau_row, tau)
-        ones_v = self._ones_v
-        if not math.isfinite(q_row.dot(self._ones_q) + measured.dot(ones_v) + tau_row.dot(ones_v)):
-            for name, row in (("q", q_row), ("dq", measured), ("tau", tau_row)):
-                bad = np.flatnonzero(~np.isfinite(row))
-                if bad.size:
-                    raise InvalidInputError(
-                        f"expected finite {name}, got {row[bad[0]]} at index {bad[0]}"
-                        f" (t = {seconds!r} s); the sample was refused"
-                    )
+        if (
+            type(q) is type(dq) is type(tau) is np.ndarray
+            and q.dtype is dq.dtype is tau.dtype is _FLOAT64
+            and q.shape == q_row.shape
+            and dq.shape == tau.shape == tau_row.shape
+        ):
+            np.copyto(q_row, q)
+            np.copyto(measured, dq)
+            np.copyto(tau_row, tau)
+        else:
+            self._copy("q", q_row, q)
+            self._copy("dq", measured, dq)
+            self._copy("tau", tau_row, tau)
+        if not math.isfinite(ring.inputs[i].dot(self._ones)):  # one sum for q, q̇ and τ
+            self._refuse_non_finite(seconds, q_row, measured, tau_row)
         if self._filter is not None:
             self._filter.update(seconds, q_row, measured, dq_row)
         if ring.count == 0:
@@ -258,15 +293,15 @@ class LiveEstimator:
             held = ring.tau[(i - 1) % ring.capacity]
             f_hat = self._update(q_row, dq_row, held, seconds - self._last)
         out = self._out
-        out[:] = f_hat
+        np.copyto(out, f_hat)
         ring.f_hat[i] = out
         ring.t[i] = seconds
         ring.count += 1
         self._last = seconds
         if self._detector is not None:
-            event = self._detector.update(seconds, self._view)
-            if event is not None and self._on_contact is not None:
-                self._on_contact(event)
+            code = self._detector.update(seconds, self._view)
+            if code and self._on_contact is not None:
+                self._on_contact(code, seconds)
         if self._timed:
             ring.cost_ns[i] = time.perf_counter_ns() - start
         return self._view
@@ -304,9 +339,11 @@ class LiveEstimator:
         contacts: tuple[Contact, ...] = ()
         if self._detector is not None:
             if not self._finished:
-                self._contacts = tuple(self._detector.finish(self._last))
-            contacts = self._contacts
-        self._finished = True
+                code = self._detector.finish(self._last)
+                if code and self._on_contact is not None:
+                    self._on_contact(code, self._last)
+            contacts = tuple(self._detector.events)
+        self._finished, self._last = True, math.inf
         log = JointLog(
             t=ring.ordered("t"),
             q=ring.ordered("q"),

@@ -31,7 +31,8 @@ class RingRecorder:
 
     Attributes:
         t: time stamps [s], (capacity,).
-        q: positions [rad or m], (capacity, nq).
+        inputs: each row's q, measured q̇ and τ side by side, (capacity, nq + 2·nv).
+        q: positions [rad or m], (capacity, nq) (a view of ``inputs``, as ``tau``).
         dq: the velocities the observer used [rad/s], (capacity, nv).
         tau: torques held from each row's stamp on [N·m], (capacity, nv).
         f_hat: the estimate at each row [N·m], (capacity, nv).
@@ -52,11 +53,14 @@ class RingRecorder:
         self.capacity = capacity
         # np.zeros maps pages lazily; touching them here keeps page faults out of the loop.
         self.t = np.ones(capacity)
-        self.q = np.ones((capacity, nq))
-        self.dq = np.ones((capacity, nv))
-        self.tau = np.ones((capacity, nv))
+        # One row holds a sample's inputs side by side (q, the measured q̇, τ), so one dot
+        # product checks them all for finiteness; q, dq and tau are views of its columns.
+        self.inputs = np.ones((capacity, nq + 2 * nv))
+        self.q = self.inputs[:, :nq]
+        measured_dq, self.tau = self.inputs[:, nq : nq + nv], self.inputs[:, nq + nv :]
+        self.dq = np.ones((capacity, nv)) if measured else measured_dq
         self.f_hat = np.ones((capacity, nv))
-        self.dq_measured = np.ones((capacity, nv)) if measured else None
+        self.dq_measured = measured_dq if measured else None
         self.cost_ns = np.ones(capacity, dtype=np.int64) if timed else None
         self.count = 0
 

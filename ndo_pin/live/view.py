@@ -22,15 +22,19 @@ import sys
 import threading
 import time
 import weakref
+from typing import Any
 
 import numpy as np
 
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.live._viewer import ARROW_COLOR
 from ndo_pin.live.slot import FrameCounters, SharedSlot
 from ndo_pin.models.loading import load_model
+from ndo_pin.viz.inline import live_iframe
+from ndo_pin.viz.page import LegendEntry
 from ndo_pin.viz.server import ViewerError, ViewerPortInUseError
 
-__all__ = ["LiveView", "end_frame"]
+__all__ = ["LiveView", "Watched", "end_frame"]
 
 # A cold start imports Pinocchio and meshcat and may load meshes (FR3's: ~6 s on 2 busy cores).
 _START_TIMEOUT = 60.0  # [s]
@@ -179,6 +183,43 @@ class LiveView:
         """The viewer's own counters: frames drawn, first and last frame time, their rate."""
         return self._slot.frames()
 
+    def watch(self, estimator: Any) -> Watched:
+        """``estimator`` (a ``LiveEstimator``) with every step's (t, q, f̂) published here."""
+        return Watched(estimator, self._publish)
+
+    def jupyter_cell(self, height: int = 480):
+        """The live page inline in Jupyter (the browser must reach 127.0.0.1)."""
+        from IPython.display import HTML
+
+        arrow = LegendEntry("f̂ as a tip force", ARROW_COLOR, "arrow")
+        return HTML(live_iframe(self.url, [arrow], height))
+
     def close(self) -> None:
         """Stop the viewer and its meshcat server and delete the slot (idempotent)."""
         self._finalizer()
+
+
+class Watched:
+    """A live estimator whose ``step`` also publishes to a :class:`LiveView`.
+
+    Everything else (``running``, ``finish``, ...) is the estimator's own, so a robot
+    adapter takes it in the estimator's place (``Franka.hold(view.watch(est), ...)``).
+    Publishing adds the slot's seqlock write to each step: no allocation, no wait.
+
+    Args:
+        estimator: anything with ``step(t, q, dq, tau) -> f_hat``.
+        publish: ``(t, q, f_hat) -> None`` (:attr:`LiveView.publisher`).
+    """
+
+    def __init__(self, estimator: Any, publish) -> None:
+        self.estimator = estimator
+        self._step, self._publish = estimator.step, publish
+
+    def step(self, t, q, dq, tau) -> np.ndarray:
+        """``estimator.step``, then the sample to the view; returns f̂ [N·m] (nv,)."""
+        f_hat = self._step(t, q, dq, tau)
+        self._publish(t, q, f_hat)
+        return f_hat
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.estimator, name)

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ndo_pin.errors import LogError, NdoError
+from ndo_pin.logs.digest import DIGEST_TOPIC, MessageDigest, check_digest
 from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.paths import atomic_output, bag_files
 
@@ -25,6 +26,7 @@ __all__ = ["BAG_FORMATS", "JOINT_STATE", "read_bag", "write_bag"]
 
 BAG_FORMATS = ("sqlite3", "mcap", "ros1")
 JOINT_STATE = "sensor_msgs/msg/JointState"
+STRING = "std_msgs/msg/String"
 
 
 def _typestore(ros1: bool):
@@ -85,7 +87,16 @@ def _write(log: JointLog, path: Path, topic: str, format: str) -> None:
         plugin = StoragePlugin.MCAP if format == "mcap" else StoragePlugin.SQLITE3
         writer = Writer(Path(path), version=9, storage_plugin=plugin)
         serialize = store.serialize_cdr
+    digest = MessageDigest()
+    for k, stamp in enumerate(log.stamps_ns.tolist()):
+        velocity = empty if log.dq is None else log.dq[k]
+        digest.add(stamp, log.joint_names, log.q[k], velocity, log.tau[k])
+    digest = digest.hexdigest()
     with writer:
+        # The digest goes first: a bag cut short keeps it and loses rows, and is refused.
+        check = writer.add_connection(DIGEST_TOPIC, STRING, typestore=store)
+        text = types[STRING](data=f"sha256={digest}")
+        writer.write(check, int(log.stamps_ns[0]), serialize(text, STRING))
         connection = writer.add_connection(topic, JOINT_STATE, typestore=store)
         for k, stamp in enumerate(log.stamps_ns.tolist()):
             sec, nanosec = divmod(int(stamp), 1_000_000_000)
@@ -179,10 +190,18 @@ def _messages(bag: Path, ros1: bool, topic, joint_names, path):
     reader = AnyReader([bag], default_typestore=_typestore(ros1))
     reader.open()
     try:
-        stamps, rows, malformed, names = [], [], 0, joint_names
-        for connection, received, raw in reader.messages(_pick_topic(reader, topic, path)):
+        stamps, rows, malformed, names, digests = [], [], 0, joint_names, []
+        checks = [c for c in reader.connections if c.topic == DIGEST_TOPIC and c.msgtype == STRING]
+        found = MessageDigest()
+        chosen = [*checks, *_pick_topic(reader, topic, path)]
+        for connection, received, raw in reader.messages(chosen):
             message = reader.deserialize(raw, connection.msgtype)
+            if connection.topic == DIGEST_TOPIC and connection.msgtype == STRING:
+                digests.append(message.data.removeprefix("sha256="))
+                continue
             stamp = message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
+            fields = (message.position, message.velocity, message.effort)
+            found.add(stamp or received, message.name, *fields)
             names = list(message.name) if names is None else names
             row = _row(message, names)
             if row is None:
@@ -192,6 +211,8 @@ def _messages(bag: Path, ros1: bool, topic, joint_names, path):
             rows.append(row)
     finally:
         reader.close()
+    if digests:  # a bag of ndo_pin's own: one digest, of every message as written
+        check_digest(digests[0], found.hexdigest() if len(digests) == 1 else "", str(path))
     return stamps, rows, malformed, names
 
 

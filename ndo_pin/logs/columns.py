@@ -33,7 +33,14 @@ import numpy as np
 
 from ndo_pin.errors import LogError
 
-__all__ = ["PREFIXES", "canonical_header", "check_time_unit", "log_columns", "resolve"]
+__all__ = [
+    "PREFIXES",
+    "canonical_header",
+    "check_time_unit",
+    "log_blocks",
+    "log_columns",
+    "resolve",
+]
 
 PREFIXES = ("q", "dq", "tau", "f_ext", "f_dis")
 _HINT = "; pass joint_names=[...] to choose the joints, or columns={...} to map the file's names"
@@ -48,6 +55,11 @@ def check_time_unit(value: object) -> str:
 
 def _per_joint(name: str) -> bool:
     return any(name.startswith(f"{prefix}_") for prefix in PREFIXES)
+
+
+def log_blocks(log) -> dict[str, np.ndarray]:
+    """The log's per-joint arrays (N, n) by prefix, those it has."""
+    return {p: getattr(log, p) for p in PREFIXES if getattr(log, p) is not None}
 
 
 def log_columns(log) -> dict[str, np.ndarray]:

@@ -21,14 +21,23 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ndo_pin.errors import LogError
-from ndo_pin.logs.columns import PREFIXES, canonical_header, check_time_unit, log_columns, resolve
+from ndo_pin.logs.columns import (
+    PREFIXES,
+    canonical_header,
+    check_time_unit,
+    log_blocks,
+    log_columns,
+    resolve,
+)
+from ndo_pin.logs.digest import check_digest, content_digest
 from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.paths import atomic_output, open_text
 from ndo_pin.logs.tabular import log_from_blocks
 
 __all__ = ["read_csv", "write_csv"]
 
-_START = re.compile(r"#\s*ndo_pin JointLog start_ns=(-?\d+)")
+_START = re.compile(r"start_ns=(-?\d+)")
+_DIGEST = re.compile(r"sha256=([0-9a-f]{64})")
 
 
 def write_csv(log: JointLog, path: str | os.PathLike) -> None:
@@ -38,7 +47,8 @@ def write_csv(log: JointLog, path: str | os.PathLike) -> None:
     table = log_columns(log)
     names = list(table)
     with atomic_output(path) as target, open(target, "w", newline="", encoding="utf-8") as stream:
-        stream.write(f"# ndo_pin JointLog start_ns={int(log.start_ns)}\n")
+        digest = content_digest(log.t, log_blocks(log), log.joint_names, log.start_ns, log.labels)
+        stream.write(f"# ndo_pin JointLog start_ns={int(log.start_ns)} sha256={digest}\n")
         writer = csv.writer(stream)
         writer.writerow(names)
         numeric = np.column_stack([table[name] for name in names if name != "label"])
@@ -57,7 +67,7 @@ def _records(stream, path, delimiter: str, state: dict):
     the csv module cannot parse (a field beyond its 131,072-character limit) comes as its
     error message instead of fields.
     """
-    state.update(inside=False, line=0, first=0, start_ns=None)
+    state.update(inside=False, line=0, first=0, start_ns=None, digest=None, header=False)
 
     def lines():
         for number, line in enumerate(stream, start=1):
@@ -68,9 +78,11 @@ def _records(stream, path, delimiter: str, state: dict):
                 if not stripped:
                     continue
                 if stripped.startswith("#"):
-                    match = _START.match(stripped)
-                    if match and state["start_ns"] is None:
-                        state["start_ns"] = int(match.group(1))
+                    # Each key on its own: a damaged word leaves the other one readable.
+                    for key, pattern in (("start_ns", _START), ("digest", _DIGEST)):
+                        match = pattern.search(stripped)
+                        if match and state[key] is None and not state["header"]:
+                            state[key] = match.group(1)
                     continue
                 state["inside"], state["first"] = True, number
             yield line
@@ -88,7 +100,7 @@ def _records(stream, path, delimiter: str, state: dict):
                 f"{path}: expected a UTF-8 text CSV, got byte {error.object[error.start]:#04x}"
                 f" near line {state['line'] + 1} ({error.reason})"
             ) from None
-        state["inside"] = False
+        state["inside"], state["header"] = False, True
         yield state["first"], fields
 
 
@@ -161,10 +173,16 @@ def read_csv(
     if not rows:
         why = f"{malformed} malformed; {first_bad}" if malformed else "a header but no samples"
         raise LogError(f"{path}: no usable rows ({why})")
-    start_ns = 0 if state["start_ns"] is None else state["start_ns"]
+    start_ns = 0 if state["start_ns"] is None else int(state["start_ns"])
     values = np.array([r[0] if label is not None else r for r in rows], dtype=object)
     labels = None if label is None else [r[1] for r in rows]
-    return _assemble(path, values, labels, joints, index, time_unit, start_ns, malformed, clean)
+    # The digest covers the whole file's columns: a read of chosen joints is not checked.
+    digest = state["digest"] if joint_names is None and columns is None else None
+    if digest is not None and malformed:  # rows of ndo_pin's own file were lost
+        check_digest(digest, "", path)
+    return _assemble(
+        path, values, labels, joints, index, time_unit, start_ns, malformed, clean, digest
+    )
 
 
 def _parse(fields, header, numeric, time_unit, finite=False):
@@ -186,7 +204,7 @@ def _parse(fields, header, numeric, time_unit, finite=False):
     return out
 
 
-def _assemble(path, values, labels, joints, index, time_unit, start_ns, malformed, clean):
+def _assemble(path, values, labels, joints, index, time_unit, start_ns, malformed, clean, digest):
     stamps = values[:, 0]
     numeric = np.array(values[:, 1:], dtype=float)
     blocks, offset = {}, 0
@@ -204,4 +222,5 @@ def _assemble(path, values, labels, joints, index, time_unit, start_ns, malforme
         clean=clean,
         source=str(path),
         malformed=malformed,
+        digest=digest,
     )

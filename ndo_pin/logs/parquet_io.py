@@ -15,7 +15,15 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ndo_pin.errors import LogError
-from ndo_pin.logs.columns import PREFIXES, canonical_header, check_time_unit, log_columns, resolve
+from ndo_pin.logs.columns import (
+    PREFIXES,
+    canonical_header,
+    check_time_unit,
+    log_blocks,
+    log_columns,
+    resolve,
+)
+from ndo_pin.logs.digest import content_digest
 from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.paths import atomic_output, regular_file
 from ndo_pin.logs.tabular import log_from_blocks
@@ -30,20 +38,27 @@ def write_parquet(log: JointLog, path: str | os.PathLike) -> None:
     import pyarrow.parquet as pq
 
     table = pa.table({name: pa.array(values) for name, values in log_columns(log).items()})
+    digest = content_digest(log.t, log_blocks(log), log.joint_names, log.start_ns, log.labels)
     metadata = {
         "ndo_pin.start_ns": str(int(log.start_ns)),
         "ndo_pin.joint_names": json.dumps(list(log.joint_names)),
+        "ndo_pin.sha256": digest,
     }
     with atomic_output(path) as target:
-        pq.write_table(table.replace_schema_metadata(metadata), target)
+        pq.write_table(
+            table.replace_schema_metadata(metadata), target, write_page_checksum=True
+        )
 
 
-def _metadata(raw: Mapping[bytes, bytes] | None, path) -> tuple[int, list[str] | None]:
-    """``start_ns`` and the joint names of ndo_pin's metadata keys (other keys, in any
-    encoding, are not ours and are ignored)."""
+_KEYS = (b"ndo_pin.start_ns", b"ndo_pin.joint_names", b"ndo_pin.sha256")
+
+
+def _metadata(raw: Mapping[bytes, bytes] | None, path) -> tuple[int, list[str] | None, str | None]:
+    """``start_ns``, the joint names and the digest of ndo_pin's metadata keys (other keys,
+    in any encoding, are not ours and are ignored)."""
     ours = {}
     for key, value in (raw or {}).items():
-        if key in (b"ndo_pin.start_ns", b"ndo_pin.joint_names"):
+        if key in _KEYS:
             try:
                 ours[key.decode()] = value.decode()
             except UnicodeDecodeError:
@@ -66,7 +81,8 @@ def _metadata(raw: Mapping[bytes, bytes] | None, path) -> tuple[int, list[str] |
                 f"{path}: metadata 'ndo_pin.joint_names': expected a JSON list of strings, got"
                 f" {text[:60]!r}"
             )
-    return int(text), names
+    digest = ours.get("ndo_pin.sha256")
+    return int(ours.get("ndo_pin.start_ns", "0")), names, digest
 
 
 _SCALE_NS = {"s": 10**9, "ms": 10**6, "us": 10**3, "ns": 1}
@@ -121,12 +137,14 @@ def _read(pa, path, columns, joint_names, time_unit, clean) -> JointLog:
     import pyarrow.parquet as pq
 
     try:
-        table = pq.read_table(path)
+        table = pq.read_table(path, page_checksum_verification=True)
     except OSError as error:
         raise LogError(f"{path}: not a readable Parquet file ({error})"[:400]) from None
-    start_ns, stored = _metadata(table.schema.metadata, path)
+    start_ns, stored, digest = _metadata(table.schema.metadata, path)
     header = canonical_header(table.column_names, columns, path)
-    if joint_names is None and columns is None and stored is not None:
+    if joint_names is not None or columns is not None:
+        digest = None  # it covers the whole file's columns: a read of chosen ones is not checked
+    elif stored is not None:
         joint_names = stored
     joints, index = resolve(header, path, joint_names)
 
@@ -168,4 +186,5 @@ def _read(pa, path, columns, joint_names, time_unit, clean) -> JointLog:
         labels=labels,
         clean=clean,
         source=str(path),
+        digest=digest,
     )

@@ -11,6 +11,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from ndo_pin.logs.digest import check_digest, content_digest
 from ndo_pin.logs.joint_log import JointLog
 
 __all__ = ["log_from_blocks"]
@@ -27,6 +28,7 @@ def log_from_blocks(
     clean: bool,
     source: str,
     malformed: int = 0,
+    digest: str | None = None,
 ) -> JointLog:
     """The log of one file.
 
@@ -40,7 +42,17 @@ def log_from_blocks(
         clean: drop bad rows (True) or refuse them (False).
         source: the file, for messages and the report.
         malformed: rows the reader could not parse, to add to the report.
+        digest: the file's ``ndo_pin.logs.digest`` (None if it has none), checked against
+            the rows read before anything is cleaned.
+
+    Raises:
+        LogError: the rows do not match ``digest``, or what ``JointLog`` raises.
     """
+    if digest is not None:
+        seconds = time_unit == "s" or np.asarray(time).dtype.kind not in "iuO"
+        stamps = np.asarray(time, dtype=float if seconds else np.int64)
+        found = content_digest(stamps, blocks, joints, start_ns if seconds else 0, labels)
+        check_digest(digest, found, source)
     kwargs = dict(
         dq=blocks.get("dq"),
         joint_names=joints,

@@ -16,6 +16,7 @@ names the file and the element):
 from __future__ import annotations
 
 import contextlib
+import difflib
 import os
 import tempfile
 from collections.abc import Iterable, Mapping, Sequence
@@ -32,7 +33,7 @@ from ndo_pin.models.urdf_inertials import check_against_file, read_inertials
 from ndo_pin.models.urdf_tree import check_urdf_tree, pinocchio_xml, read_urdf, welded_to_root
 from ndo_pin.models.validation import balance_links, balance_model, check_links, check_model
 
-__all__ = ["BUNDLED_MODELS", "REDUCED_MODELS", "bundled_urdf_path", "load_model"]
+__all__ = ["BUNDLED_MODELS", "REDUCED_MODELS", "bundled_urdf_path", "load_model", "robot_name"]
 
 BUNDLED_MODELS = ("arm3r",)
 # Names for reduced example-robot-data robots: name -> (robot, joints locked at neutral).
@@ -125,6 +126,29 @@ def _example_robot_names() -> list[str]:
     return sorted(ROBOTS)
 
 
+def robot_name(text: str) -> str:
+    """The known robot name ``text`` means: itself, or the one name equal to it but for case
+    (``"UR5"`` → ``"ur5"``, ``"Panda"`` → ``"panda"``).
+
+    Raises:
+        UnknownRobotError: no such name; the message is one short line, with the close
+            matches (``difflib``) if there are any.
+    """
+    names = [*BUNDLED_MODELS, *REDUCED_MODELS, *_example_robot_names()]
+    if text in names:
+        return text
+    same = [name for name in names if name.casefold() == text.casefold()]
+    if len(same) == 1:
+        return same[0]
+    close = same or difflib.get_close_matches(text.casefold(), names, n=3, cutoff=0.6)
+    hint = f"; did you mean {' or '.join(map(repr, close))}?" if close else ""
+    raise UnknownRobotError(
+        f"expected a URDF path, a bundled model {list(BUNDLED_MODELS)} or an example-robot-data"
+        f" name, got {text!r}{hint} ({len(names)} known names, e.g. arm3r, panda_arm, panda,"
+        " ur5, xarm7: see load_model)"
+    )
+
+
 def _example_robot(name: str, options: dict) -> pin.Model:
     """An example-robot-data robot: through the URDF checks when its loader only reads a
     URDF, else through its own loader and the model checks."""
@@ -205,7 +229,8 @@ def load_model(
         ModelError: impossible inertias, M(q) not positive definite, joint limits with
             lower > upper, more than ``MAX_DOF`` degrees of freedom, a bad ``lock_joints``,
             or an example-robot-data robot that cannot be loaded here.
-        UnknownRobotError: ``source`` is not a known name (the message lists them).
+        UnknownRobotError: ``source`` is not a known name, even ignoring case (the message
+            gives the close ones).
 
     Warns:
         NdoWarning: a link with a zero principal moment or violating the triangle inequality.
@@ -226,6 +251,7 @@ def load_model(
     text = os.fspath(source)
     if isinstance(source, os.PathLike) or text.endswith((".urdf", ".xml")) or os.sep in text:
         return _load_urdf(Path(source), **options)
+    text = robot_name(text)
     if text in BUNDLED_MODELS:
         return _load_urdf(bundled_urdf_path(text), **options)
     if text in REDUCED_MODELS:
@@ -237,11 +263,4 @@ def load_model(
             **({} if extra is None else lock_positions(extra)),
         }
         return _example_robot(robot, options)
-    names = _example_robot_names()
-    if text not in names:
-        raise UnknownRobotError(
-            f"expected a URDF path, a bundled model {list(BUNDLED_MODELS)} or an"
-            f" example-robot-data name, got {text!r}; known names:"
-            f" {', '.join(sorted([*names, *REDUCED_MODELS]))}"
-        )
     return _example_robot(text, options)

@@ -10,11 +10,13 @@ after a touch (stiction), ``min_duration``.
 
 Isolation: on a serial chain, a force on link i produces joint torque J_iᵀ w only in joints
 1..i (joints after i do not move the contact point), so the most distal joint whose peak
-|f̂_j − μ_j| exceeds T_j bounds the contact: it is on that joint's link or beyond (a force
-whose line passes through joint i's axis leaves joint i silent, which moves the bound
-towards the base, never past the truth). With ``model``, ``log`` and ``frame``, the wrench
-at that frame is estimated at the event's peak from the tared residual
-(``ndo_pin.estimate_wrench``, with its rank: which wrench directions the joints could see).
+|f̂_j − μ_j| exceeds T_j (and 10 % of the event's largest peak: the joints beyond, held by
+their friction, take up a few per cent of a touch as the arm moves) bounds the contact: it
+is on that joint's link or beyond (a force whose line passes through joint i's axis leaves
+joint i silent, which moves the bound towards the base, never past the truth). With
+``model``, ``log`` and ``frame``, the wrench at that frame is estimated at the event's peak
+from the tared residual (``ndo_pin.estimate_wrench``, with its rank: which wrench directions
+the joints could see).
 """
 
 from __future__ import annotations
@@ -66,7 +68,7 @@ def _series(estimate: Any) -> tuple[np.ndarray, np.ndarray]:
     if bad.any():
         i, j = (int(x[0]) for x in np.nonzero(bad))
         raise InvalidInputError(
-            f"expected finite f_hat, got {f_hat[i, j]!r} at sample {i} (t = {t[i]:.6g} s),"
+            f"expected finite f_hat, got {float(f_hat[i, j])!r} at sample {i} (t = {t[i]:.6g} s),"
             f" joint {j + 1}"
         )
     return t, f_hat
@@ -128,6 +130,7 @@ def detect_contacts(
     release: float = _detector.RELEASE,
     track: float | None = _detector.TRACK,
     min_duration: float = _detector.MIN_DURATION,
+    significance: float = _detector.SIGNIFICANCE,
     model: pin.Model | str | os.PathLike | None = None,
     log: JointLog | None = None,
     frame: str | None = None,
@@ -150,6 +153,8 @@ def detect_contacts(
             ``settle`` [s] below ``release`` × its peak; that level is the new tare.
         track: time constant [s] of the tare's drift tracking between events (None: off).
         min_duration: shorter events are dropped [s].
+        significance: for isolation a joint's peak must exceed its threshold and this
+            fraction of the event's largest peak.
         model, log, frame: to estimate the wrench at ``frame`` at each event's peak (q from
             the log sample nearest the peak); all three or none. ``model`` is a
             ``pinocchio.Model``, a robot name or a URDF path.
@@ -185,7 +190,7 @@ def detect_contacts(
     detector = ContactDetector(
         nv, quiet=quiet, threshold=threshold, k=k, floor=floor, relative_floor=relative_floor,
         hysteresis=hysteresis, settle=settle, release=release, track=track,
-        min_duration=min_duration, joint_names=joint_names,
+        min_duration=min_duration, significance=significance, joint_names=joint_names,
     )  # fmt: skip
     if not _run(t, f_hat, detector).ready:
         raise InvalidInputError(_short_window(quiet, t))

@@ -18,7 +18,9 @@ Per sample (t, f̂), O(nv) work into preallocated arrays (no allocation between 
 4. Events shorter than ``min_duration`` are dropped: an event is *confirmed* (``STARTED`` is
    returned, ``on_start`` called) at the first sample ``min_duration`` after its start.
 
-Isolation: the most distal joint whose peak |d_j| exceeds T_j (``ndo_pin.residual.contacts``).
+Isolation: the most distal joint whose peak |d_j| exceeds T_j and ``significance`` (10 %) of
+the event's largest peak (``ndo_pin.residual.contacts``): a touch moves the arm, and the
+joints beyond the touched link, held by their friction, take up a few per cent of it.
 
 ``update`` returns ``NOTHING``, ``STARTED`` or ``ENDED``. The callbacks ``on_start(start,
 joint)`` and ``on_end(contact)`` run inside ``update``, i.e. in the control thread: they
@@ -43,7 +45,7 @@ __all__ = ["ENDED", "NOTHING", "STARTED", "ContactDetector"]
 NOTHING, STARTED, ENDED = 0, 1, 2
 """``update``'s codes: no change, an event confirmed at this sample, an event ended."""
 
-HYSTERESIS, SETTLE, RELEASE, TRACK, MIN_DURATION = 0.5, 0.25, 0.5, 2.0, 0.005
+HYSTERESIS, SETTLE, RELEASE, TRACK, MIN_DURATION, SIGNIFICANCE = 0.5, 0.25, 0.5, 2.0, 0.005, 0.1
 _LEARN, _IDLE, _CANDIDATE, _EVENT = range(4)
 
 
@@ -85,6 +87,8 @@ class ContactDetector:
         release: the settled level must be below this fraction of each joint's peak.
         track: time constant [s] of the idle tare's drift tracking; ``None`` for none.
         min_duration: shorter events are dropped [s].
+        significance: a joint's peak counts for isolation if above its threshold and this
+            fraction of the event's largest peak.
         joint_names: names for ``Contact.joint_name`` (else joint_1 … joint_nv).
         on_start: called as ``on_start(start [s], joint)`` when an event is confirmed.
         on_end: called as ``on_end(contact)`` when an event ends.
@@ -109,6 +113,7 @@ class ContactDetector:
         release: float = RELEASE,
         track: float | None = TRACK,
         min_duration: float = MIN_DURATION,
+        significance: float = SIGNIFICANCE,
         joint_names: Sequence[str] | None = None,
         on_start: Callable[[float, int], None] | None = None,
         on_end: Callable[[Contact], None] | None = None,
@@ -134,6 +139,9 @@ class ContactDetector:
         self._track = None if track is None else self._positive("track", track, unit="[s]")
         self._rate = 0.0 if track is None else 1.0 / self._track
         self._min = self._positive("min_duration", min_duration, zero=True, unit="[s]")
+        self._share = self._positive("significance", significance, zero=True)
+        if self._share >= 1.0:
+            raise InvalidInputError(f"expected significance in [0, 1), got {significance!r}")
         if joint_names is None:
             joint_names = tuple(f"joint_{j + 1}" for j in range(nv))
         if isinstance(joint_names, str) or len(joint_names) != nv:
@@ -362,9 +370,13 @@ class ContactDetector:
         self._last = self._since
         return True
 
+    def _significant(self) -> np.ndarray:
+        np.maximum(self._limit, self._share * float(self._peak_abs.max()), out=self._scratch)
+        np.greater(self._peak_abs, self._scratch, out=self._above)
+        return self._above
+
     def _joint(self) -> int:
-        np.greater(self._peak_abs, self._limit, out=self._above)
-        significant = np.flatnonzero(self._above)
+        significant = np.flatnonzero(self._significant())
         return int(significant[-1]) if len(significant) else int(np.argmax(self._peak_abs))
 
     def _stop(self, end: float, retared: bool) -> int:
@@ -381,7 +393,7 @@ class ContactDetector:
             end=end,
             peak_time=self._best_t,
             peak=self._peak.copy(),
-            significant=tuple(bool(s) for s in self._peak_abs > self._limit),
+            significant=tuple(bool(s) for s in self._significant()),
             joint=joint,
             joint_name=self._names[joint],
             wrench=None,

@@ -155,7 +155,7 @@ def estimate_payload(
     baseline: tuple[JointLog, Any] | None = None,
     start: float | None = None,
     end: float | None = None,
-    delay: float = 0.0,
+    delay: float | None = None,
     cutoff: float = 10.0,
     stride: int = 5,
     rcond: float = 1e-3,
@@ -174,8 +174,9 @@ def estimate_payload(
         start: first time used [s] (e.g. after the load was attached); None for the start
             plus the filter's edge.
         end: last time used [s]; None for the end.
-        delay: the residual's delay behind f_dis [s], compensated (≥ 0, below a quarter
-            of the log).
+        delay: the residual's delay behind f_dis [s], compensated (≥ 0, at most a quarter
+            of the log); None: the ``Estimate``'s own lag (``Estimate.lag``: 1/K of a
+            momentum observer), 0 for a plain array.
         cutoff: the velocity filter's cut-off [Hz].
         stride: use every stride-th sample (the residual is smooth; ≥ 1).
         rcond: relative singular value below which a direction counts as unexcited, in (0, 1).
@@ -199,6 +200,8 @@ def estimate_payload(
         raise InvalidInputError(
             f"expected frame as the name of a frame of the model, got {frame!r}"
         )
+    if delay is None:
+        delay = getattr(f_hat, "lag", 0.0)
     delay = finite_number("delay", delay, "[s]")
     start, end = _optional_time("start", start), _optional_time("end", end)
     if not 0.0 < finite_number("rcond", rcond) < 1.0:

@@ -2,11 +2,14 @@
 
 An arrow is two meshcat nodes: ``<node>/shaft``, a unit-length rod along +z scaled in z to
 the arrow's length, and ``<node>/head``, a cone placed at the shaft's end. Both are turned
-onto the vector at every key frame, so one mesh pair serves the whole animation.
+onto the vector at every key frame, so one mesh pair serves the whole animation. The
+default scale is a round one, 1 cm per 1, 2 or 5 × 10ᵏ units, that draws the longest vector
+at most 0.4 m long: the page's legend states it (``arrow_scale_text``).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 
 import meshcat.animation as mca
@@ -18,7 +21,14 @@ from numpy.typing import ArrayLike
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.viz.shapes import arrow_head_mesh, as_points, color_int, node_name, tube_mesh
 
-__all__ = ["add_arrow_frames", "create_arrow", "draw_arrows", "place_arrow"]
+__all__ = [
+    "add_arrow_frames",
+    "arrow_scale_text",
+    "create_arrow",
+    "draw_arrows",
+    "place_arrow",
+    "round_scale",
+]
 
 _Z = np.array([0.0, 0.0, 1.0])
 _LONGEST = 0.4  # [m]: default drawn length of the longest vector
@@ -27,6 +37,22 @@ _HEAD_RADIUS = 0.04  # [m]
 _SHAFT_RADIUS = 0.014  # [m]: the last series; earlier ones are wider (see draw_arrows)
 _WIDER = 0.8  # each earlier series is this much of the base radius wider [–]
 _SEE_THROUGH = 0.4  # opacity of all but the last series [–]
+
+
+def round_scale(longest: float) -> float:
+    """The drawn length per unit [m per unit] of the default scale: 1 cm per a round number
+    of units (1, 2 or 5 × 10ᵏ), the longest vector ``longest`` drawn at most 0.4 m."""
+    if not longest > 0.0:
+        return 1.0
+    per_cm = 0.01 * longest / _LONGEST  # units per cm at exactly 0.4 m
+    decade = 10.0 ** math.floor(math.log10(per_cm))
+    nice = next(m * decade for m in (1.0, 2.0, 5.0, 10.0) if m * decade >= per_cm * (1 - 1e-12))
+    return 0.01 / nice
+
+
+def arrow_scale_text(scale: float, unit: str = "N") -> str:
+    """``"arrow length: 1 cm per 5 N"`` for a scale of 0.002 m/N."""
+    return f"arrow length: 1 cm per {0.01 / scale:.3g} {unit}"
 
 
 def _rotation_to(direction: np.ndarray) -> list[float]:
@@ -85,7 +111,7 @@ def draw_arrows(
     fps: float,
     color_of: Callable[[str], str],
     scale: float | None = None,
-) -> dict[str, str]:
+) -> tuple[dict[str, str], float]:
     """Create one arrow per series under ``arrows/`` and key it at the picked samples.
 
     Compared vectors (true and estimated force) often coincide, so a series is drawn wider
@@ -101,10 +127,10 @@ def draw_arrows(
         key_times: their times from the animation's start [s] (K,).
         fps: the animation's frame rate [Hz].
         color_of: label -> "#rrggbb".
-        scale: drawn length per unit of the vectors [m/N]; None makes the longest 0.4 m.
+        scale: drawn length per unit of the vectors [m/N]; None: :func:`round_scale`.
 
     Returns:
-        {label: colour used}.
+        ({label: colour used}, the scale drawn [m per unit]).
 
     Raises:
         InvalidInputError: shapes that are not (N, 3) with N = the number of samples, values
@@ -119,7 +145,7 @@ def draw_arrows(
         checked[name] = (origins[picked], vectors[picked])
     longest = max(float(np.linalg.norm(v, axis=1).max()) for _, v in checked.values())
     if scale is None:
-        scale = _LONGEST / longest if longest > 0.0 else 1.0
+        scale = round_scale(longest)
     elif not np.isfinite(scale) or scale <= 0.0:
         raise InvalidInputError(f"expected arrow_scale > 0 [m per unit], got {scale!r}")
     colors = {}
@@ -141,7 +167,7 @@ def draw_arrows(
         add_arrow_frames(
             animation, viewer, node, origins, vectors, scale, _HEAD_LENGTH, key_times, fps
         )
-    return colors
+    return colors, scale
 
 
 def create_arrow(viewer, node: str, color: str) -> None:

@@ -28,6 +28,7 @@ from ndo_pin.models.loading import (
     REDUCED_MODELS,
     bundled_urdf_path,
     load_model,
+    robot_name,
 )
 from ndo_pin.models.validation import check_model
 
@@ -65,12 +66,12 @@ def _looks_like_path(source: object) -> bool:
     return isinstance(source, os.PathLike) or text.endswith((".urdf", ".xml")) or os.sep in text
 
 
-def _from_urdf(path: Path, model: pin.Model | None = None) -> VisualRobot:
-    model = load_model(path) if model is None else model
+def _from_urdf(path: Path, model: pin.Model | None = None, package_dirs=()) -> VisualRobot:
+    dirs = [str(path.parent), *map(str, package_dirs)]
+    if model is None:
+        model = load_model(path, package_dirs=dirs) if package_dirs else load_model(path)
     try:
-        visual = pin.buildGeomFromUrdf(
-            model, str(path), pin.GeometryType.VISUAL, package_dirs=[str(path.parent)]
-        )
+        visual = pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL, package_dirs=dirs)
     except (ValueError, RuntimeError) as exc:
         raise UrdfError(f"{path}: Pinocchio could not build the visual geometry: {exc}") from None
     return VisualRobot(model, visual, model.name or path.stem)
@@ -143,13 +144,18 @@ def _known_names() -> set[str]:
     return set(ROBOTS) | set(BUNDLED_MODELS)
 
 
-def load_visual(source: str | os.PathLike | pin.Model | VisualRobot = "arm3r") -> VisualRobot:
+def load_visual(
+    source: str | os.PathLike | pin.Model | VisualRobot = "arm3r",
+    package_dirs: Sequence[str | os.PathLike] = (),
+) -> VisualRobot:
     """Load a robot together with its visual geometry.
 
     Args:
         source: anything :func:`ndo_pin.load_model` accepts (``"arm3r"``, a URDF path, an
             example-robot-data name, a ``pinocchio.Model``), or a :class:`VisualRobot`
             (returned unchanged).
+        package_dirs: folders of a URDF's ``package://`` meshes, besides the URDF's own
+            (``load_model``'s ``package_dirs``: every mesh must resolve then).
 
     Returns:
         The model and its visual shapes. For a ``pinocchio.Model`` the model returned is that
@@ -170,15 +176,13 @@ def load_visual(source: str | os.PathLike | pin.Model | VisualRobot = "arm3r") -
                 return VisualRobot(model, known.visual_model, name)
         return VisualRobot(model, stick_figure(model), name or "robot")
     if _looks_like_path(source):
-        return _from_urdf(Path(source))
-    name = str(source)
+        return _from_urdf(Path(source), package_dirs=package_dirs or ())
+    name = robot_name(str(source))  # "Panda" is "panda"; an unknown name raises here
     if name in BUNDLED_MODELS:
         return _from_urdf(bundled_urdf_path(name))
     if name in REDUCED_MODELS:  # e.g. "panda_arm": the robot's shapes, its joints locked
         robot, locked = REDUCED_MODELS[name]
         return locked_visual(_from_example_robot_data(robot), locked, name)
-    if name not in _known_names():
-        load_model(name)  # raises UnknownRobotError listing the known names
     return _from_example_robot_data(name)
 
 

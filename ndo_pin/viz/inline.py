@@ -37,7 +37,10 @@ def live_iframe(url: str, legend: Iterable[LegendEntry], height: int = 480) -> s
     The notebook's browser must reach ``url`` (127.0.0.1: the same machine).
     """
     labels = " ".join(
-        f'<span style="color:{e.color}">&#9632; {html.escape(e.label)}</span>' for e in legend
+        f'<span style="color:{e.color}">&#9632; {html.escape(e.label)}</span>'
+        if e.kind != "note"
+        else f"<span>({html.escape(e.label)})</span>"
+        for e in legend
     )
     return (
         f'<div>{labels}</div><iframe src="{html.escape(url, quote=True)}" '

@@ -11,7 +11,7 @@ import pinocchio as pin
 
 from ndo_pin.errors import InvalidInputError, NdoError
 from ndo_pin.logs import JointLog, configuration
-from ndo_pin.models.loading import REDUCED_MODELS
+from ndo_pin.models.loading import REDUCED_MODELS, robot_name
 from ndo_pin.viz.forces import equivalent_tip_force
 from ndo_pin.viz.geometry import VisualRobot, load_visual, locked_visual
 from ndo_pin.viz.scene import Scene
@@ -19,13 +19,18 @@ from ndo_pin.viz.scene import Scene
 __all__ = ["log_page", "tip_frame", "visual_with_locks"]
 
 
-def visual_with_locks(robot, lock_joints: Sequence[str] = ()) -> VisualRobot:
-    """The robot's model and meshes, with ``lock_joints`` fixed at their neutral position.
+def visual_with_locks(
+    robot, lock_joints: Sequence[str] = (), package_dirs: Sequence[str | os.PathLike] = ()
+) -> VisualRobot:
+    """The robot's model and meshes, with ``lock_joints`` fixed at their neutral position
+    (``package_dirs``: folders of a URDF's ``package://`` meshes).
 
     A reduced name (``"panda_arm"``, ``ndo_pin.models.loading.REDUCED_MODELS``) and a
     ``pinocchio.Model`` with fewer joints than the robot of its name are drawn with that
     robot's meshes, the missing joints locked.
     """
+    if isinstance(robot, str) and not os.path.exists(robot):
+        robot = robot_name(robot)  # "Panda_Arm" is "panda_arm"
     if isinstance(robot, str) and robot in REDUCED_MODELS:
         base, locked = REDUCED_MODELS[robot]
         robot, lock_joints = base, (*locked, *lock_joints)
@@ -38,7 +43,7 @@ def visual_with_locks(robot, lock_joints: Sequence[str] = ()) -> VisualRobot:
         own = [robot.names[i] for i in range(1, robot.njoints)]
         if set(own) < set(names):
             robot, lock_joints = robot.name, [n for n in names if n not in own]
-    visual = load_visual(robot)
+    visual = load_visual(robot, package_dirs or ())
     return locked_visual(visual, lock_joints) if lock_joints else visual
 
 
@@ -60,6 +65,7 @@ def log_page(
     frame: str | None = None,
     title: str = "ndo_pin: estimate on a joint log",
     fps: float = 30.0,
+    package_dirs: Sequence[str | os.PathLike] | None = None,
 ) -> Path:
     """Write an offline page replaying ``log`` with f̂ drawn as the equivalent tip force.
 
@@ -71,11 +77,12 @@ def log_page(
         lock_joints: joints of ``robot`` the log does not move (fixed at neutral).
         frame: where the force is drawn; :func:`tip_frame` if omitted.
         fps: key frames per second [Hz]; only those samples are drawn.
+        package_dirs: folders of a URDF's ``package://`` meshes (``load_visual``).
 
     Returns:
         The path written.
     """
-    visual = visual_with_locks(robot, lock_joints)
+    visual = visual_with_locks(robot, lock_joints, package_dirs or ())
     model = visual.model
     log = log.for_model(model, drop_extra=True)
     if np.shape(f_hat) != (len(log), model.nv):

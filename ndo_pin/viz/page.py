@@ -31,7 +31,8 @@ class LegendEntry(NamedTuple):
     Attributes:
         label: the text shown, e.g. "with NDO".
         color: "#rrggbb".
-        kind: "path", "robot", "arrow" or "marker" (the swatch's shape).
+        kind: "path", "robot", "arrow" or "marker" (the swatch's shape), or "note": a line
+            of text without a swatch (the arrows' scale).
     """
 
     label: str
@@ -53,6 +54,7 @@ body { margin: 0; overflow: hidden; font-family: system-ui, sans-serif; display:
   vertical-align: middle; border-radius: 3px; }
 .ndo-swatch.robot { height: 14px; width: 14px; margin: 0 24px 0 0; border-radius: 2px; }
 .ndo-swatch.arrow { height: 3px; }
+#ndo-legend .note { font-size: 12px; color: #555; line-height: 1.3; margin-top: 4px; }
 #ndo-clock { margin-top: 8px; display: flex; flex-wrap: wrap; align-items: center; gap: 6px; }
 #ndo-clock input { width: 120px; }
 """
@@ -112,6 +114,9 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 def _legend_html(title: str, legend: list[LegendEntry], animated: bool) -> str:
     rows = [f'<div class="title">{html.escape(title)}</div>']
     for entry in legend:
+        if entry.kind == "note":
+            rows.append(f'<div class="note">{html.escape(entry.label)}</div>')
+            continue
         rows.append(
             f'<div><span class="ndo-swatch {entry.kind}" style="background:{entry.color}">'
             f"</span>{html.escape(entry.label)}</div>"

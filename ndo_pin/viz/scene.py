@@ -23,7 +23,7 @@ from pinocchio.visualize import MeshcatVisualizer
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.viz import animation as frames
 from ndo_pin.viz import shapes
-from ndo_pin.viz.arrows import draw_arrows
+from ndo_pin.viz.arrows import arrow_scale_text, draw_arrows
 from ndo_pin.viz.camera import fit_camera, to_meshcat_camera
 from ndo_pin.viz.floor import floor_object
 from ndo_pin.viz.geometry import VisualRobot, check_configurations, load_visual, main_color
@@ -197,6 +197,7 @@ class Scene:
         markers: Mapping[str, ArrayLike] | None = None,
         arrows: Mapping[str, tuple[ArrayLike, ArrayLike]] | None = None,
         arrow_scale: float | None = None,
+        arrow_unit: str = "N",
         fps: float = 30.0,
         loop: bool = True,
         play: bool = True,
@@ -207,8 +208,9 @@ class Scene:
             q: configurations (N, nq) of the only robot, or {robot name: (N, nq)}.
             markers: {path name: (N, 3) [m]}: a sphere in the path's colour moving along it.
             arrows: {label: (origins (N, 3) [m], vectors (N, 3))}, e.g. tip forces [N].
-            arrow_scale: drawn length per unit of the vectors [m/N]; default makes the
-                longest arrow 0.4 m.
+            arrow_scale: drawn length per unit of the vectors [m/N]; default: 1 cm per a
+                round number of units, the longest arrow at most 0.4 m. The legend states it.
+            arrow_unit: the vectors' unit, for the legend's scale ("N").
             fps: key frames per second of motion [Hz]; samples are picked, not interpolated.
             loop: repeat the animation; play: start it immediately.
 
@@ -234,12 +236,15 @@ class Scene:
             node, color = shapes.node_name(name), shapes.color_int(self._series_color(name))
             frames.add_marker(animation, self.viewer, node, color, path, key_times, fps)
         if arrows:
-            colors = draw_arrows(
+            colors, scale = draw_arrows(
                 self.viewer, animation, arrows, len(t), picked, key_times, fps,
                 self._series_color, arrow_scale,
             )  # fmt: skip
             for name, color in colors.items():
                 self._legend[f"arrow:{name}"] = LegendEntry(name, color, "arrow")
+            self._legend["note:arrow scale"] = LegendEntry(
+                arrow_scale_text(scale, arrow_unit), "", "note"
+            )
         self.viewer.set_animation(animation, play=play, repetitions=10**6 if loop else 1)
         self._t0 = float(t[0])
         return len(picked)
