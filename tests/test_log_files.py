@@ -295,3 +295,24 @@ def test_a_damaged_own_file_is_refused_and_an_edited_one_reads_without_its_diges
     pq.write_table(table.replace_schema_metadata(metadata), tmp_path / "log.parquet")
     with pytest.raises(LogError, match=r"log.parquet: the content differs from what ndo_pin"):
         read_log(tmp_path / "log.parquet")
+
+
+def test_paths_that_are_not_paths_are_log_errors(log):
+    for bad in (5, None, ""):
+        with pytest.raises(LogError, match=r"expected the log file as a path"):
+            read_log(bad)
+        with pytest.raises(LogError, match=r"expected the (log|output) file as a path"):
+            JointLog.read_csv(bad) if bad != 5 else log.write_csv(bad)
+    with pytest.raises(LogError, match=r"expected the bag as a path"):
+        JointLog.read_bag(3.5)
+
+
+def test_garbage_message_bytes_in_a_bag_are_a_log_error(tmp_path, log):
+    import sqlite3
+
+    log.write_bag(tmp_path / "run")
+    database = next((tmp_path / "run").glob("*.db3"))
+    with sqlite3.connect(database) as connection:
+        connection.execute("UPDATE messages SET data = X'0001000000ffffff7f'")
+    with pytest.raises(LogError, match=r"run: not a readable ROS bag \(\w+"):
+        read_log(tmp_path / "run")

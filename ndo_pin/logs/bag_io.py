@@ -20,7 +20,7 @@ import numpy as np
 from ndo_pin.errors import LogError, NdoError
 from ndo_pin.logs.digest import DIGEST_TOPIC, MessageDigest, check_digest
 from ndo_pin.logs.joint_log import JointLog
-from ndo_pin.logs.paths import atomic_output, bag_files
+from ndo_pin.logs.paths import as_path, atomic_output, bag_files
 
 __all__ = ["BAG_FORMATS", "JOINT_STATE", "read_bag", "write_bag"]
 
@@ -58,6 +58,7 @@ def write_bag(
         raise LogError(f"expected a bag format in {BAG_FORMATS}, got {format!r:.40}")
     if not isinstance(topic, str) or not topic.startswith("/"):
         raise LogError(f"expected topic as a ROS name starting with '/', got {topic!r:.80}")
+    path = as_path(path, "bag")
     if os.path.lexists(path):
         raise LogError(f"{path}: exists already; a bag is written to a new path")
     ros1 = format == "ros1"
@@ -148,8 +149,8 @@ def read_bag(
         LogNotFoundError: no such bag.
         LogError: not a bag, no or several JointState topics, no efforts, no usable message.
     """
-    path = Path(path)
     bag, ros1 = bag_files(path)
+    path = Path(path)
     if joint_names is not None and (
         isinstance(joint_names, str) or not all(isinstance(j, str) for j in joint_names)
     ):

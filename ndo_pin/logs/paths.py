@@ -20,7 +20,16 @@ from pathlib import Path
 
 from ndo_pin.errors import LogError, LogNotFoundError
 
-__all__ = ["atomic_output", "bag_files", "open_text", "regular_file"]
+__all__ = ["as_path", "atomic_output", "bag_files", "open_text", "regular_file"]
+
+
+def as_path(value: object, what: str = "log file") -> Path:
+    """``value`` as a Path: a ``str`` or an ``os.PathLike``, else a LogError."""
+    if isinstance(value, bytes):
+        value = os.fsdecode(value)
+    if not isinstance(value, str | os.PathLike) or not str(value):
+        raise LogError(f"expected the {what} as a path (str or os.PathLike), got {value!r:.80}")
+    return Path(value)
 
 
 def _kind(mode: int) -> str:
@@ -48,7 +57,7 @@ def regular_file(path: str | os.PathLike, what: str = "log file") -> Path:
         LogNotFoundError: nothing at ``path``.
         LogError: a FIFO, a device, a socket or a directory (named), or no permission.
     """
-    path = Path(path)
+    path = as_path(path, what)
     mode = _stat(path, what).st_mode
     if not stat.S_ISREG(mode):
         raise LogError(f"{path}: expected a regular {what}, got {_kind(mode)}")
@@ -67,7 +76,7 @@ def bag_files(path: str | os.PathLike) -> tuple[Path, bool]:
         LogNotFoundError: nothing at ``path``.
         LogError: an entry that is not a regular file, or a name rosbags would misread.
     """
-    path = Path(path)
+    path = as_path(path, "bag")
     mode = _stat(path, "bag").st_mode
     if stat.S_ISREG(mode) and path.suffix.lower() in (".db3", ".mcap"):
         path, mode = path.parent, _stat(path.parent, "bag").st_mode
@@ -130,7 +139,7 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
     Raises:
         LogError: the folder ``path`` goes into does not exist or is not writable.
     """
-    path = Path(path)
+    path = as_path(path, "output file")
     parent = path.parent if str(path.parent) else Path(".")
     try:
         staging = Path(tempfile.mkdtemp(prefix=f".{path.name}-", dir=parent))

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 
 from ndo_pin.errors import LogError, LogNotFoundError
 from ndo_pin.logs.joint_log import JointLog
+from ndo_pin.logs.paths import as_path
 
 __all__ = ["LOG_SUFFIXES", "read_log"]
 
@@ -49,7 +49,7 @@ def read_log(
         LogError: a suffix that is none of these, an option the format does not have, or
             what the reader raises.
     """
-    path = Path(path)
+    path = as_path(path)
     if not os.path.lexists(path):
         raise LogNotFoundError(f"{path}: no such log file")
     kind = "bag" if path.is_dir() else LOG_SUFFIXES.get(path.suffix.lower())
