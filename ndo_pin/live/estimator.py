@@ -321,7 +321,8 @@ class LiveEstimator:
     def finish(self) -> LiveResult:
         """End the run: the log, the estimate, the contacts (the detector closes an open
         event at the last sample) and the timing. Later ``step`` calls are refused; a second
-        ``finish`` returns the same rows again.
+        ``finish`` returns the same rows again. Call it once the loop has stopped (it reads
+        the rows the loop writes, without a lock), e.g. after a franky motion has ended.
 
         Raises:
             InvalidInputError: no sample was taken.
