@@ -147,7 +147,8 @@ def detect_contacts(
             [s]; the first ``QUIET`` = 1 s if neither it nor ``threshold`` is given. Tare
             and thresholds come from it; events are looked for after it.
         k: the multiple of the window's standard deviation.
-        floor: least threshold [N·m]; relative_floor: least threshold per |tare|.
+        floor: least threshold [N·m].
+        relative_floor: least threshold as a fraction of the joint's |tare|.
         hysteresis: h in (0, 1]: an event lasts while some |f̂_j − μ_j| > h·T_j.
         settle, release: an event also ends when the residual holds one level for
             ``settle`` [s] below ``release`` × its peak; that level is the new tare.
