@@ -316,3 +316,19 @@ def test_garbage_message_bytes_in_a_bag_are_a_log_error(tmp_path, log):
         connection.execute("UPDATE messages SET data = X'0001000000ffffff7f'")
     with pytest.raises(LogError, match=r"run: not a readable ROS bag \(\w+"):
         read_log(tmp_path / "run")
+
+
+def test_odd_names_and_labels_round_trip_through_every_format(tmp_path):
+    labels = ["#x", "", " y ", "a\r\nb"]
+    for i, name in enumerate(["a,b", 'q"x', "x\ny", "é", "#a", "a\tb", "dq_x"]):
+        log = JointLog.from_arrays(T[:4], Q[:4], TAU[:4], joint_names=[name, "z"], labels=labels)
+        for fmt, suffix in (("csv", ".csv"), ("parquet", ".parquet"), ("ros1", ".bag")):
+            path = tmp_path / f"{i}{suffix}"
+            log.write_bag(path, format=fmt) if fmt == "ros1" else getattr(log, f"write_{fmt}")(path)
+            read = read_log(path)
+            assert read.joint_names == log.joint_names, (name, fmt)
+            np.testing.assert_array_equal(read.q, log.q)
+            if fmt != "ros1":  # JointState has no labels
+                assert list(read.labels) == labels, (name, fmt)
+    with pytest.raises(LogError, match=r"no leading or trailing whitespace, got 'a '"):
+        JointLog.from_arrays(T, Q, TAU, joint_names=["a ", "b"])  # read back as 'a'

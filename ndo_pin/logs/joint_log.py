@@ -49,6 +49,14 @@ def _names(value: object, width: int | None, source: str) -> tuple[str, ...] | N
         raise LogError(f"{source}: expected joint_names as strings, got {list(names)!r:.120}")
     if width is not None and len(names) != width:
         raise LogError(f"{source}: expected {width} joint_names, got {len(names)}")
+    # A table's header is read stripped (foreign files write "t, q_a"): such a name would
+    # not come back from the package's own CSV or Parquet file.
+    padded = [name for name in names if not name or name != name.strip()]
+    if padded:
+        raise LogError(
+            f"{source}: expected joint names that are not empty and have no leading or trailing"
+            f" whitespace, got {padded[0]!r}"
+        )
     return tuple(str(name) for name in names)
 
 
