@@ -82,21 +82,24 @@ def test_a_reader_never_sees_a_torn_sample():
             q[:], f_hat[:] = k, -k
             slot.publish(float(k), q, f_hat)
 
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-5)  # switch threads often: inside publish() too, as in copies
     writer = threading.Thread(target=write)
     writer.start()
     try:
         seen = []
-        deadline = time.monotonic() + 1.0
-        while time.monotonic() < deadline:
+        deadline = time.monotonic() + 5.0
+        while len({s.seq for s in seen}) < 100 and time.monotonic() < deadline:
             sample = reader.read()
             if sample is not None:
                 seen.append(sample)
     finally:
         stop.set()
         writer.join()
+        sys.setswitchinterval(interval)
         reader.close()
         slot.close()
-    assert len({s.seq for s in seen}) > 10
+    assert len({s.seq for s in seen}) >= 50
     for sample in seen:  # every field from the same publish
         np.testing.assert_array_equal(sample.q, np.full(7, sample.t))
         np.testing.assert_array_equal(sample.f_hat, np.full(7, -sample.t))
@@ -152,9 +155,16 @@ def test_the_default_frame_is_the_flange():
 @pytest.fixture(scope="module")
 def view():
     with LiveView(str(FR3)) as live:
-        # A fake 1 kHz loop for ~3 s: the arm waves, f̂ is a 20 N push along −y at the tip.
-        start, q, f_hat = time.monotonic(), Q0.copy(), np.zeros(7)
-        f_hat[:] = [-6.0, 0.0, 6.0, 0.0, -1.0, 0.0, 0.0]
+        # A fake 1 kHz loop for ~3 s: the arm waves, f̂ is Jᵀ F of 20 N along −y at the flange.
+        import pinocchio as pin
+
+        from ndo_pin import load_model
+
+        model = load_model(FR3)
+        frame = model.getFrameId(live.frame)
+        J = pin.computeFrameJacobian(model, model.createData(), Q0, frame,
+                                     pin.LOCAL_WORLD_ALIGNED)[:3]  # fmt: skip
+        start, q, f_hat = time.monotonic(), Q0.copy(), J.T @ np.array([0.0, -20.0, 0.0])
         while (now := time.monotonic()) - start < 3.0:
             q[0] = 0.4 * np.sin(2.0 * np.pi * 0.5 * (now - start))
             live.publish(now - start, q, f_hat)
@@ -164,8 +174,9 @@ def view():
 
 def test_the_viewer_draws_at_20_hz_or_more(view):
     frames = view.frames()
-    # Measured: 26 Hz on the 2 loaded cores of the development machine (the viewer runs on a
-    # 30 Hz grid), ~30 Hz idle. The window is the whole ~3 s run, ≥ 50 frames.
+    # Measured: 29.7 Hz (the viewer's 30 Hz grid) with a load of 14 on the 2 cores of the
+    # development machine; 17 Hz there before a pose went out as one batch of commands.
+    # The window is the whole ~3 s run, ≥ 50 frames.
     assert frames.frames >= 50
     assert frames.rate_hz >= 20.0
     assert frames.drawn_seq <= view._slot.published
@@ -185,9 +196,9 @@ def test_the_page_shows_the_arm_and_the_force_arrow(view, tmp_path):
     r, g, b = image[..., 0], image[..., 1], image[..., 2]
     arm = int(((b > r + 60) & (b > g + 30)).sum())  # the blue (#3366cc) stick figure
     arrow = int(((r > 180) & (g < 80) & (b > 80) & (b < 190)).sum())  # magenta (#e6007e)
-    # Measured: ~ arm px, ~ arrow px.
-    assert arm > 1000, arm
-    assert arrow > 100, arrow
+    # Measured: 6925 arm px, 785 arrow px (with f̂ = 0 the arrow is a point: 0 px).
+    assert arm > 2000, arm
+    assert arrow > 200, arrow
 
 
 def test_close_stops_the_viewer_and_its_server(view):

@@ -22,12 +22,15 @@ import signal
 import sys
 import time
 
+import meshcat.commands as mc
 import numpy as np
 import pinocchio as pin
+import umsgpack
+import zmq
 
 from ndo_pin.live.slot import SharedSlot
 from ndo_pin.viz._serve import _die_with
-from ndo_pin.viz.arrows import create_arrow, place_arrow
+from ndo_pin.viz.arrows import arrow_transforms, create_arrow, place_arrow
 from ndo_pin.viz.camera import fit_camera
 from ndo_pin.viz.forces import equivalent_tip_force
 from ndo_pin.viz.geometry import VisualRobot, stick_figure
@@ -48,6 +51,34 @@ def _visual(robot: str) -> VisualRobot:
     return visual
 
 
+class _Batch:
+    """Several ``set_transform`` commands in flight at once, one REQ socket each.
+
+    meshcat's server answers every command on its REP socket; sent one after another, a
+    pose costs one round trip (two process switches) per node: 9 for FR3 and its arrow, the
+    bottleneck on a loaded machine. Sent from 9 sockets before any reply is awaited, the
+    server handles them in one wake-up. Nothing is recorded (a live pose has no page).
+    """
+
+    def __init__(self, zmq_url: str, count: int) -> None:
+        context = zmq.Context.instance()
+        self._sockets = [context.socket(zmq.REQ) for _ in range(count)]
+        for socket in self._sockets:
+            socket.setsockopt(zmq.RCVTIMEO, 10_000)
+            socket.setsockopt(zmq.SNDTIMEO, 10_000)
+            socket.setsockopt(zmq.LINGER, 0)
+            socket.connect(zmq_url)
+
+    def send(self, transforms: list[tuple[object, np.ndarray]]) -> None:
+        """Send (meshcat node, 4×4 matrix) pairs, then wait for every acknowledgement."""
+        used = self._sockets[: len(transforms)]
+        for socket, (node, matrix) in zip(used, transforms, strict=True):
+            data = mc.SetTransform(matrix, node.path).lower()
+            socket.send_multipart([b"set_transform", data["path"].encode(), umsgpack.packb(data)])
+        for socket in used:
+            socket.recv()  # zmq.Again after 10 s: the server is gone, the viewer exits
+
+
 def _stop(*_: object) -> None:
     raise SystemExit(0)  # unwinds the ``with Scene``: its server is stopped
 
@@ -66,16 +97,19 @@ def run(args: argparse.Namespace) -> int:
         reach = 0.6 * np.linalg.norm(joints, axis=1).max()  # where a working arm reaches
         around = np.vstack([joints, [[reach, reach, 0.0], [-reach, -reach, 0.0]]])
         scene.set_camera(*fit_camera(around, _VIEW))
+        arrow = [scene.viewer[f"{_ARROW}/shaft"], scene.viewer[f"{_ARROW}/head"]]
+        batch = _Batch(scene.server.zmq_url, len(robot.transforms(pin.neutral(model))) + 2)
         print(f"web_url={scene.url}", flush=True)
         drawn, tick = 0, time.monotonic()
         while slot.path.exists():
             sample = slot.read()
             if sample is not None and sample.seq != drawn:
-                robot.display(sample.q)
+                transforms = robot.transforms(sample.q)
                 pin.framesForwardKinematics(model, data, sample.q)
                 tip = data.oMf[frame].translation.copy()
                 force = equivalent_tip_force(model, sample.q[None], sample.f_hat[None], args.frame)
-                place_arrow(scene.viewer, _ARROW, tip, force[0], args.scale)
+                shaft_head = arrow_transforms(tip, force[0], args.scale)
+                batch.send(transforms + list(zip(arrow, shaft_head, strict=True)))
                 drawn = sample.seq
                 slot.record_frame(time.monotonic(), drawn)
             tick = max(tick + period, time.monotonic())

@@ -24,6 +24,7 @@ from ndo_pin.viz.shapes import arrow_head_mesh, as_points, color_int, node_name,
 __all__ = [
     "add_arrow_frames",
     "arrow_scale_text",
+    "arrow_transforms",
     "create_arrow",
     "draw_arrows",
     "place_arrow",
@@ -186,13 +187,10 @@ def create_arrow(viewer, node: str, color: str) -> None:
     viewer[f"{node}/head"].set_object(mg.TriangularMeshGeometry(*head), material)
 
 
-def place_arrow(viewer, node: str, origin: np.ndarray, vector: np.ndarray, scale: float) -> None:
-    """Draw the arrow ``node`` from ``origin`` (3,) [m] along ``scale * vector`` (3,) now.
-
-    Two ``set_transform`` commands (the scale is in the matrix), for live views where keying
-    an animation is not possible. A zero vector leaves a point-sized arrow, as in
-    :func:`add_arrow_frames`.
-    """
+def arrow_transforms(
+    origin: np.ndarray, vector: np.ndarray, scale: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The 4×4 transforms of an arrow's shaft and head (see :func:`place_arrow`)."""
     length = float(np.linalg.norm(vector)) * scale
     direction = vector / np.linalg.norm(vector) if length > 1e-9 else _Z
     R = pin.Quaternion.FromTwoVectors(_Z, direction).toRotationMatrix()
@@ -203,5 +201,16 @@ def place_arrow(viewer, node: str, origin: np.ndarray, vector: np.ndarray, scale
     shaft[:3, 3] = origin
     head[:3, :3] = R if has_head else R * 1e-6
     head[:3, 3] = origin + direction * rod
+    return shaft, head
+
+
+def place_arrow(viewer, node: str, origin: np.ndarray, vector: np.ndarray, scale: float) -> None:
+    """Draw the arrow ``node`` from ``origin`` (3,) [m] along ``scale * vector`` (3,) now.
+
+    Two ``set_transform`` commands (the scale is in the matrix), for live views where keying
+    an animation is not possible. A zero vector leaves a point-sized arrow, as in
+    :func:`add_arrow_frames`.
+    """
+    shaft, head = arrow_transforms(origin, vector, scale)
     viewer[f"{node}/shaft"].set_transform(shaft)
     viewer[f"{node}/head"].set_transform(head)

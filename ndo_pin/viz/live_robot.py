@@ -49,14 +49,19 @@ class JointedRobot:
         # The universe's node never moves: it keeps meshcat's identity transform.
         self._nodes = [(j, viewer[f"{root}/joint{j}"]) for j in sorted(joints) if j > 0]
 
+    def transforms(self, q: np.ndarray) -> list[tuple[object, np.ndarray]]:
+        """(meshcat node, 4×4 world transform) of each moving joint at ``q`` (nq,), to send
+        in one batch (``ndo_pin.live._viewer``) rather than one round trip each."""
+        model, data = self._visual.model, self._data
+        pin.forwardKinematics(model, data, check_configurations(model, q, None))
+        return [(node, data.oMi[joint].homogeneous) for joint, node in self._nodes]
+
     def display(self, q: np.ndarray) -> np.ndarray:
         """Pose the robot at ``q`` (nq,) [rad or m].
 
         Returns:
             The joints' world positions [m] (njoints, 3), e.g. to frame a camera.
         """
-        model, data = self._visual.model, self._data
-        pin.forwardKinematics(model, data, check_configurations(model, q, None))
-        for joint, node in self._nodes:
-            node.set_transform(data.oMi[joint].homogeneous)
-        return np.array([M.translation for M in data.oMi])
+        for node, matrix in self.transforms(q):
+            node.set_transform(matrix)
+        return np.array([M.translation for M in self._data.oMi])

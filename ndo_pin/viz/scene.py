@@ -93,6 +93,11 @@ class Scene:
         return self._server.web_url if self._window.live is not None else None
 
     @property
+    def server(self) -> LiveServer | None:
+        """The live meshcat server (its ``zmq_url`` takes commands); None if not live."""
+        return self._server
+
+    @property
     def legend(self) -> tuple[LegendEntry, ...]:
         """Labelled colours of everything drawn, in the order added."""
         return tuple(self._legend.values())
