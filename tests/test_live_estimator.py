@@ -105,7 +105,12 @@ def test_integer_nanosecond_stamps_are_read_as_from_stamps_reads_them(panda7):
 def test_a_full_ring_overwrites_the_oldest_rows_and_counts_them(panda7):
     t, q, dq, tau = _samples(250, seed=6)
     est = LiveEstimator(OBSERVERS["momentum"](panda7), capacity=100, timed=True)
+    assert est.latest() is None
     live = _run(est, t, q, dq, tau)
+    latest_t, latest_q, latest_f = est.latest()  # a viewer's copies of the last sample
+    assert latest_t == t[-1]
+    np.testing.assert_array_equal(latest_q, q[-1])
+    np.testing.assert_array_equal(latest_f, live[-1])
     with pytest.warns(NdoWarning, match=r"capacity of 100 rows: the first 150 were dropped"):
         res = est.finish()
     assert res.dropped == 150 and len(res.log) == 100 and est.count == 250
