@@ -84,6 +84,7 @@ def test_no_payload_is_not_significant_and_warns(runs, identified):
         )
     print(f"no payload: {found.mass:.4f} ± {found.mass_std:.4f} kg")
     assert not found.significant and abs(found.mass) < 3.0 * found.mass_std
+    assert abs(found.mass) < 0.02  # the README: −0.0096 ± 0.0065 kg
 
 
 def _exact_residual(log, mass, com, cutoff=10.0):

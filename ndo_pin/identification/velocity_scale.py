@@ -82,23 +82,43 @@ def search_velocity_scale(
         )
         dq_parts.append((velocity, keep, rate))
         held_parts.append((np.floor((t[keep] - t[keep[0]]) / _BLOCK) % 2).astype(bool))
-    W = np.concatenate(W_parts)
+    W = np.concatenate(W_parts) * scale
     y = np.concatenate(y_parts)
     held = np.concatenate(held_parts)
+    joints = np.arange(nv)
+    W[:, joints, column + joints] = 0.0  # the Coulomb columns: per candidate, below
+    # Gram matrices without the Coulomb columns, once; each candidate only adds its own
+    # (diagonal per joint) columns: O(n·p) per candidate instead of O(n·p²)
+    parts = []
+    for rows in (~held, held):
+        F, target = W[rows], y[rows]
+        flat = F.reshape(-1, p)
+        parts.append((F, target, flat.T @ flat, flat.T @ target.reshape(-1), target.size))
     x0 = prior / scale
+    coulomb_scale = scale[column + joints]
+
+    def normal(which: int, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, int]:
+        F, target, gram, moment, rows = parts[which]
+        gram, moment = gram.copy(), moment.copy()
+        cross = np.einsum("njp,nj->jp", F, c)  # F_jᵀ c_j per joint
+        gram[:, column + joints] += cross.T
+        gram[column + joints, :] += cross
+        gram[column + joints, column + joints] += np.sum(c * c, axis=0)
+        moment[column + joints] += np.sum(c * target, axis=0)
+        return gram, moment, float(np.sum(target * target)), rows
 
     def error(velocity_scale: float) -> float:
         columns = np.concatenate(
             [_coulomb(v, velocity_scale, cutoff, rate)[keep] for v, keep, rate in dq_parts]
         )
-        W[:, np.arange(nv), column + np.arange(nv)] = columns
-        A = (W * scale).reshape(-1, nv, p)
-        fit_A, fit_y = A[~held].reshape(-1, p), y[~held].reshape(-1)
-        rows = len(fit_y)
-        gram = fit_A.T @ fit_A / rows + regularization * np.eye(p)
-        x = np.linalg.solve(gram, fit_A.T @ fit_y / rows + regularization * x0)
-        residual = A[held].reshape(-1, p) @ x - y[held].reshape(-1)
-        return float(np.sqrt(np.mean(residual**2)))
+        columns = columns * coulomb_scale
+        gram, moment, _, rows = normal(0, columns[~held])
+        x = np.linalg.solve(
+            gram / rows + regularization * np.eye(p), moment / rows + regularization * x0
+        )
+        gram, moment, energy, rows = normal(1, columns[held])
+        squares = x @ gram @ x - 2.0 * moment @ x + energy
+        return float(np.sqrt(max(squares, 0.0) / rows))
 
     errors = [error(v) for v in GRID]
     best = int(np.argmin(errors))
