@@ -45,7 +45,7 @@ def test_estimate_runs_end_to_end_on_a_one_joint_robot(tmp_path, capsys):
     (tmp_path / "pendulum.urdf").write_text(PENDULUM)
     urdf = str(tmp_path / "pendulum.urdf")
     scenario = sim.Scenario(name="pendulum", robot=urdf)
-    log = record(sim.simulate(scenario, duration=0.5), urdf, rate=500.0, seed=1)
+    log = record(sim.simulate(scenario, duration=1.5), urdf, rate=500.0, seed=1)  # > 1 s quiet
     log.write_csv(tmp_path / "pendulum.csv")
     out = tmp_path / "out"
     args = ["estimate", str(tmp_path / "pendulum.csv"), "--robot", urdf, "--out", str(out)]

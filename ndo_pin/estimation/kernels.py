@@ -30,7 +30,8 @@ def rnea_batch(pool: pin.ModelPool, threads: int, q: np.ndarray, v: np.ndarray, 
     """RNEA(q_k, v_k, a_k) for every row [N·m], (m, nv), from (m, nq), (m, nv), (m, nv)."""
     # Row-major (m, n) arrays are column-major (n, m) matrices: the transposes are free.
     q, v, a = (np.ascontiguousarray(x) for x in (q, v, a))
-    return pin.rneaInParallel(threads, pool, q.T, v.T, a.T).T
+    # At nv = 1 the bindings hand back a vector (m,), not a (1, m) matrix.
+    return pin.rneaInParallel(threads, pool, q.T, v.T, a.T).reshape(v.shape[::-1]).T
 
 
 def mass_matrices(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
