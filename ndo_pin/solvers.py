@@ -8,9 +8,12 @@ problem data as ``ValueError``. :func:`solve` turns all three into the caller's 
 
 from __future__ import annotations
 
-import cvxpy as cp
+from typing import TYPE_CHECKING
 
 from ndo_pin.errors import NdoError
+
+if TYPE_CHECKING:
+    import cvxpy as cp
 
 __all__ = ["is_panic", "solve"]
 
@@ -34,6 +37,8 @@ def solve(problem: cp.Problem, what: str, error: type[NdoError]) -> str:
             e.g. NaN or inf entries), or Clarabel panicked. The status of a solve that ended
             (infeasible, unbounded) is returned for the caller to judge.
     """
+    import cvxpy as cp  # here: the CLI imports is_panic without paying for cvxpy
+
     try:
         problem.solve(solver=cp.CLARABEL)
     except (cp.SolverError, ValueError, ArithmeticError) as exc:

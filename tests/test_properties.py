@@ -254,3 +254,102 @@ def test_certify_arguments(dq_max, margin, n_samples, n_refine, seed):
         assert str(exc)
         return
     assert np.isfinite(result.c_min) and result.c_min >= 0.0
+
+
+# --- analysis on degenerate logs (issue 18): an NdoError or a finite answer, never a foreign
+# exception or NaN. Logs: 2 to 40 samples, constant or absurd values, huge or tiny steps.
+
+ANALYSIS = max(10, EXAMPLES // 4)
+level = st.sampled_from([0.0, 1e-300, 1e-12, 1.0, 1e6, 1e12, 1e150])
+
+
+@st.composite
+def degenerate_log(draw):
+    n = draw(st.integers(2, 40))
+    dt = draw(st.sampled_from([5e-324, 1e-300, 1e-9, 1e-3, 1.0, 1e6, 1e150]))
+    t = np.arange(n) * dt if dt * n < 1e300 else np.linspace(0.0, 1e300, n)
+    kind = draw(st.sampled_from(["constant", "random", "step", "alternating"]))
+    rng = np.random.default_rng(draw(st.integers(0, 2**16)))
+    scale = [draw(level) for _ in range(3)]  # q, dq, tau
+    if kind == "constant":
+        columns = [np.full((n, N), s) for s in scale]
+    elif kind == "random":
+        columns = [rng.normal(size=(n, N)) * s for s in scale]
+    elif kind == "step":
+        late = (np.arange(n) >= n // 2)[:, None] * np.ones((n, N))
+        columns = [late * s for s in scale]
+    else:
+        columns = [(-1.0) ** np.arange(n)[:, None] * s * np.ones((n, N)) for s in scale]
+    q, dq, tau = columns
+    return t, q, dq, tau
+
+
+def _joint_log(t, q, dq, tau):
+    from ndo_pin.logs import JointLog, model_joint_names
+
+    return JointLog.from_arrays(t, q, tau, dq=dq, joint_names=model_joint_names(MODEL))
+
+
+@settings(SETTINGS, max_examples=ANALYSIS)
+@given(
+    arrays=degenerate_log(),
+    kind=st.sampled_from(["momentum", "ndo", "ndo_implicit", "dob"]),
+    chunk=st.sampled_from([1, 3, 16384]),
+)
+def test_estimate_on_degenerate_logs_is_finite_or_an_ndo_error(arrays, kind, chunk):
+    make = {
+        "momentum": lambda: ndo_pin.MomentumObserver(MODEL, 45.0),
+        "ndo": lambda: ndo_pin.NonlinearDisturbanceObserver(MODEL, 50.0),
+        "ndo_implicit": lambda: ndo_pin.NonlinearDisturbanceObserver(MODEL, 5.0, method="implicit"),
+        "dob": lambda: ndo_pin.LinearDisturbanceObserver(MODEL, 40.0),
+    }[kind]
+    try:
+        log = _joint_log(*arrays)
+        result = ndo_pin.estimate(make(), log, chunk_size=chunk)
+    except NdoError as exc:
+        assert str(exc)
+        return
+    assert result.f_hat.shape == (len(log), N) and np.all(np.isfinite(result.f_hat))
+
+
+@settings(SETTINGS, max_examples=ANALYSIS)
+@given(
+    gain=st.one_of(level, st.floats(1e-320, 1e-300), weird_scalar, hnp.arrays(np.float64, (N, N),
+                   elements=st.floats(-1e3, 1e3, allow_nan=False))),
+    q=st.one_of(hnp.arrays(np.float64, (4, N), elements=st.floats(-1e6, 1e6, allow_nan=False)),
+                bad_vector),
+)  # fmt: skip
+def test_bandwidth_is_positive_and_finite_or_an_ndo_error(gain, q):
+    try:
+        result = ndo_pin.bandwidth(MODEL, gain, q)
+    except NdoError as exc:
+        assert str(exc)
+        return
+    assert 0.0 < result.slowest <= result.fastest < math.inf
+    assert 0.0 < result.settling_time < math.inf and result.eigenvector_condition >= 1.0
+
+
+@settings(SETTINGS, max_examples=ANALYSIS)
+@given(
+    factors=st.lists(st.one_of(good_vector, bad_vector, level, st.floats(-2.0, 2.0)),
+                     min_size=3, max_size=3),
+    low=st.one_of(st.floats(-10, 10), weird_scalar),
+    high=st.one_of(st.floats(-10, 10), weird_scalar),
+)  # fmt: skip
+def test_study_inputs_are_physical_or_an_ndo_error(factors, low, high):
+    from ndo_pin.study import Range, perturbed_model
+
+    try:
+        actual = perturbed_model(MODEL, *factors)
+    except NdoError as exc:
+        assert str(exc)
+    else:
+        for body in range(1, MODEL.njoints):
+            assert actual.inertias[body].mass > 0.0
+            assert np.all(np.linalg.eigvalsh(actual.inertias[body].inertia) >= 0.0)
+    try:
+        r = Range(low, high)
+    except NdoError as exc:
+        assert str(exc)
+    else:
+        assert math.isfinite(r.low) and math.isfinite(r.high) and r.low <= r.high

@@ -16,6 +16,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ndo_pin import timing
+from ndo_pin.checks import integer
 from ndo_pin.estimation import estimate
 from ndo_pin.logs import JointLog, model_joint_names
 from ndo_pin.models.loading import load_model
@@ -78,7 +79,12 @@ def bench_batch(
     observers=("ndo", "momentum"),
     repeat: int = 2,
 ) -> list[BatchBench]:
-    """Time ``estimate`` and the update loop on one synthetic log (module docstring)."""
+    """Time ``estimate`` and the update loop on one synthetic log (module docstring).
+
+    Raises:
+        InvalidInputError: ``samples`` not an integer >= 2 (estimate needs two).
+    """
+    samples = integer("samples", samples, 2)
     model = load_model(robot)
     log = synthetic_log(model, samples)
     rows = []

@@ -10,19 +10,26 @@ refused before any work with one line on stderr (``python -m ndo_pin CMD: error:
 saying what was wrong and what is expected) and exit status 2; so is any ``NdoError`` or
 ``OSError`` a command raises (warnings are held back then; after a command that succeeded
 they follow its output, one line each). Argument types and ``fail`` are in ``ndo_pin.cli.args``.
+
+Interrupts: Ctrl-C (SIGINT) and SIGTERM both unwind the command like an exception, so what
+it cleans up in ``finally`` (staging folders, worker processes) is cleaned up; the command
+prints one line and exits with 130 (SIGINT) or 143 (SIGTERM).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
 import warnings
 from typing import NoReturn
 
 from ndo_pin.errors import NdoError
+from ndo_pin.solvers import is_panic
 
-__all__ = ["COMMANDS", "DefaultsFormatter", "OneLineParser", "build_parser", "main"]
+__all__ = ["COMMANDS", "DefaultsFormatter", "OneLineParser", "Terminated", "build_parser", "main"]
 
 PROG = "python -m ndo_pin"
 DESCRIPTION = (
@@ -87,6 +94,14 @@ def build_parser() -> OneLineParser:
     return parser
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the command is (a KeyboardInterrupt, so it unwinds the same way)."""
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated
+
+
 def main(argv: list[str] | None = None) -> int:
     """Parse ``argv`` (default ``sys.argv[1:]``), run the command, return its exit status.
 
@@ -95,6 +110,8 @@ def main(argv: list[str] | None = None) -> int:
         when interrupted with Ctrl-C.
     """
     args = build_parser().parse_args(argv)
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     # Warnings wait until the command is done: after an error, its line is the only one.
     with warnings.catch_warnings(record=True) as caught:
         try:
@@ -102,9 +119,21 @@ def main(argv: list[str] | None = None) -> int:
         except (NdoError, OSError) as exc:  # OSError: what the file system or network refused
             print(f"{PROG} {args.command}: error: {_one_line(exc)}", file=sys.stderr)
             return 2
+        except Terminated:
+            print(f"{PROG} {args.command}: terminated", file=sys.stderr)
+            return 143
         except KeyboardInterrupt:
             print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
             return 130
+        except BaseException as exc:  # a Rust panic (PyO3) escapes ``except Exception``
+            if not is_panic(exc):
+                raise
+            print(f"{PROG} {args.command}: error: a solver panicked: {_one_line(exc)}",
+                  file=sys.stderr)  # fmt: skip
+            return 2
+        finally:
+            if main_thread:
+                signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
     for warning in caught:
         print(f"{PROG} {args.command}: warning: {_one_line(warning.message)}", file=sys.stderr)
     return status

@@ -18,6 +18,19 @@ __all__ = ["DEFAULT_MODELS", "add_arguments", "run"]
 DEFAULT_MODELS = ("arm3r", "ur5", "panda", "talos")
 
 
+def _batch_samples(text: str) -> int:
+    """0 (skip) or from 2 samples on: estimate needs two (checked before any timing)."""
+    value = int_between(0, 10**8)(text)
+    if value == 1:
+        raise argparse.ArgumentTypeError(
+            f"expected 0 (skip) or an integer from 2 to 10^8, got {text!r}"
+        )
+    return value
+
+
+_batch_samples.__name__ = "integer"
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``python -m ndo_pin bench``."""
     parser.add_argument(
@@ -46,7 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--batch-samples",
-        type=int_between(0, 10**8),
+        type=_batch_samples,
         default=10**6,
         help="samples of the Panda log for estimate vs the update loop (0: skip; ~40 s)",
     )

@@ -8,14 +8,22 @@ drawn as a tip force; offline meshcat page). Velocities missing from the log are
 the positions (Savitzky-Golay). Repeated samples, out-of-order or absurd stamps and
 unreadable rows (a truncated last line) and rows with NaN values are dropped and counted
 (--no-clean refuses them). Bad input stops before anything is written.
+
+--out may be reused: the command owns the names it writes (estimate.csv, estimate.parquet,
+estimate.png, replay.html, contacts.png) and removes those this run did not write, so the
+folder never mixes two runs; other files in it are left alone. The results are written
+into a hidden staging folder beside --out and moved in when all are done; an error,
+Ctrl-C or SIGTERM removes the staging folder.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import shutil
+import signal
 import tempfile
 from pathlib import Path
 
@@ -25,6 +33,8 @@ from ndo_pin.cli.args import fail, planned_output_dir, positive_float
 __all__ = ["OBSERVERS", "add_arguments", "run"]
 
 OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # observer -> default gain (K [1/s], c)
+OUTPUTS = ("estimate.csv", "estimate.parquet", "estimate.png", "replay.html", "contacts.png")
+"""Every name the command may write into --out: a rerun removes those it did not write."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -84,13 +94,16 @@ def _friction(path: str | None, nv: int):
     return friction
 
 
-def _write(out: Path, estimate, log, args, model, known) -> list[str]:
-    """Write every result into a fresh folder next to ``out``, then move them in."""
+def _write(out: Path, estimate, log, args, model, known, found) -> list[str]:
+    """Write every result into a fresh folder next to ``out``, then move them in and remove
+    the command's files of an earlier run that this one did not write."""
     from ndo_pin.estimation.figure import estimate_figure
 
     out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=out.parent))
+    staging = None
     try:
+        with _signals_held():  # a signal between mkdtemp and the assignment would leak it
+            staging = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=out.parent))
         estimate.write_csv(staging / "estimate.csv")
         estimate.write_parquet(staging / "estimate.parquet")
         estimate_figure(estimate, log, told=known).savefig(staging / "estimate.png", dpi=110)
@@ -102,13 +115,33 @@ def _write(out: Path, estimate, log, args, model, known) -> list[str]:
             log_page(
                 robot, log, estimate.f_hat, staging / "replay.html", package_dirs=args.package_dir
             )
-        out.mkdir(parents=True, exist_ok=True)
-        names = sorted(p.name for p in staging.iterdir())
-        for name in names:
-            os.replace(staging / name, out / name)
+        residual_options.write_figures(found, estimate, staging)
+        with _signals_held():  # --out holds one run's files, never a mix of two
+            out.mkdir(parents=True, exist_ok=True)
+            names = sorted(p.name for p in staging.iterdir())
+            for name in names:
+                os.replace(staging / name, out / name)
+            for name in sorted(set(OUTPUTS) - set(names)):
+                if (out / name).is_file() or (out / name).is_symlink():
+                    (out / name).unlink()
         return names
     finally:
-        shutil.rmtree(staging, ignore_errors=True)
+        if staging is not None:
+            with _signals_held():
+                shutil.rmtree(staging, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def _signals_held():
+    """SIGINT and SIGTERM wait until the block is done, then arrive as usual (POSIX)."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -154,7 +187,7 @@ def run(args: argparse.Namespace) -> int:
         from ndo_pin.estimation.truth import told_disturbance
 
         known = told_disturbance(log, model, friction, nominal)  # only for the figure
-    written = _write(out, estimate, log, args, model, known)
+    written = _write(out, estimate, log, args, model, known, found)
 
     dt = np.diff(log.t) * 1e3
     print(f"{args.log}: {len(log)} samples of {log.n} joints over {log.duration:.3f} s")
@@ -172,6 +205,6 @@ def run(args: argparse.Namespace) -> int:
     width = max(len(name) for name in log.joint_names)
     for name, value in zip(log.joint_names, rms, strict=True):
         print(f"  {name:<{width}}  {value:8.3f}")
-    written += residual_options.report(found, estimate, out)
+    residual_options.report(found)
     print(f"wrote {', '.join(written)} to {out}")
     return 0

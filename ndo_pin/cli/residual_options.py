@@ -15,7 +15,7 @@ import argparse
 
 from ndo_pin.cli.args import fail, non_negative_float
 
-__all__ = ["add_arguments", "apply_identified", "interpret", "report"]
+__all__ = ["add_arguments", "apply_identified", "interpret", "report", "write_figures"]
 
 from ndo_pin.residual.thresholds import QUIET  # [s]: the API's default quiet window
 
@@ -85,9 +85,19 @@ def interpret(args: argparse.Namespace, model, log, estimate) -> dict:
     return found
 
 
-def report(found: dict, estimate, out) -> list[str]:
-    """Print what ``interpret`` found; draw contacts.png into ``out``; the files written."""
-    written = []
+def write_figures(found: dict, estimate, folder) -> list[str]:
+    """Draw contacts.png into ``folder`` if contacts were asked for; the files written."""
+    if "contacts" not in found:
+        return []
+    from ndo_pin.residual.figure import contacts_figure
+
+    events, thresholds = found["contacts"]
+    contacts_figure(estimate, events, thresholds).savefig(folder / "contacts.png", dpi=110)
+    return ["contacts.png"]
+
+
+def report(found: dict) -> None:
+    """Print what ``interpret`` found."""
     if "payload" in found:
         p = found["payload"]
         com = ", ".join(f"{100 * c:.2f}" for c in p.com)
@@ -95,8 +105,6 @@ def report(found: dict, estimate, out) -> list[str]:
         if p.unexcited:
             print(f"  not excited by the poses: {', '.join(p.unexcited)}")
     if "contacts" in found:
-        from ndo_pin.residual.figure import contacts_figure
-
         events, thresholds = found["contacts"]
         print(
             f"{len(events)} contact event(s), thresholds [N·m]: "
@@ -107,6 +115,3 @@ def report(found: dict, estimate, out) -> list[str]:
                 f"  {e.start:9.3f} – {e.end:9.3f} s: on the link of {e.joint_name} or beyond,"
                 f" peak {abs(e.peak[e.joint]):.2f} N·m there"
             )
-        contacts_figure(estimate, events, thresholds).savefig(out / "contacts.png", dpi=110)
-        written.append("contacts.png")
-    return written

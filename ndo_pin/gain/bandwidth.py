@@ -89,7 +89,8 @@ def bandwidth(model: pin.Model | str, gain: float | ArrayLike, q_samples: ArrayL
         if scalar > 1e-9 * np.abs(system).max():  # λ·I: any basis works, κ = 1
             kappa = max(kappa, float(np.linalg.cond(vectors)))
     slowest, fastest = float(poles[:, 0].min()), float(poles[:, -1].max())
-    if not slowest > 0.0:  # a gain of 5e-324 has poles that underflow to 0
+    if not (slowest > 0.0 and math.isfinite(math.log(20.0 * kappa) / slowest)):
+        # a gain of 5e-324 has poles that underflow to 0; of 1e-320, settling times of inf
         raise GainError(
             f"expected the poles of Y M(q)⁻¹ > 0 at every pose, got a slowest pole of"
             f" {slowest!r} 1/s: the gain is not positive definite or too small for float64"

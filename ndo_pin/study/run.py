@@ -21,13 +21,17 @@ import numpy as np
 import pyarrow as pa
 from tqdm import tqdm
 
-from ndo_pin.checks import integer
+from ndo_pin.checks import finite_number, integer
+from ndo_pin.errors import InvalidInputError
+from ndo_pin.folders import output_folder
 from ndo_pin.study import store
 from ndo_pin.study.execution import check_scheduler, run_tasks
 from ndo_pin.study.runs import run_chunk
 from ndo_pin.study.spec import StudySpec
 
 __all__ = ["StudyResult", "run_study", "summarize"]
+
+_SUMMARIZED = ("observer", "improvement", "estimation_relative", "settling_s", "status")
 
 
 @dataclass(frozen=True)
@@ -74,13 +78,16 @@ def run_study(
         figure: also write ``study.png`` (with ``out_dir``).
 
     Raises:
-        InvalidInputError: bad counts, or a folder holding another spec's study.
+        InvalidInputError: bad counts, not a spec, an ``out_dir`` that is a file or cannot be
+            written, or a folder holding another spec's study or unreadable parts.
         MissingDependencyError: a Dask scheduler without Dask installed.
     """
     start = time.perf_counter()
     samples, chunk_size = integer("samples", samples, 1), integer("chunk_size", chunk_size, 1)
     check_scheduler(scheduler)
-    folder = None if out_dir is None else Path(out_dir)
+    if not isinstance(spec, StudySpec):
+        raise InvalidInputError(f"expected spec as a StudySpec, got {type(spec).__name__}")
+    folder = None if out_dir is None else output_folder(out_dir, "out_dir")
     done: set[int] = set()
     if folder is not None:
         store.claim_folder(folder, spec)
@@ -110,7 +117,17 @@ def run_study(
 
 def summarize(table: pa.Table, target: float = 5.0) -> dict[str, Mapping[str, float]]:
     """Per observer: samples, share kept (improvement ≥ target), median and 10th percentile
-    of the improvement, median relative estimation error, median settling, diverged count."""
+    of the improvement, median relative estimation error, median settling, diverged count.
+
+    Raises:
+        InvalidInputError: ``table`` not a pyarrow Table, or ``target`` not a finite number.
+    """
+    if not isinstance(table, pa.Table):
+        raise InvalidInputError(f"expected table as a pyarrow.Table, got {type(table).__name__}")
+    target = finite_number("target", target)
+    missing = [c for c in _SUMMARIZED if c not in table.column_names]
+    if missing:
+        raise InvalidInputError(f"expected a study's table, got one without columns {missing}")
     rows = table.to_pylist()
     summary = {}
     for label in dict.fromkeys(r["observer"] for r in rows):

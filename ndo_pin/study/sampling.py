@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ndo_pin.checks import integer, positive_vector
+from ndo_pin.errors import InvalidInputError
 from ndo_pin.friction import JointFriction
 from ndo_pin.sim.payload import Payload
 from ndo_pin.sim.scenarios import Scenario
@@ -46,12 +48,24 @@ def perturbed_model(
 
     Args:
         nominal: the model (not modified).
-        mass, com, inertia: factors per moving body (njoints − 1,), each > 0.
+        mass, com, inertia: factors per moving body (njoints − 1,), each > 0 (a scalar
+            applies to every body).
 
     Returns:
         The true robot: rotational inertia scaled about the mass centre keeps it positive
         definite and within the triangle inequality.
+
+    Raises:
+        InvalidInputError: ``nominal`` not a model, or factors not positive finite numbers
+            of that length.
     """
+    if not isinstance(nominal, pin.Model):
+        raise InvalidInputError(f"expected nominal as a pinocchio.Model, got {nominal!r:.80}")
+    bodies = nominal.njoints - 1
+    mass, com, inertia = (
+        positive_vector(name, value, bodies)
+        for name, value in (("mass", mass), ("com", com), ("inertia", inertia))
+    )
     actual = pin.Model(nominal)
     for body in range(1, actual.njoints):
         old = actual.inertias[body]
@@ -67,7 +81,17 @@ def _uniform(rng: np.random.Generator, r: Range, size: int | None = None):
 
 
 def draw(spec: StudySpec, index: int, nominal: pin.Model) -> Draw:
-    """Sample ``index`` of ``spec`` on the nominal model (its true robot and unknowns)."""
+    """Sample ``index`` of ``spec`` on the nominal model (its true robot and unknowns).
+
+    Raises:
+        InvalidInputError: ``spec`` not a StudySpec, ``index`` not an integer >= 0, or
+            ``nominal`` not a model.
+    """
+    if not isinstance(spec, StudySpec):
+        raise InvalidInputError(f"expected spec as a StudySpec, got {type(spec).__name__}")
+    index = integer("index", index, 0)
+    if not isinstance(nominal, pin.Model):
+        raise InvalidInputError(f"expected nominal as a pinocchio.Model, got {nominal!r:.80}")
     rng = np.random.default_rng((spec.seed, index))
     bodies, nv = nominal.njoints - 1, nominal.nv
     e = spec.model_error

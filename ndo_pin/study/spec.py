@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass
 
 import pinocchio as pin
 
+from ndo_pin.checks import finite_number, integer
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.observers.base import DisturbanceObserver
 from ndo_pin.observers.linear_dob import LinearDisturbanceObserver
@@ -27,6 +28,8 @@ from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
 from ndo_pin.sim.scenarios import Scenario
 
 __all__ = ["KINDS", "ObserverChoice", "Range", "StudySpec"]
+
+_RANGES = ("coulomb", "viscous", "payload", "velocity_noise", "ripple_scale", "gain_scale")
 
 KINDS = ("ndo", "momentum", "dob1", "dob2")
 """Observer kinds: the paper's NDO (gain c of Y = c·X), the momentum observer (K), the
@@ -41,10 +44,21 @@ class Range:
     high: float
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.low) and math.isfinite(self.high) and self.low <= self.high):
+        low, high = (_real(f"the range's {name}", getattr(self, name)) for name in ("low", "high"))
+        if not (math.isfinite(low) and math.isfinite(high) and low <= high):
             raise InvalidInputError(
                 f"expected a range with finite low <= high, got {self.low!r}, {self.high!r}"
             )
+
+
+def _real(name: str, value: object) -> float:
+    """A real number as a float (NaN and inf kept for the caller's check; no str or bool)."""
+    try:
+        return finite_number(name, value)
+    except InvalidInputError:
+        if isinstance(value, float):  # NaN or inf: the caller's message says what it expects
+            return value
+        raise
 
 
 @dataclass(frozen=True)
@@ -62,9 +76,12 @@ class ObserverChoice:
     gain: float
 
     def __post_init__(self) -> None:
+        if not isinstance(self.label, str) or not self.label:
+            raise InvalidInputError(f"expected an observer label as a string, got {self.label!r}")
         if self.kind not in KINDS:
             raise InvalidInputError(f"expected an observer kind in {KINDS}, got {self.kind!r}")
-        if not (math.isfinite(self.gain) and self.gain > 0.0):
+        gain = _real(f"the gain of {self.label!r}", self.gain)
+        if not (math.isfinite(gain) and gain > 0.0):
             raise InvalidInputError(f"expected a gain > 0 for {self.label!r}, got {self.gain!r}")
 
     def build(self, model: pin.Model, scale: float = 1.0) -> DisturbanceObserver:
@@ -115,7 +132,35 @@ class StudySpec:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "observers", tuple(self.observers))
+        if not isinstance(self.name, str) or not self.name:
+            raise InvalidInputError(f"expected the study's name as a string, got {self.name!r}")
+        if not isinstance(self.base, Scenario):
+            raise InvalidInputError(f"expected base as a Scenario, got {type(self.base).__name__}")
+        if not isinstance(self.payload_frame, str):
+            raise InvalidInputError(
+                f"expected payload_frame as a frame name, got {self.payload_frame!r}"
+            )
+        observers = self.observers
+        if isinstance(observers, ObserverChoice) or not isinstance(observers, tuple | list):
+            raise InvalidInputError(
+                f"expected observers as a tuple of ObserverChoice, got {observers!r:.80}"
+            )
+        for o in observers:
+            if not isinstance(o, ObserverChoice):
+                raise InvalidInputError(f"expected observers of ObserverChoice, got {o!r:.80}")
+        object.__setattr__(self, "observers", tuple(observers))
+        for name in _RANGES:
+            if not isinstance(getattr(self, name), Range):
+                raise InvalidInputError(
+                    f"expected {name} as a Range(low, high), got {getattr(self, name)!r:.80}"
+                )
+        _real("model_error", self.model_error)  # checked, not converted: the fingerprint
+        target = _real("improvement_target", self.improvement_target)
+        if not (math.isfinite(target) and target > 0.0):
+            raise InvalidInputError(
+                f"expected improvement_target > 0, got {self.improvement_target!r}"
+            )
+        integer("seed", self.seed, 0)
         labels = [o.label for o in self.observers]
         if not labels or len(set(labels)) != len(labels):
             raise InvalidInputError(f"expected one or more distinct observer labels, got {labels}")

@@ -8,6 +8,7 @@ from concurrent.futures import Executor
 
 from tqdm import tqdm
 
+from ndo_pin.checks import finite_number
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.sim.scenarios import FRICTION_PAYLOAD, Scenario
 from ndo_pin.sim.simulate import ObserverSpec
@@ -57,9 +58,14 @@ def payload_sweep(
         One ``SweepRow`` per payload, in the given order, whatever ran them.
 
     Raises:
-        InvalidInputError: bad payload masses (``check_payloads``), before anything runs.
+        InvalidInputError: bad payload masses (``check_payloads``), a duration that is not
+            a positive number of seconds, or a scenario that is not one, before anything runs.
     """
     masses = check_payloads(payloads)
+    if not isinstance(scenario, Scenario):
+        raise InvalidInputError(f"expected scenario as a Scenario, got {type(scenario).__name__}")
+    if duration is not None and not finite_number("duration", duration, "[s]") > 0.0:
+        raise InvalidInputError(f"expected duration [s] > 0 or None, got {duration!r}")
     tasks = [(mass, scenario, observer, duration) for mass in masses]
     rows: list[SweepRow | None] = [None] * len(masses)
     done = run_tasks(sweep_row, tasks, scheduler or "serial", workers)
