@@ -108,3 +108,28 @@ def test_the_cli_table_says_when_the_data_do_not_support_the_fit(arm, tmp_path, 
     assert status == 0
     assert "NOT SUPPORTED BY THE DATA: the logs stand still" in printed
     assert "v_s = " in printed and "chosen on held-out samples" in printed
+
+
+def test_estimate_with_friction_names_currents_taken_for_torques(arm, tmp_path, capsys):
+    from ndo_pin.cli import main
+
+    _, t, q, dq, tau, names = arm
+    _log(t[::5], q[::5], tau[::5] / 20.0, dq[::5], names).write_csv(tmp_path / "amps.csv")
+    (tmp_path / "friction.json").write_text(
+        '{"coulomb": [1, 1, 1], "viscous": [0.5, 0.5, 0.5]}', encoding="utf-8"
+    )
+    status = main(
+        [
+            "estimate",
+            str(tmp_path / "amps.csv"),
+            "--robot",
+            "arm3r",
+            "--friction",
+            str(tmp_path / "friction.json"),
+            "--no-page",
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
+    assert status == 0
+    assert "currents (A) rather than torques (N·m)?" in capsys.readouterr().err
