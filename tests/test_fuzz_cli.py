@@ -295,7 +295,8 @@ def test_a_real_run_on_bad_input_prints_one_line(box):
     assert not (box / "out-s").exists() and not (box / "out-e").exists()
 
 
-def test_sigterm_during_a_process_study_leaves_no_worker(tmp_path):
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_an_interrupted_process_study_leaves_no_worker(tmp_path, signum):
     # Waits on real time: until the pool's workers exist, then for the exit (about 10 s).
     out = tmp_path / "s"
     argv = ["study", "--samples", "6", "--chunk-size", "1", "--scheduler", "processes"]
@@ -305,10 +306,11 @@ def test_sigterm_during_a_process_study_leaves_no_worker(tmp_path):
         time.sleep(0.05)
     assert len(_children(process.pid)) >= 2, "the pool never started"
     time.sleep(1.0)  # the workers are inside their first sample
-    process.send_signal(signal.SIGTERM)
+    process.send_signal(signum)
     _, err = process.communicate(timeout=60)  # pipes close: no worker holds them
-    assert process.returncode == 143, err
-    assert err.strip().splitlines()[-1].endswith("study: terminated"), err
+    code, word = {signal.SIGTERM: (143, "terminated"), signal.SIGINT: (130, "interrupted")}[signum]
+    assert process.returncode == code, err
+    assert err.strip().splitlines()[-1].endswith(f"study: {word}"), err
     assert "Traceback" not in err, err
     assert _group(process.pid) == [], "orphaned workers"
     assert not list(out.rglob("*.tmp")), "a half-written part"
