@@ -39,7 +39,7 @@ def _overlaps(a, b) -> bool:
 
 def test_titles_name_the_figure_then_the_case_with_one_colon(figures, cases):
     for (name, _kind), fig in figures.items():
-        title = fig.get_suptitle()
+        title = fig.get_suptitle().replace("\u00a0", " ")  # no-break spaces before units
         assert title.endswith(f" — {cases[name].scenario.title}"), title
         assert title.count(":") <= 1, title
 
@@ -130,6 +130,33 @@ def test_sweep_draws_only_results(cases):
 def test_no_text_is_cut_at_the_figure_edge(figures):
     for key, fig in figures.items():
         assert texts_outside(fig) == [], key  # case 2's long titles wrap instead
+
+
+def test_a_wrapped_title_keeps_each_number_with_its_unit(figures):
+    fig = figures["friction_payload", "disturbance"]
+    lines = fig._suptitle._get_wrapped_text().splitlines()
+    assert len(lines) == 2, lines  # it does wrap (one column of panels)
+    assert "2\u00a0kg" in fig.get_suptitle()
+    assert not any(line.rstrip().endswith(("2", "2\u00a0")) for line in lines[:-1]), lines
+
+
+def test_3d_tick_and_axis_labels_do_not_run_into_each_other(figures):
+    for name in ("ripple", "friction_payload"):
+        fig = figures[name, "tip_trajectory"]
+        renderer = fig.canvas.get_renderer()
+        for ax in fig.axes:
+            boxes = [  # the drawn ones: matplotlib keeps labels of ticks beyond the limits
+                tick.label1.get_window_extent(renderer)
+                for axis in (ax.xaxis, ax.yaxis, ax.zaxis)
+                for tick in axis.get_major_ticks()
+                if min(axis.get_view_interval()) <= tick.get_loc() <= max(axis.get_view_interval())
+                and tick.label1.get_text()
+            ]
+            assert len(boxes) >= 9  # three or more ticks on each axis
+            boxes += [axis.label.get_window_extent(renderer) for axis in (ax.xaxis, ax.yaxis)]
+            for i, a in enumerate(boxes):
+                for b in boxes[i + 1 :]:
+                    assert not _overlaps(a, b), (name, a, b)
 
 
 def test_a_seven_joint_run_gets_a_row_of_panels_per_joint():

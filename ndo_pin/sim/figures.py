@@ -7,12 +7,14 @@ Line styles follow the paper's captions: desired or actual values thin solid, es
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 
 # Figures are built with the object API, not pyplot: no global backend or figure registry is
 # touched, so this works headless (CI) and inside notebooks alike.
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from ndo_pin.sim.results import SimulationResult
 from ndo_pin.sim.sweep import SweepRow
@@ -36,10 +38,19 @@ def _nv(result: SimulationResult) -> int:
     return result.tau.shape[1]
 
 
+_UNIT = re.compile(r"(\d) (kg|g|N·m|N|rad|s|ms|Hz|m|cm|mm)\b")
+
+
+def _unbroken(title: str) -> str:
+    """``title`` with a no-break space between each number and its unit: "2 kg" never wraps."""
+    return _UNIT.sub("\\1\u00a0\\2", title)
+
+
 def _joint_axes(title: str, rows: int, cols: int = 1, width: float = 7.5):
     fig = Figure(figsize=(width, 2.2 * rows + 0.9), layout="constrained")
     axes = fig.subplots(rows, cols, sharex=True, squeeze=False)
-    fig.suptitle(title, wrap=True)  # case 2's titles are wider than one column of panels
+    # case 2's titles are wider than one column of panels: they wrap, but not inside "2 kg"
+    fig.suptitle(_unbroken(title), wrap=True)
     return fig, axes
 
 
@@ -108,7 +119,7 @@ def tip_trajectory_figure(
     across panels.
     """
     fig = Figure(figsize=(10.0, 5.0))
-    fig.suptitle(title or f"Tip path — {with_ndo.scenario}")
+    fig.suptitle(_unbroken(title or f"Tip path — {with_ndo.scenario}"))
     points = np.concatenate([without.tip, with_ndo.tip, with_ndo.tip_desired])
     low, high = points.min(axis=0), points.max(axis=0)
     centre, half = 0.5 * (low + high), 0.55 * float((high - low).max())
@@ -118,12 +129,16 @@ def tip_trajectory_figure(
         ax.set_ylim(centre[1] - half, centre[1] + half)
         ax.set_zlim(centre[2] - half, centre[2] + half)
         ax.set_box_aspect((1.0, 1.0, 1.0), zoom=0.95)
+        # four ticks an axis: eight ran the x and y labels into each other at their corner
+        for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+            axis.set_major_locator(MaxNLocator(4))
         ax.plot(*result.tip_desired.T, label="desired", **THIN)
         ax.plot(*result.tip.T, label="actual", **THICK)
         ax.set_title(label, y=0.98)
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.set_zlabel("z [m]")
+        ax.tick_params(labelsize=8, pad=1)
+        ax.set_xlabel("x [m]", labelpad=8)  # clear of the tick labels at the same corner
+        ax.set_ylabel("y [m]", labelpad=8)
+        ax.set_zlabel("z [m]", labelpad=6)
         ax.view_init(elev=25, azim=-60)
     handles, labels = ax.get_legend_handles_labels()
     fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.93), ncol=2)
@@ -156,7 +171,7 @@ def sweep_figure(rows: Sequence[SweepRow], title: str = "") -> Figure:
     masses = [row.payload_kg for row in rows]
     fig = Figure(figsize=(11.0, 4.2), layout="constrained")
     ax, ratio_ax = fig.subplots(1, 2)
-    fig.suptitle(title or "Payload sweep of case 2 (friction + payload)")
+    fig.suptitle(_unbroken(title or "Payload sweep of case 2 (friction + payload)"))
     ax.semilogy(masses, [r.rmse_without_rad for r in rows], "o-", color="0.15", label="without NDO")
     ax.semilogy(
         masses, [r.rmse_with_rad for r in rows], "s--", color="tab:red", lw=2.2, label="with NDO"
