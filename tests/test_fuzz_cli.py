@@ -358,3 +358,26 @@ def test_the_readme_states_this_files_counts():
     assert f"every command with {cases} bad arguments and files" in text
     assert "NDO_FUZZ_CLI=long NDO_FUZZ_CLI_EXAMPLES=400" in text
     assert LONG or EXAMPLES == 400
+
+
+def test_pool_workers_die_with_a_sigkilled_caller():
+    # Waits on real time: for the workers to start, then up to 10 s for them to go.
+    code = (
+        "import time; from ndo_pin.study.execution import run_tasks;"
+        " list(run_tasks(time.sleep, [(60,), (60,)], 'processes', 2))"
+    )
+    process = subprocess.Popen(
+        [sys.executable, "-c", code], env={**os.environ, "PYTHONPATH": str(ROOT)},
+        start_new_session=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 60
+    while len(_children(process.pid)) < 2 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert len(_children(process.pid)) >= 2, "the pool never started"
+    time.sleep(0.5)  # past the initializer
+    process.kill()  # no handler runs: only the kernel's parent-death signal is left
+    process.wait(timeout=10)
+    deadline = time.monotonic() + 10
+    while _group(process.pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert _group(process.pid) == [], "workers outlived a SIGKILLed caller"
