@@ -158,3 +158,28 @@ def test_the_study_takes_any_robot_name_or_urdf(tmp_path, capsys):
     status = main(["study", "--robot", "ur55", "--samples", "1", "--out", str(tmp_path / "s")])
     assert status == 2 and "did you mean 'ur5'" in capsys.readouterr().err
     assert not (tmp_path / "s").exists()
+
+
+def test_package_dir_resolves_the_urdf_meshes_for_the_page(tmp_path, capsys):
+    from test_one_joint import PENDULUM
+
+    visual = """<visual><geometry><mesh filename="package://pend/meshes/rod.obj"/></geometry>
+    </visual></link>"""
+    text = PENDULUM.replace("</inertial>\n  </link>", "</inertial>" + visual, 1)
+    (tmp_path / "pendulum.urdf").write_text(text)
+    meshes = tmp_path / "share" / "pend" / "meshes"
+    meshes.mkdir(parents=True)
+    (meshes / "rod.obj").write_text("v 0 0 0\nv 0.02 0 0\nv 0 0 -0.5\nf 1 2 3\n")
+    urdf = str(tmp_path / "pendulum.urdf")
+    scenario = sim.Scenario(name="pendulum", robot=urdf)
+    record(sim.simulate(scenario, duration=0.3), urdf, rate=500.0).write_csv(tmp_path / "p.csv")
+    argv = ["estimate", str(tmp_path / "p.csv"), "--robot", urdf]
+    share = str(tmp_path / "share")
+    assert main([*argv, "--package-dir", share, "--out", str(tmp_path / "o")]) == 0
+    from test_viz_scene import _page_commands
+
+    page = _page_commands((tmp_path / "o" / "replay.html").read_text())
+    drawn = {c["path"] for c in page if c["type"] == "set_object"}
+    assert "/meshcat/arm/visuals/arm_0" in drawn  # the URDF's mesh, not the stick figure
+    assert main([*argv, "--package-dir", str(tmp_path), "--out", str(tmp_path / "x")]) == 2
+    assert "expected every mesh to resolve with package_dirs" in capsys.readouterr().err
