@@ -8,7 +8,9 @@
 
 Design (timing convention, ring buffer, garbage collector, filter delay): docs/live.md.
 Robot adapters (``ndo_pin.live.franka``) are imported only by name: importing this package
-imports no robot library.
+imports no robot library. So are ``ndo_pin.live.view`` (``LiveView``: the live meshcat page,
+drawn by another process; it loads meshcat) and ``ndo_pin.live.paper`` (the paper's
+computed-torque experiment on a Franka).
 """
 
 from ndo_pin.live.cost import StepTiming
