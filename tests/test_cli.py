@@ -70,7 +70,7 @@ def test_bench_command_prints_one_row_per_model(capsys):
     code, out, err = run_cli(
         [
             *("bench", "--models", "arm3r", "--number", "20", "--repeat", "1"),
-            *("--certify-runs", "0", "--batch-samples", "2000"),
+            *("--certify-runs", "0", "--batch-samples", "2000", "--live-duration", "0"),
         ],
         capsys,
     )

@@ -130,7 +130,7 @@ def test_contact_queue_hands_events_over_in_order():
     assert queue.drain() == [] and queue.count == 1
     names = ("j1", "j2", "j3", "j4")
     assert describe(events[0], names) == "contact at 1.250 s on j4"
-    assert describe(events[1], names) == "contact ended at 1.500 s on j4 (peak 4.50 N·m)"
+    assert describe(events[1], names) == "contact ended at 1.500 s on j4 (peak -4.50 N·m)"
 
 
 def test_missing_franky_says_how_to_install(monkeypatch):

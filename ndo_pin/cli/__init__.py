@@ -42,6 +42,7 @@ COMMANDS: dict[str, str] = {  # command -> module; keep sorted
     "demo": "ndo_pin.cli.demo",
     "estimate": "ndo_pin.cli.estimate",
     "identify": "ndo_pin.cli.identify",
+    "live": "ndo_pin.cli.live",
     "reproduce": "ndo_pin.cli.reproduce",
     "study": "ndo_pin.cli.study",
 }

@@ -3,19 +3,22 @@
 Every row is measured in one run on one machine; the ratios are the numbers to quote
 (``ndo_pin.bench.updates``). Then one 10 s closed-loop case, the engine against the loop
 before it (``ndo_pin.bench.engine``), certify / design_gain times
-(``ndo_pin.bench.certify``), and ``estimate`` on a 10⁶-sample Panda log against the update
-loop (``ndo_pin.bench.batch``).
+(``ndo_pin.bench.certify``), ``estimate`` on a 10⁶-sample Panda log against the update
+loop (``ndo_pin.bench.batch``), and the per-cycle cost of the live callback against
+franky-sim (``ndo_pin.bench.live``; skipped with a note where franky is not installed).
+``--only SECTION`` runs one section.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from ndo_pin.cli.args import fail, int_between
+from ndo_pin.cli.args import fail, float_between, int_between
 
 __all__ = ["DEFAULT_MODELS", "add_arguments", "run"]
 
 DEFAULT_MODELS = ("arm3r", "ur5", "panda", "talos")
+SECTIONS = ("updates", "engine", "certify", "batch", "live")
 
 
 def _batch_samples(text: str) -> int:
@@ -63,6 +66,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=10**6,
         help="samples of the Panda log for estimate vs the update loop (0: skip; ~40 s)",
     )
+    parser.add_argument(
+        "--live-duration",
+        type=float_between(0.0, 3600.0),
+        default=60.0,
+        help="seconds of franky-sim for the live callback's costs (0: skip; needs franky)",
+    )
+    parser.add_argument("--only", choices=SECTIONS, help="run this section alone")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -71,27 +81,47 @@ def run(args: argparse.Namespace) -> int:
     from ndo_pin.errors import NdoError
     from ndo_pin.models.loading import load_model
 
+    if args.only == "live":
+        return _live(args.live_duration or 60.0)
+    only = args.only
     models = {}
     for name in args.models:
         try:
             models[name] = load_model(name)
         except NdoError as exc:
             fail(f"--models: {exc}")
-    rows = [bench_model(name, args.number, args.repeat, model=m) for name, m in models.items()]
-    print(format_table(rows))
-    if args.engine_runs:
+    if only in (None, "updates"):
+        rows = [bench_model(name, args.number, args.repeat, model=m) for name, m in models.items()]
+        print(format_table(rows))
+    if args.engine_runs and only in (None, "engine"):
         from ndo_pin.bench import bench_engine, format_engine
 
         print()
         print(format_engine(bench_engine(10.0, args.engine_runs)))
-    if args.certify_runs:
+    if args.certify_runs and only in (None, "certify"):
         from ndo_pin.bench import bench_certify, format_certify
 
         print()
         print(format_certify(bench_certify(repeat=args.certify_runs)))
-    if args.batch_samples:
+    if args.batch_samples and only in (None, "batch"):
         from ndo_pin.bench import bench_batch, format_batch
 
         print()
         print(format_batch(bench_batch(args.batch_samples)))
+    if args.live_duration and only is None:
+        print()
+        _live(args.live_duration)
+    return 0
+
+
+def _live(duration: float) -> int:
+    import importlib.util
+
+    if importlib.util.find_spec("franky") is None or importlib.util.find_spec("franky_sim") is None:
+        print('live: skipped, franky-control and franky-sim are not installed (pip install'
+              ' "ndo_pin[test]" on Linux x86_64)')  # fmt: skip
+        return 0
+    from ndo_pin.bench.live import bench_live, format_live
+
+    print(format_live(bench_live(duration, bare=min(10.0, duration))), flush=True)
     return 0

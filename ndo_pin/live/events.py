@@ -11,9 +11,7 @@ from __future__ import annotations
 from collections import deque
 from typing import Any, NamedTuple
 
-import numpy as np
-
-__all__ = ["ContactEvent", "ContactQueue"]
+__all__ = ["ContactEvent", "ContactQueue", "describe"]
 
 
 class ContactEvent(NamedTuple):
@@ -62,10 +60,11 @@ class ContactQueue:
 
 
 def describe(event: ContactEvent, names: tuple[str, ...]) -> str:
-    """One line for a terminal: ``contact at 12.345 s on joint4`` / ``... ended (peak ...)``."""
+    """One line for a terminal: ``contact at 12.345 s on joint4`` / ``... ended (peak ...)``,
+    the peak being f̂ − tare on that joint [N·m]."""
     name = names[event.joint] if 0 <= event.joint < len(names) else str(event.joint)
     if event.kind == "start":
         return f"contact at {event.t:.3f} s on {name}"
     contact = event.contact
-    peak = float(np.abs(contact.peak).max()) if contact is not None else float("nan")
-    return f"contact ended at {event.t:.3f} s on {name} (peak {peak:.2f} N·m)"
+    peak = float(contact.peak[event.joint]) if contact is not None else float("nan")
+    return f"contact ended at {event.t:.3f} s on {name} (peak {peak:+.2f} N·m)"

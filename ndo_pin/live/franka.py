@@ -3,10 +3,11 @@
 The only module of ndo_pin that imports franky (``pip install "ndo_pin[franka]"``; wheels
 for CPython 3.10–3.13 on Linux x86_64), and only when a :class:`Franka` is made.
 
-Every mode registers one callback on a franky motion; franky calls it in its control
-thread at every cycle with the robot's state. It reads ``state.time`` (the robot's clock,
-ms), ``state.q``, ``state.dq`` and ``state.tau_J`` (the measured joint torque: the total
-applied, gravity included) and hands them straight to ``estimator.step`` (a
+Every mode registers one callback (``ndo_pin.live.cycle``) on a franky motion; franky
+calls it in its control thread at every cycle with the robot's state. It reads
+``state.time`` (the robot's clock, ms), ``state.q``, ``state.dq`` and ``state.tau_J`` (the
+measured joint torque: the total applied, gravity included) and hands them straight to
+``estimator.step`` (a
 ``LiveEstimator``): franky's properties already return fresh float64 arrays of shape (7,),
 which ``step`` copies into its preallocated rows, so any copy here would be a second one
 (measured in ``ndo_pin.bench.live``). Modes:
@@ -19,7 +20,8 @@ which ``step`` copies into its preallocated rows, so any copy here would be a se
   command of a ``TorqueLaw`` (computed torque minus f̂ minus the model's gravity, since
   the robot adds its own) set at every cycle from the callback.
 
-Contact events (a ``ContactDetector`` whose callbacks are a ``ContactQueue``'s) reach
+A ``detector`` (``ContactDetector``) is updated after each step in the callback; its
+events (its callbacks being a ``ContactQueue``'s ``started``/``ended``) reach
 ``on_contact(event, franka)`` in the calling thread, which waits on the motion in 5 ms
 slices; there it may call :meth:`Franka.stop` or :meth:`Franka.comply`. Ctrl-C stops the
 motion before the ``KeyboardInterrupt`` goes on, so the estimator holds everything seen.
@@ -36,6 +38,7 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.checks import finite_number
 from ndo_pin.errors import InvalidInputError, MissingDependencyError, NdoError
+from ndo_pin.live.cycle import CycleProbe, CycleState, make_callbacks
 from ndo_pin.live.events import ContactEvent, ContactQueue
 from ndo_pin.live.torque import TorqueLaw
 
@@ -102,8 +105,7 @@ class Franka:
             self.robot.relative_dynamics_factor = float(relative_dynamics_factor)
         except Exception as exc:  # franky's NetworkException, IncompatibleVersionException...
             raise FrankaError(f"cannot connect to the Franka at {host}: {exc}") from exc
-        self._cycles, self._t, self._t0 = 0, 0.0, None
-        self._error: BaseException | None = None
+        self._cycle = CycleState()
         self._stopped, self._stopping, self._torque = "finished", False, False
         self._preempting = False
         self._motion = None
@@ -125,7 +127,8 @@ class Franka:
         Args:
             estimator: a ``LiveEstimator`` (or anything with ``step`` and ``running``).
             duration: [s], > 0.
-            **options: ``events`` (a ``ContactQueue``) and ``on_contact`` (:meth:`_wait`).
+            **options: ``detector``, ``events`` (a ``ContactQueue``), ``on_contact``
+                (:meth:`_run`).
         """
         franky = self._franky
         duration = _positive("duration", duration)
@@ -202,34 +205,6 @@ class Franka:
             self.robot.move(motion, asynchronous=True)
 
     # -- the loop --------------------------------------------------------------------------
-    def _make_callbacks(self, estimator: Any, law: TorqueLaw | None) -> tuple[Callable, Callable]:
-        """(estimate only, estimate and command): the per-cycle callbacks."""
-        step = estimator.step
-        torque = self._motion
-        def estimate(state, dt, rel_time, abs_time, signal) -> None:
-            try:
-                t = state.time.to_msec() * 1e-3
-                step(t, state.q, state.dq, state.tau_J)
-                self._t = t
-                self._cycles += 1
-            except BaseException as exc:  # never into franky's thread: the waiter raises it
-                self._error = self._error or exc
-
-        def command(state, dt, rel_time, abs_time, signal) -> None:
-            try:
-                t = state.time.to_msec() * 1e-3
-                q, dq = state.q, state.dq
-                f_hat = step(t, q, dq, state.tau_J)
-                if self._t0 is None:
-                    self._t0 = t
-                torque.set_torque(law(law.row(t - self._t0), q, dq, f_hat))
-                self._t = t
-                self._cycles += 1
-            except BaseException as exc:
-                self._error = self._error or exc
-
-        return estimate, command
-
     def _run(
         self,
         mode: str,
@@ -238,20 +213,26 @@ class Franka:
         *,
         law: TorqueLaw | None = None,
         end: float | None = None,
+        detector: Any = None,
+        probe: CycleProbe | None = None,
         events: ContactQueue | None = None,
         on_contact: Callable[[ContactEvent, Franka], None] | None = None,
     ) -> MotionReport:
         """Run ``motion`` with the estimator in its callback, wait in ``POLL`` slices.
 
+        ``detector.update(t, f_hat)`` (a ``ContactDetector``) runs after each step; a
+        ``probe`` (``CycleProbe``) times each cycle's parts (``ndo_pin.live.cycle``);
         ``on_contact(event, franka)`` gets each event of ``events`` in this thread.
         ``end`` [s] after the first cycle the motion is stopped (a motion that does not
         finish on its own: torque control, or a hold switched to ``comply``).
         """
         self._mode, self._motion, self._stopped = mode, motion, "finished"
         self._stopping, self._torque = False, law is not None
-        self._cycles, self._t0, self._error = 0, None, None
-        self._estimate, command = self._make_callbacks(estimator, law)
-        motion.register_callback(self._estimate if law is None else command)
+        cycle = self._cycle = CycleState()
+        torque_motion = motion if law is not None else None
+        self._estimate, command = make_callbacks(cycle, estimator, detector, law, torque_motion,
+                                                 probe)  # fmt: skip
+        motion.register_callback(self._estimate if command is None else command)
         started = time.perf_counter()
         first_t = None
         with estimator.running():
@@ -259,11 +240,11 @@ class Franka:
             try:
                 while not self._join(POLL):
                     self._deliver(events, on_contact)
-                    if self._error is not None:
+                    if cycle.error is not None:
                         self.stop()
-                    if first_t is None and self._cycles:
-                        first_t = self._t
-                    if end is not None and first_t is not None and self._t - first_t >= end:
+                    if first_t is None and cycle.cycles:
+                        first_t = cycle.t
+                    if end is not None and first_t is not None and cycle.t - first_t >= end:
                         self.stop("finished")
             except KeyboardInterrupt:
                 self._stopped = "interrupted"
@@ -273,9 +254,9 @@ class Franka:
             finally:
                 self._deliver(events, on_contact)
                 self._motion = None
-        if self._error is not None:
-            raise self._error
-        return MotionReport(mode, self._cycles, time.perf_counter() - started, self._stopped)
+        if cycle.error is not None:
+            raise cycle.error
+        return MotionReport(mode, cycle.cycles, time.perf_counter() - started, self._stopped)
 
     def _deliver(self, events: ContactQueue | None, on_contact) -> None:
         if events is None:
@@ -290,7 +271,7 @@ class Franka:
         try:
             return bool(self.robot.join_motion(timeout=timeout))
         except (franky.ControlException, franky.TorqueSignalTimeoutException) as exc:
-            if self._stopping or self._preempting or self._error is not None:
+            if self._stopping or self._preempting or self._cycle.error is not None:
                 return True  # the preemption we asked for
             raise FrankaError(f"the Franka stopped the {self._mode} motion: {exc}") from exc
 

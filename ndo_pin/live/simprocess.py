@@ -7,9 +7,10 @@ MuJoCo FR3 (with the spec's payload fixed to the hand), binds the first free loo
 address, prints ``READY <host>`` on stdout and serves at 1 kHz paced to the wall clock.
 
 Its stdin is the owner's pipe: each line is JSON, ``{"pushes": [...]}`` adds pushes
-(``ndo_pin.live.pushes``); end of file (the owner closed it, or died) stops the server. On
-Linux it also asks the kernel for SIGKILL when the owner's thread ends
-(``prctl(PR_SET_PDEATHSIG)``), so nothing is left running whatever happens to the owner.
+(``ndo_pin.live.pushes``), ``{"payload": m}`` sets the mass at the hand [kg]; end of file
+(the owner closed it, or died) stops the server. On Linux it also asks the kernel for
+SIGKILL when the owner's thread ends (``prctl(PR_SET_PDEATHSIG)``), so nothing is left
+running whatever happens to the owner.
 
 The robot's clock of a step: franky-sim numbers its state messages from 0 at each client
 connection, and libfranka's ``RobotState.time`` is that number in ms. The pre-step callback
@@ -53,14 +54,17 @@ def _die_with_owner() -> None:
 
 
 def _add_payload(sim, mass: float, com: list) -> None:
-    """A small lump of ``mass`` [kg] fixed to the hand at ``com`` (true inertia, not a force)."""
-    if mass <= 0.0:
-        return
+    """A small lump of ``mass`` [kg] fixed to the hand at ``com`` (true inertia, not a force).
+
+    It is always there (a microgram when ``mass`` is 0) so that a ``{"payload": m}`` message
+    can set its mass while the server runs: it has no joint, so MuJoCo only adds it to the
+    hand's composite inertia, which a tiny mass leaves as it was."""
+    mass = max(float(mass), 1e-9)
     for body in sim.worldbody.iter("body"):
         if body.get("name") == "robot0_hand":
             load = ET.SubElement(body, "body", name="ndo_payload",
                                  pos=" ".join(repr(float(v)) for v in com))  # fmt: skip
-            inertia = 1e-4 * mass
+            inertia = 1e-4 * mass  # a lump about 2 cm across
             ET.SubElement(load, "inertial", pos="0 0 0", mass=repr(float(mass)),
                           diaginertia=f"{inertia} {inertia} {inertia}")  # fmt: skip
             return
@@ -82,8 +86,12 @@ class _Pusher:
         self._counter = 0
         self._jacp = self._jacr = None
         self._resting_contacts: int | None = None
+        self._payload: float | None = None
         self._touching = False
         self._prev_ms = -1
+
+    def set_payload(self, mass: float) -> None:
+        self._payload = max(float(mass), 1e-9)  # applied before the next step
 
     def add(self, pushes) -> None:
         with self._lock:
@@ -107,6 +115,8 @@ class _Pusher:
             ids = [self._mj.mj_name2id(model, joint, f"robot0_fr3_joint{i}") for i in range(1, 8)]
             self._dofs = [int(model.jnt_dofadr[i]) for i in ids]
             self._resting_contacts = int(data.ncon)
+        if self._payload is not None:
+            self._load(model)
         ms = self._robot_ms()
         self._prev_ms = ms
         t = ms * 1e-3
@@ -128,6 +138,13 @@ class _Pusher:
             self._touching = touching
             self._write({"contact": "start" if touching else "end", "t": t,
                          "t_sim": float(data.time), "ncon": int(data.ncon)})  # fmt: skip
+
+    def _load(self, model) -> None:
+        body = self._mj.mj_name2id(model, self._mj.mjtObj.mjOBJ_BODY, "ndo_payload")
+        mass, self._payload = self._payload, None
+        model.body_mass[body] = mass
+        model.body_inertia[body] = 1e-4 * mass
+        self._write({"payload": mass, "t_sim": float(self._sim.data.time)})
 
     def _start_due(self, model, t: float) -> None:
         with self._lock:
@@ -156,6 +173,8 @@ def _watch_stdin(pusher: _Pusher, server) -> None:
         if line:
             message = json.loads(line)
             pusher.add([Push(**p) for p in message.get("pushes", ())])
+            if "payload" in message:
+                pusher.set_payload(message["payload"])
     server.running = False  # the owner closed the pipe or died
 
 

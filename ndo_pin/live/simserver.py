@@ -9,8 +9,9 @@ control callback. On leaving the block, or when the owner dies (its stdin pipe c
 on Linux also ``PR_SET_PDEATHSIG``), the server stops; a server that does not stop within
 ``STOP_TIMEOUT`` is killed.
 
-``sim.schedule(pushes)`` sends more pushes to the running server; ``sim.truth()`` reads what
-it applied so far (``ndo_pin.live.pushes``).
+``sim.schedule(pushes)`` sends more pushes to the running server, ``sim.set_payload(m)``
+changes the mass at the hand; ``sim.truth()`` reads what it applied so far
+(``ndo_pin.live.pushes``).
 """
 
 from __future__ import annotations
@@ -131,6 +132,14 @@ class SimServer:
         if any(not isinstance(p, Push) for p in pushes):
             raise SimServerError("expected pushes as Push objects")
         self._send({"pushes": [push_dict(p) for p in pushes]})
+
+    def set_payload(self, mass: float) -> None:
+        """Set the mass fixed to the hand [kg], ≥ 0, from the next step on (the model and
+        franky-sim's own gravity compensation do not know it)."""
+        mass = float(mass)
+        if not (mass >= 0.0 and mass < 1e3):
+            raise SimServerError(f"expected a payload mass in [0, 1000) kg, got {mass!r}")
+        self._send({"payload": mass})
 
     def _send(self, message: dict) -> None:
         if self._process is None or self._process.poll() is not None:

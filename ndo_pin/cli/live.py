@@ -1,0 +1,233 @@
+"""Run the observer live on a Franka (through franky) or on franky-sim, and record the run.
+
+--franka HOST connects to a robot; --sim starts franky-sim (a simulated FR3, in its own
+process) and connects to it. --motion hold holds the current pose and watches for contacts
+(tare and thresholds from the first --quiet seconds, one line printed per event as it
+happens); --motion excite moves through seeded waypoints within half the joint ranges at a
+reduced speed, a log for identify. The model is the robot's own URDF (franky's model_urdf,
+also written as robot.urdf) unless --robot is given. At the end, or on Ctrl-C or SIGTERM,
+--out receives log.parquet (a JointLog: t on the robot's clock), estimate.parquet and
+estimate.csv, contacts.csv (start [s], end [s], joint, peak [N·m]), estimate.png and
+replay.html. Needs franky-control (pip install "ndo_pin[franka]"); --sim also franky-sim.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import signal
+import tempfile
+from pathlib import Path
+
+from ndo_pin.cli.args import fail, non_negative_float, planned_output_dir, positive_float
+
+__all__ = ["add_arguments", "run"]
+
+OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # as ``estimate``: observer -> default gain
+EXCITE_PER_WAYPOINT = 1.5  # [s]: about what one waypoint takes at the excite speed
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``python -m ndo_pin live``."""
+    robot = parser.add_mutually_exclusive_group(required=True)
+    robot.add_argument("--franka", metavar="HOST", help="the robot's address (FCI)")
+    robot.add_argument("--sim", action="store_true", help="start franky-sim and use it")
+    parser.add_argument("--robot", metavar="URDF_OR_NAME", help="default: the robot's own URDF")
+    parser.add_argument("--identified", metavar="FILE", help="an identify JSON for the model")
+    parser.add_argument(
+        "--observer", choices=sorted(OBSERVERS), default="momentum", help="default momentum"
+    )
+    parser.add_argument(
+        "--gain", type=positive_float, help="K [1/s] (default 45) or the NDO's c (default 50)"
+    )
+    parser.add_argument("--motion", choices=("hold", "excite"), default="hold", help="default hold")
+    parser.add_argument(
+        "--duration", type=positive_float, default=10.0, help="[s] of motion (default 10)"
+    )
+    parser.add_argument(
+        "--quiet", type=positive_float, default=1.0, help="[s] contact-free at the start (1)"
+    )
+    parser.add_argument("--out", required=True, metavar="DIR", help="folder for the results")
+    parser.add_argument("--no-page", action="store_true", help="skip the meshcat page")
+    parser.add_argument(
+        "--sim-pushes", type=int, default=0, metavar="N", help="--sim: N seeded pushes (0)"
+    )
+    parser.add_argument(
+        "--sim-payload", type=non_negative_float, default=0.0, metavar="KG",
+        help="--sim: a mass at the hand that the model does not know [kg] (0)",
+    )  # fmt: skip
+    parser.add_argument("--seed", type=int, default=0, help="seed of pushes and waypoints (0)")
+
+
+def _check(args: argparse.Namespace) -> Path:
+    out = planned_output_dir(args.out, "--out")
+    if not args.sim and (args.sim_pushes or args.sim_payload):
+        fail("--sim-pushes and --sim-payload need --sim")
+    if args.sim_pushes < 0:
+        fail(f"--sim-pushes: expected an integer >= 0, got {args.sim_pushes}")
+    if args.motion == "hold" and args.quiet >= args.duration:
+        fail(f"--quiet: expected less than --duration {args.duration:g} s, got {args.quiet:g}")
+    if args.identified is not None and not os.path.isfile(args.identified):
+        fail(f"--identified: no such file {args.identified}")
+    return out
+
+
+def _model(args, franka, folder: Path):
+    import ndo_pin
+
+    if args.robot is not None:
+        model = ndo_pin.load_model(args.robot)
+    else:  # the robot's own URDF, kept beside the results
+        path = folder / "robot.urdf"
+        path.write_text(franka.urdf, encoding="utf-8")
+        model = ndo_pin.load_model(str(path))
+    if model.nv != 7:
+        fail(f"--robot: expected a model of the Franka's 7 joints, got {model.nv}")
+    friction = None
+    if args.identified is not None:
+        from ndo_pin.identification import Identification
+
+        found = Identification.load(args.identified, model)
+        model, friction = found.model, found.friction
+    return model, friction
+
+
+class _Stop(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that the motion stops and the results are written."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise _Stop
+
+
+def run(args: argparse.Namespace) -> int:
+    """Check, connect, run the motion, write what was recorded (also when interrupted)."""
+    out = _check(args)
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    staging = Path(tempfile.mkdtemp(prefix=".ndo_pin-live-"))
+    server = None
+    try:
+        if args.sim:
+            server = _start_sim(args)
+        return _session(args, out, staging, server)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        if server is not None:
+            server.close()
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def _start_sim(args):
+    from ndo_pin.live.pushes import SimSpec
+    from ndo_pin.live.simserver import SimServer
+
+    server = SimServer(SimSpec(payload=args.sim_payload))
+    server.start()
+    print(f"franky-sim listening on {server.host}", flush=True)
+    return server
+
+
+def _session(args, out: Path, staging: Path, server) -> int:
+    import ndo_pin
+    from ndo_pin.live import LiveEstimator
+    from ndo_pin.live.events import ContactQueue, describe
+    from ndo_pin.live.franka import Franka
+    from ndo_pin.residual.detector import ContactDetector
+
+    franka = Franka(server.host if server is not None else args.franka)
+    model, friction = _model(args, franka, staging)
+    gain = OBSERVERS[args.observer] if args.gain is None else args.gain
+    kind = ndo_pin.MomentumObserver if args.observer == "momentum" else (
+        ndo_pin.NonlinearDisturbanceObserver)  # fmt: skip
+    capacity = int((args.duration + 5.0) * 1500)  # 1 kHz with room: nothing is dropped
+    estimator = LiveEstimator(kind(model, gain, friction=friction), capacity=capacity)
+    names = tuple(model.names[1:])
+    queue = ContactQueue()
+    detector = None
+    if args.motion == "hold":
+        detector = ContactDetector(model.nv, quiet=args.quiet, joint_names=names,
+                                   on_start=queue.started, on_end=queue.ended)  # fmt: skip
+    if server is not None and args.sim_pushes:
+        _schedule(server, franka, args)
+
+    def show(event, _franka) -> None:
+        print(describe(event, names), flush=True)
+
+    interrupted = False
+    label = f"{args.motion} for {args.duration:g} s" if args.motion == "hold" else "excite"
+    print(f"{label}: momentum observer K = {gain:g}" if args.observer == "momentum" else
+          f"{label}: NDO c = {gain:g}", flush=True)  # fmt: skip
+    try:
+        if args.motion == "hold":
+            franka.hold(estimator, args.duration, detector=detector, events=queue, on_contact=show)
+        else:
+            from ndo_pin.live.excitation import excitation_waypoints
+
+            count = max(1, int(args.duration / EXCITE_PER_WAYPOINT))
+            points = excitation_waypoints(model, franka.pose(), count, seed=args.seed)
+            franka.excite(estimator, points, end=args.duration)
+    except KeyboardInterrupt:
+        interrupted = True
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the results are written whatever comes
+    try:
+        return _finish(args, out, staging, model, estimator, detector, interrupted)
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def _schedule(server, franka, args) -> None:
+    from ndo_pin.live.pushes import random_pushes
+
+    now = franka.robot.state.time.to_msec() * 1e-3
+    start = now + args.quiet + 1.0  # after the quiet window, on the robot's clock
+    spacing = max((args.duration - args.quiet - 1.5) / max(args.sim_pushes, 1), 0.6)
+    pushes = random_pushes(args.sim_pushes, start=start, spacing=spacing,
+                           duration=(0.2, min(0.5, spacing - 0.1)), seed=args.seed)  # fmt: skip
+    server.schedule(pushes)
+    for push in pushes:
+        force = sum(v * v for v in push.force) ** 0.5
+        print(f"  franky-sim will push {push.body} with {force:.1f} N at {push.start:.3f} s"
+              f" for {push.duration:.2f} s", flush=True)  # fmt: skip
+
+
+def _finish(args, out, staging, model, estimator, detector, interrupted) -> int:
+    if estimator.count < 2:
+        fail("the robot sent fewer than two samples: nothing to write")
+    result = estimator.finish()
+    contacts = ()
+    if detector is not None:
+        detector.finish(result.log.t[-1])
+        contacts = detector.events
+    written = _write(args, staging, out, model, result, contacts)
+    log = result.log
+    state = "interrupted" if interrupted else "done"
+    print(f"{state}: {len(log)} samples over {log.duration:.3f} s, {len(contacts)} contacts")
+    for c in contacts:
+        print(f"  {c.start:9.3f} – {c.end:9.3f} s  {c.joint_name:<8}  peak"
+              f" {c.peak[c.joint]:+7.2f} N·m")  # fmt: skip
+    print(f"wrote {', '.join(written)} to {out}")
+    return 130 if interrupted else 0
+
+
+def _write(args, staging: Path, out: Path, model, result, contacts) -> list[str]:
+    from ndo_pin.estimation.figure import estimate_figure
+
+    log, estimate = result.log, result.estimate
+    log.write_parquet(staging / "log.parquet")  # first: the record itself
+    estimate.write_parquet(staging / "estimate.parquet")
+    estimate.write_csv(staging / "estimate.csv")
+    with open(staging / "contacts.csv", "w", encoding="utf-8", newline="") as stream:
+        stream.write("start [s],end [s],joint,peak [N·m]\n")
+        for c in contacts:
+            stream.write(f"{c.start!r},{c.end!r},{c.joint_name},{float(c.peak[c.joint])!r}\n")
+    estimate_figure(estimate, log).savefig(staging / "estimate.png", dpi=110)
+    if not args.no_page:
+        from ndo_pin.viz.log_page import log_page
+
+        log_page(model, log, estimate.f_hat, staging / "replay.html")
+    out.mkdir(parents=True, exist_ok=True)
+    names = sorted(p.name for p in staging.iterdir())
+    for name in names:
+        shutil.move(str(staging / name), str(out / name))
+    return names

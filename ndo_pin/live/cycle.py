@@ -1,0 +1,144 @@
+"""What runs in a robot's control thread at every cycle: the callbacks, and their timing.
+
+The callbacks take franky's arguments ``(state, dt, rel_time, abs_time, signal)``; of the
+state they use ``time`` (a duration with ``to_msec()``, the robot's clock), ``q``, ``dq``
+and ``tau_J`` (7-vectors). This module imports no robot library: ``ndo_pin.live.franka``
+registers them on franky's motions.
+
+Per cycle: read the state, ``estimator.step`` (observer and recorder), ``detector.update``
+(contact detection), and in torque control the ``TorqueLaw``'s command through
+``set_torque``. An exception never goes into the robot library's thread: it is kept in the
+``CycleState`` for the waiting thread to raise. With a :class:`CycleProbe`, the callback
+reads the clock between the parts (``time.perf_counter_ns``, about 0.1 µs a read) and
+stores the splits in preallocated arrays: what ``ndo_pin.bench.live`` reports.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+__all__ = ["CycleProbe", "CycleState", "make_callbacks"]
+
+
+class CycleState:
+    """What the control thread tells the waiting thread (plain attributes, set in place).
+
+    Attributes:
+        t: the robot's clock at the last cycle [s].
+        t0: the clock at the first cycle of a torque motion [s], or ``None``.
+        cycles: callbacks run.
+        error: the first exception a callback raised, or ``None``.
+    """
+
+    def __init__(self) -> None:
+        self.t, self.t0, self.cycles = 0.0, None, 0
+        self.error: BaseException | None = None
+
+
+class CycleProbe:
+    """Per-cycle costs [ns], preallocated: state read, step, detector, and the whole callback.
+
+    Args:
+        capacity: cycles kept (later ones are not timed).
+        read_only: the callback only reads the state (the bare read, for comparison).
+    """
+
+    PARTS = ("read", "step", "detect", "total")
+
+    def __init__(self, capacity: int, read_only: bool = False) -> None:
+        self.ns = np.zeros((int(capacity), 4), dtype=np.int64)
+        self.t = np.zeros(int(capacity))
+        self.count = 0
+        self.read_only = bool(read_only)
+
+    def splits(self) -> dict[str, np.ndarray]:
+        """Each part's cost per timed cycle [s], (count,)."""
+        used = self.ns[: self.count] * 1e-9
+        return {name: used[:, i] for i, name in enumerate(self.PARTS)}
+
+    def lost(self) -> int:
+        """Cycles the robot's clock skipped (steps over 1 ms between timed cycles)."""
+        steps = np.rint(np.diff(self.t[: self.count]) * 1e3).astype(int)
+        return int(np.sum(np.maximum(steps - 1, 0)))
+
+
+def make_callbacks(
+    state: CycleState,
+    estimator: Any,
+    detector: Any = None,
+    law: Any = None,
+    torque_motion: Any = None,
+    probe: CycleProbe | None = None,
+) -> tuple[Callable, Callable | None]:
+    """(estimate, command): the per-cycle callbacks (module docstring); ``command`` is
+    ``None`` without a ``law`` (a ``TorqueLaw``) and its ``torque_motion``."""
+    step = estimator.step
+    detect = None if detector is None else detector.update
+
+    def estimate(robot, dt, rel_time, abs_time, signal) -> None:
+        try:
+            t = robot.time.to_msec() * 1e-3
+            f_hat = step(t, robot.q, robot.dq, robot.tau_J)
+            if detect is not None:
+                detect(t, f_hat)
+            state.t = t
+            state.cycles += 1
+        except BaseException as exc:  # never into the robot library's thread
+            state.error = state.error or exc
+
+    def command(robot, dt, rel_time, abs_time, signal) -> None:
+        try:
+            t = robot.time.to_msec() * 1e-3
+            q, dq = robot.q, robot.dq
+            f_hat = step(t, q, dq, robot.tau_J)
+            if detect is not None:
+                detect(t, f_hat)
+            if state.t0 is None:
+                state.t0 = t
+            torque_motion.set_torque(law(law.row(t - state.t0), q, dq, f_hat))
+            state.t = t
+            state.cycles += 1
+        except BaseException as exc:
+            state.error = state.error or exc
+
+    if probe is not None:
+        return _timed(state, step, detect, probe), None
+    return estimate, (None if law is None else command)
+
+
+def _timed(state: CycleState, step, detect, probe: CycleProbe) -> Callable:
+    clock, ns, times, read_only = time.perf_counter_ns, probe.ns, probe.t, probe.read_only
+    capacity = len(ns)
+
+    def timed(robot, dt, rel_time, abs_time, signal) -> None:
+        try:
+            start = clock()
+            t = robot.time.to_msec() * 1e-3
+            q, dq, tau = robot.q, robot.dq, robot.tau_J
+            read = clock()
+            if read_only:
+                stepped = detected = read
+            else:
+                f_hat = step(t, q, dq, tau)
+                stepped = clock()
+                if detect is not None:
+                    detect(t, f_hat)
+                detected = clock()
+            state.t = t
+            state.cycles += 1
+            end = clock()
+            i = probe.count
+            if i < capacity:
+                row = ns[i]
+                row[0], row[1], row[2], row[3] = (read - start, stepped - read,
+                                                  detected - stepped, end - start)  # fmt: skip
+                times[i] = t
+                probe.count = i + 1
+        except BaseException as exc:
+            state.error = state.error or exc
+
+    return timed

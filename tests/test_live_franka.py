@@ -1,0 +1,204 @@
+"""The Franka adapter end to end against franky-sim: excite → identify → watch seeded pushes.
+
+One franky-sim server (its own process, killed whatever happens) and one franky connection
+serve the whole module, in file order. franky-sim RUNS IN REAL TIME (1 kHz paced to the wall
+clock; slower on a loaded machine): the motions below take about 12 s (excitation), 36 s
+(the watched hold) and 2 × 4 s (torque control) of robot time, plus the server's start-up.
+The truth is what the server's pre-step callback applied (Jᵀ F per step, on the robot's
+clock), so nothing here is tuned on the estimate it checks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+franky = pytest.importorskip(
+    "franky", reason="franky-control has wheels for CPython 3.10-3.13 on Linux x86_64 only"
+)
+pytest.importorskip("franky_sim", reason="franky-sim is not installed (the test extra has it)")
+
+import ndo_pin  # noqa: E402
+from ndo_pin.live import LiveEstimator  # noqa: E402
+from ndo_pin.live.events import ContactQueue  # noqa: E402
+from ndo_pin.live.excitation import excitation_waypoints  # noqa: E402
+from ndo_pin.live.franka import Franka  # noqa: E402
+from ndo_pin.live.pushes import SimSpec, random_pushes  # noqa: E402
+from ndo_pin.live.simserver import SimServer  # noqa: E402
+from ndo_pin.live.torque import TorqueLaw  # noqa: E402
+from ndo_pin.residual.detector import MIN_DURATION, ContactDetector  # noqa: E402
+from ndo_pin.sim.reference import SinusoidalReference  # noqa: E402
+
+K = 45.0  # momentum observer gain [1/s]
+HOLD, QUIET, PUSHES = 36.0, 1.0, 10  # [s], [s], pushes of 0.3-0.5 s every 3.2 s
+LOADED = 0.2  # [N·m]: a joint the push's Jᵀ F loads at least this much
+BODY_JOINTS = {f"link{i}": i for i in range(1, 8)} | {"hand": 7}  # joints that move a body
+
+
+@pytest.fixture(scope="module")
+def sim(tmp_path_factory):
+    truth = tmp_path_factory.mktemp("franky-sim") / "truth.jsonl"
+    with SimServer(SimSpec(), truth=truth) as server:
+        yield server
+
+
+@pytest.fixture(scope="module")
+def franka(sim):
+    return Franka(sim.host)
+
+
+@pytest.fixture(scope="module")
+def nominal(franka, tmp_path_factory):
+    path = tmp_path_factory.mktemp("urdf") / "fr3.urdf"
+    path.write_text(franka.urdf, encoding="utf-8")  # the robot's own URDF, as the CLI loads it
+    return ndo_pin.load_model(str(path))
+
+
+@pytest.fixture(scope="module")
+def identified(franka, nominal, sim):
+    """Excite (about 12 s of robot time) and identify on the log as it is."""
+    points = excitation_waypoints(nominal, franka.pose(), 8, fraction=0.5, seed=1)
+    estimator = LiveEstimator(ndo_pin.MomentumObserver(nominal, K), capacity=60_000)
+    report = franka.excite(estimator, points, relative_dynamics_factor=0.5)
+    log = estimator.finish().log
+    assert report.stopped == "finished" and report.cycles == len(log)
+    assert np.all(np.diff(log.t) > 0) and np.max(np.diff(log.t)) <= 0.0011  # no cycle lost
+    assert sim.truth().contacts == ()  # the excitation stayed off the floor and itself
+    return ndo_pin.identify(nominal, log)
+
+
+def test_identify_takes_the_excitation_log_and_explains_the_simulated_arm(identified):
+    report = identified.report
+    fit, nominal = np.array(report.rms_fit), np.array(report.rms_fit_nominal)
+    print("identify RMS [N·m] URDF", nominal.round(3), "identified", fit.round(3))
+    assert np.all(fit < 0.5 * nominal + 0.02)  # joint damping, armature, dry friction, hand
+    assert fit.max() < 0.3
+
+
+@pytest.fixture(scope="module")
+def watched(franka, sim, identified):
+    """36 s of holding (robot time) with 10 seeded pushes, the identified model live."""
+    model = identified.model
+    names = tuple(model.names[1:])
+    queue = ContactQueue()
+    detector = ContactDetector(model.nv, quiet=QUIET, joint_names=names,
+                               on_start=queue.started, on_end=queue.ended)  # fmt: skip
+    observer = ndo_pin.MomentumObserver(model, K, friction=identified.friction)
+    estimator = LiveEstimator(observer, capacity=60_000, timed=True)
+    now = franka.robot.state.time.to_msec() * 1e-3
+    pushes = random_pushes(PUSHES, start=now + 2.0, spacing=3.2, seed=7)
+    sim.schedule(pushes)
+    seen = []
+    report = franka.hold(estimator, HOLD, detector=detector, events=queue,
+                         on_contact=lambda event, _: seen.append(event))  # fmt: skip
+    result = estimator.finish()
+    detector.finish(result.log.t[-1])
+    truth = [p for p in sim.truth().pushes if p.start >= now]
+    return report, result, detector.events, seen, truth
+
+
+def test_every_push_is_reported_once_on_a_loaded_joint_within_20_ms(watched):
+    report, result, contacts, seen, truth = watched
+    assert report.stopped == "finished" and report.cycles == len(result.log)
+    assert len(truth) == PUSHES
+    strong = [p for p in truth if np.abs(p.tau).max() > 2.0]
+    assert len(strong) >= PUSHES - 2  # the seeded pushes are mostly well above 2 N·m
+    delays = []
+    for push in strong:
+        found = [c for c in contacts if push.start - 0.01 <= c.start <= push.end]
+        assert len(found) == 1, f"push on {push.body} at {push.start:.3f} s: {found}"
+        (contact,) = found
+        delay = contact.start + MIN_DURATION - push.start  # reported once confirmed
+        delays.append(delay)
+        assert delay <= 0.020
+        load = np.abs(push.tau.mean(axis=0))
+        assert load[contact.joint] >= LOADED and contact.joint < BODY_JOINTS[push.body]
+    print("report delays [ms]", np.round(np.array(delays) * 1e3, 1))
+    # each start reached the waiting thread, in order, and nothing else started
+    starts = [e.t for e in seen if e.kind == "start"]
+    assert starts == [c.start for c in contacts]
+
+
+def test_no_event_without_a_push_over_30_s_of_holding(watched):
+    _, result, contacts, _, truth = watched
+    t = result.log.t
+    pushed = np.zeros(len(t), bool)
+    for push in truth:
+        pushed |= (t >= push.start) & (t <= push.end + 0.3)  # the arm settles after a push
+    assert np.count_nonzero(~pushed[t > t[0] + QUIET]) * 1e-3 >= 30.0
+    for contact in contacts:
+        assert any(p.start - 0.01 <= contact.start <= p.end for p in truth), contact
+
+
+def _push_errors(t, f_hat, truth):
+    """‖mean(f̂ − tare) − mean(Jᵀ F)‖ / ‖mean(Jᵀ F)‖ per push, over its last 80 %."""
+    errors = []
+    for push in truth:
+        before = (t > push.start - 0.3) & (t < push.start - 0.01)
+        tare = f_hat[before].mean(axis=0)
+        inside = (t >= push.start + 0.2 * (push.end - push.start)) & (t <= push.end)
+        applied = push.tau[np.searchsorted(push.t, t[inside]).clip(0, len(push.t) - 1)]
+        error = (f_hat[inside] - tare).mean(axis=0) - applied.mean(axis=0)
+        errors.append(np.linalg.norm(error) / np.linalg.norm(applied.mean(axis=0)))
+    return np.array(errors)
+
+
+def test_pushes_are_estimated_within_20_percent_of_the_applied_torque(watched, nominal):
+    _, result, _, _, truth = watched
+    log = result.log
+    after = _push_errors(log.t, result.estimate.f_hat, truth)
+    # the same log through the nominal URDF, offline (equal to a live run of it: livecore)
+    before = _push_errors(log.t, ndo_pin.estimate(ndo_pin.MomentumObserver(nominal, K), log).f_hat,
+                          truth)  # fmt: skip
+    print("push errors, URDF tared", before.round(3), "identified", after.round(3))
+    assert np.all(after <= 0.20)
+    timing = result.timing
+    print(f"step cost p50 {timing.p50 * 1e6:.1f} µs, p99 {timing.p99 * 1e6:.1f} µs")
+
+
+def _tracking_rms(franka, model, friction, compensate: bool) -> np.ndarray:
+    """RMS of q − q_d [rad] per joint over a 4 s sinusoid in torque control (robot time)."""
+    home = franka.pose()
+    amplitude, frequency = 0.15, 0.4
+    reference = SinusoidalReference(tuple(home - amplitude), (amplitude,) * 7,
+                                    (frequency,) * 7, (np.pi / 2,) * 7)  # fmt: skip
+    law = TorqueLaw(model, reference, 4.0, compensate=compensate)
+    observer = ndo_pin.NonlinearDisturbanceObserver(model, 50.0, friction=friction)
+    estimator = LiveEstimator(observer, capacity=10_000)
+    report = franka.track(estimator, law)
+    log = estimator.finish().log
+    franka.robot.move(franky.JointMotion(home))  # back, for the next run
+    assert report.mode == "track" and report.cycles == len(log) >= 3900
+    k = np.array([law.row(t - log.t[0]) for t in log.t])
+    error = log.q - law.q_d[k]
+    return np.sqrt(np.mean(error[500:] ** 2, axis=0))  # after the first 0.5 s
+
+
+def test_torque_control_with_the_ndo_tracks_an_unknown_payload_5x_better(franka, sim, identified):
+    """The paper's experiment on the simulated FR3: 1.5 kg at the hand that neither the
+    identified model nor franky-sim's gravity compensation knows; 2 × 4 s of robot time."""
+    sim.set_payload(1.5)
+    try:
+        plain = _tracking_rms(franka, identified.model, identified.friction, compensate=False)
+        ndo = _tracking_rms(franka, identified.model, identified.friction, compensate=True)
+    finally:
+        sim.set_payload(0.0)
+    gain = np.linalg.norm(plain) / np.linalg.norm(ndo)
+    print("tracking RMS [rad] plain", plain.round(4), "NDO", ndo.round(4), f"gain {gain:.1f}x")
+    assert gain >= 5.0
+
+
+def test_bench_section_times_every_cycle_of_the_callback(franka):
+    """The bench's live section on this connection, 2 s + 1 s of robot time (no timing is
+    asserted: speed claims come from ``python -m ndo_pin bench`` only)."""
+    from ndo_pin.bench.live import bench_live, format_live
+
+    bench = bench_live(2.0, bare=1.0, franka=franka)
+    assert bench.cycles >= 1990 and bench.bare_cycles >= 990 and bench.lost <= bench.cycles
+    assert list(bench.parts) == ["read", "step", "detect", "total"]
+    p50, p99, top = bench.parts["total"]
+    assert 0.0 < p50 <= p99 <= top
+    read, step, detect = (bench.parts[name][0] for name in ("read", "step", "detect"))
+    assert 0.0 < max(read, step, detect) <= top  # parts of the whole callback
+    table = format_live(bench)
+    assert table.count("\n") == 7 and "whole callback" in table and "bare state read" in table
