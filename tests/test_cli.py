@@ -259,7 +259,10 @@ def test_module_entry_point_prints_demo():
     assert "NDO on the bundled 3R arm" in out and "RMS error" in out
 
 
-REQUIRED_ARGUMENTS = {"estimate": ["LOG", "--robot", "NAME", "--out", "DIR"]}
+REQUIRED_ARGUMENTS = {
+    "estimate": ["LOG", "--robot", "NAME", "--out", "DIR"],
+    "live": ["--sim", "--out", "DIR"],
+}
 
 
 def test_every_registered_command_has_the_module_interface():

@@ -2,8 +2,10 @@
 
 One franky-sim server (its own process, killed whatever happens) and one franky connection
 serve the whole module, in file order. franky-sim RUNS IN REAL TIME (1 kHz paced to the wall
-clock; slower on a loaded machine): the motions below take about 12 s (excitation), 36 s
-(the watched hold) and 2 × 4 s (torque control) of robot time, plus the server's start-up.
+clock; slower on a loaded machine): the motions below take about 12 s (excitation), 40 s
+(the watched hold), 2 × 3 s (reactions) and 3 s (the bench section) of robot time, plus the
+server's start-up.
+Torque control (the paper's experiment) is tested in test_live_paper.py.
 The truth is what the server's pre-step callback applied (Jᵀ F per step, on the robot's
 clock), so nothing here is tuned on the estimate it checks.
 """
@@ -24,13 +26,12 @@ from ndo_pin.live.events import ContactQueue  # noqa: E402
 from ndo_pin.live.excitation import excitation_waypoints  # noqa: E402
 from ndo_pin.live.franka import Franka  # noqa: E402
 from ndo_pin.live.pushes import SimSpec, random_pushes  # noqa: E402
-from ndo_pin.live.simserver import SimServer  # noqa: E402
-from ndo_pin.live.torque import TorqueLaw  # noqa: E402
+from ndo_pin.live.simserver import TORQUE_DELAY, SimServer  # noqa: E402
 from ndo_pin.residual.detector import MIN_DURATION, ContactDetector  # noqa: E402
-from ndo_pin.sim.reference import SinusoidalReference  # noqa: E402
 
 K = 45.0  # momentum observer gain [1/s]
-HOLD, QUIET, PUSHES = 36.0, 1.0, 10  # [s], [s], pushes of 0.3-0.5 s every 3.2 s
+# [s] held, [s] of settling from the motion before, [s] quiet, pushes of 0.3-0.5 s every 3.6 s
+HOLD, SETTLE, QUIET, PUSHES, SPACING = 40.0, 1.0, 1.0, 10, 3.6
 LOADED = 0.2  # [N·m]: a joint the push's Jᵀ F loads at least this much
 BODY_JOINTS = {f"link{i}": i for i in range(1, 8)} | {"hand": 7}  # joints that move a body
 
@@ -44,7 +45,7 @@ def sim(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def franka(sim):
-    return Franka(sim.host)
+    return Franka(sim.host, torque_delay=TORQUE_DELAY)
 
 
 @pytest.fixture(scope="module")
@@ -81,24 +82,25 @@ def watched(franka, sim, identified):
     model = identified.model
     names = tuple(model.names[1:])
     queue = ContactQueue()
-    detector = ContactDetector(model.nv, quiet=QUIET, joint_names=names,
+    now = franka.robot.state.time.to_msec() * 1e-3
+    quiet = (now + SETTLE, now + SETTLE + QUIET)  # the arm settles after the excitation
+    detector = ContactDetector(model.nv, quiet=quiet, joint_names=names,
                                on_start=queue.started, on_end=queue.ended)  # fmt: skip
     observer = ndo_pin.MomentumObserver(model, K, friction=identified.friction)
-    estimator = LiveEstimator(observer, capacity=60_000, timed=True)
-    now = franka.robot.state.time.to_msec() * 1e-3
-    pushes = random_pushes(PUSHES, start=now + 2.0, spacing=3.2, seed=7)
+    estimator = LiveEstimator(observer, capacity=60_000, detector=detector, timed=True)
+    pushes = random_pushes(PUSHES, start=now + SETTLE + QUIET + 0.5, spacing=SPACING, seed=7)
     sim.schedule(pushes)
     seen = []
-    report = franka.hold(estimator, HOLD, detector=detector, events=queue,
+    report = franka.hold(estimator, HOLD, events=queue,
                          on_contact=lambda event, _: seen.append(event))  # fmt: skip
     result = estimator.finish()
-    detector.finish(result.log.t[-1])
     truth = [p for p in sim.truth().pushes if p.start >= now]
-    return report, result, detector.events, seen, truth
+    return report, result, result.contacts, seen, truth, detector
 
 
 def test_every_push_is_reported_once_on_a_loaded_joint_within_20_ms(watched):
-    report, result, contacts, seen, truth = watched
+    report, result, contacts, seen, truth, detector = watched
+    limits = f"thresholds {detector.thresholds.round(2)}, tare {detector.tare.round(2)}"
     assert report.stopped == "finished" and report.cycles == len(result.log)
     assert len(truth) == PUSHES
     strong = [p for p in truth if np.abs(p.tau).max() > 2.0]
@@ -106,12 +108,14 @@ def test_every_push_is_reported_once_on_a_loaded_joint_within_20_ms(watched):
     delays = []
     for push in strong:
         found = [c for c in contacts if push.start - 0.01 <= c.start <= push.end]
-        assert len(found) == 1, f"push on {push.body} at {push.start:.3f} s: {found}"
+        load = np.abs(push.tau.mean(axis=0))
+        assert len(found) == 1, (
+            f"push on {push.body} at {push.start:.3f} s, |Jᵀ F| {load.round(2)}: {found}; {limits}"
+        )
         (contact,) = found
         delay = contact.start + MIN_DURATION - push.start  # reported once confirmed
         delays.append(delay)
-        assert delay <= 0.020
-        load = np.abs(push.tau.mean(axis=0))
+        assert delay <= 0.020, f"{push.body} at {push.start:.3f} s, {load.round(2)}; {limits}"
         assert load[contact.joint] >= LOADED and contact.joint < BODY_JOINTS[push.body]
     print("report delays [ms]", np.round(np.array(delays) * 1e3, 1))
     # each start reached the waiting thread, in order, and nothing else started
@@ -120,12 +124,12 @@ def test_every_push_is_reported_once_on_a_loaded_joint_within_20_ms(watched):
 
 
 def test_no_event_without_a_push_over_30_s_of_holding(watched):
-    _, result, contacts, _, truth = watched
+    _, result, contacts, _, truth, _ = watched
     t = result.log.t
     pushed = np.zeros(len(t), bool)
     for push in truth:
         pushed |= (t >= push.start) & (t <= push.end + 0.3)  # the arm settles after a push
-    assert np.count_nonzero(~pushed[t > t[0] + QUIET]) * 1e-3 >= 30.0
+    assert np.count_nonzero(~pushed[t > t[0] + SETTLE + QUIET]) * 1e-3 >= 30.0
     for contact in contacts:
         assert any(p.start - 0.01 <= contact.start <= p.end for p in truth), contact
 
@@ -144,7 +148,7 @@ def _push_errors(t, f_hat, truth):
 
 
 def test_pushes_are_estimated_within_20_percent_of_the_applied_torque(watched, nominal):
-    _, result, _, _, truth = watched
+    _, result, _, _, truth, _ = watched
     log = result.log
     after = _push_errors(log.t, result.estimate.f_hat, truth)
     # the same log through the nominal URDF, offline (equal to a live run of it: livecore)
@@ -154,38 +158,6 @@ def test_pushes_are_estimated_within_20_percent_of_the_applied_torque(watched, n
     assert np.all(after <= 0.20)
     timing = result.timing
     print(f"step cost p50 {timing.p50 * 1e6:.1f} µs, p99 {timing.p99 * 1e6:.1f} µs")
-
-
-def _tracking_rms(franka, model, friction, compensate: bool) -> np.ndarray:
-    """RMS of q − q_d [rad] per joint over a 4 s sinusoid in torque control (robot time)."""
-    home = franka.pose()
-    amplitude, frequency = 0.15, 0.4
-    reference = SinusoidalReference(tuple(home - amplitude), (amplitude,) * 7,
-                                    (frequency,) * 7, (np.pi / 2,) * 7)  # fmt: skip
-    law = TorqueLaw(model, reference, 4.0, compensate=compensate)
-    observer = ndo_pin.NonlinearDisturbanceObserver(model, 50.0, friction=friction)
-    estimator = LiveEstimator(observer, capacity=10_000)
-    report = franka.track(estimator, law)
-    log = estimator.finish().log
-    franka.robot.move(franky.JointMotion(home))  # back, for the next run
-    assert report.mode == "track" and report.cycles == len(log) >= 3900
-    k = np.array([law.row(t - log.t[0]) for t in log.t])
-    error = log.q - law.q_d[k]
-    return np.sqrt(np.mean(error[500:] ** 2, axis=0))  # after the first 0.5 s
-
-
-def test_torque_control_with_the_ndo_tracks_an_unknown_payload_5x_better(franka, sim, identified):
-    """The paper's experiment on the simulated FR3: 1.5 kg at the hand that neither the
-    identified model nor franky-sim's gravity compensation knows; 2 × 4 s of robot time."""
-    sim.set_payload(1.5)
-    try:
-        plain = _tracking_rms(franka, identified.model, identified.friction, compensate=False)
-        ndo = _tracking_rms(franka, identified.model, identified.friction, compensate=True)
-    finally:
-        sim.set_payload(0.0)
-    gain = np.linalg.norm(plain) / np.linalg.norm(ndo)
-    print("tracking RMS [rad] plain", plain.round(4), "NDO", ndo.round(4), f"gain {gain:.1f}x")
-    assert gain >= 5.0
 
 
 def test_bench_section_times_every_cycle_of_the_callback(franka):
@@ -202,3 +174,49 @@ def test_bench_section_times_every_cycle_of_the_callback(franka):
     assert 0.0 < max(read, step, detect) <= top  # parts of the whole callback
     table = format_live(bench)
     assert table.count("\n") == 7 and "whole callback" in table and "bare state read" in table
+
+
+def test_rows_aligned_with_franky_sims_late_torque_keep_joint_7_quiet(watched, identified):
+    """franky-sim reports the torque of the step that ended (torque_delay=1): with the rows
+    aligned, the chatter of its joint-7 position hold does not reach f̂; one row off, it does."""
+    _, result, _, _, _, _ = watched
+    log = result.log
+    t = log.t
+    quiet = (t > t[0] + SETTLE) & (t < t[0] + SETTLE + QUIET)
+    late = np.vstack([log.tau[:1], log.tau[:-1]])  # what torque_delay=0 would have logged
+    shifted = ndo_pin.JointLog(t=t, q=log.q, dq=log.dq, tau=late, joint_names=log.joint_names)
+    observer = ndo_pin.MomentumObserver(identified.model, K, friction=identified.friction)
+    off = ndo_pin.estimate(observer, shifted).f_hat
+    aligned, misaligned = result.estimate.f_hat[quiet, 6].std(), off[quiet, 6].std()
+    print(f"joint 7 f̂ std over the quiet second: aligned {aligned:.4f}, one row off"
+          f" {misaligned:.4f} N·m")
+    assert aligned < 0.05 < 0.2 < misaligned
+
+
+@pytest.mark.parametrize("reaction", ["stop", "comply"])
+def test_a_contact_can_stop_the_motion_or_make_the_arm_compliant(franka, sim, identified, reaction):
+    """A 3 s hold (robot time) pushed after 1.5 s; on_contact reacts in the waiting thread."""
+    model = identified.model
+    queue = ContactQueue()
+    now = franka.robot.state.time.to_msec() * 1e-3
+    detector = ContactDetector(model.nv, quiet=(now + SETTLE, now + SETTLE + 0.4),
+                               on_start=queue.started, on_end=queue.ended)  # fmt: skip
+    observer = ndo_pin.MomentumObserver(model, K, friction=identified.friction)
+    estimator = LiveEstimator(observer, capacity=10_000, detector=detector)
+    sim.schedule(random_pushes(1, start=now + 1.5, force=(20.0, 20.0), bodies=("link7",),
+                               seed=3))  # fmt: skip
+    home = franka.pose()
+
+    def react(event, arm):
+        if event.kind == "start":
+            arm.stop() if reaction == "stop" else arm.comply(30.0)
+
+    report = franka.hold(estimator, 3.0, events=queue, on_contact=react)
+    result = estimator.finish()
+    assert len(result.contacts) >= 1 and result.contacts[0].start < now + 1.55
+    if reaction == "stop":
+        assert report.stopped == "stopped" and result.log.t[-1] < now + 2.0
+    else:  # soft: the push moved the arm, and the estimator kept going to the deadline
+        assert report.stopped == "complied" and result.log.t[-1] > now + 2.9
+        assert np.max(np.abs(result.log.q - home)) > 0.01
+        franka.robot.move(franky.JointMotion(home))  # back for the next test

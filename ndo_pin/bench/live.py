@@ -46,12 +46,12 @@ def bench_live(duration: float = 60.0, bare: float = 10.0, franka=None) -> LiveB
             started for the section and stopped after it.
     """
     from ndo_pin.live.franka import Franka
-    from ndo_pin.live.simserver import SimServer
+    from ndo_pin.live.simserver import TORQUE_DELAY, SimServer
 
     if franka is not None:
         return _measure(franka, duration, bare)
     with SimServer() as sim:
-        return _measure(Franka(sim.host), duration, bare)
+        return _measure(Franka(sim.host, torque_delay=TORQUE_DELAY), duration, bare)
 
 
 def _measure(franka, duration: float, bare: float) -> LiveBench:

@@ -2,13 +2,14 @@
 
 --franka HOST connects to a robot; --sim starts franky-sim (a simulated FR3, in its own
 process) and connects to it. --motion hold holds the current pose and watches for contacts
-(tare and thresholds from the first --quiet seconds, one line printed per event as it
-happens); --motion excite moves through seeded waypoints within half the joint ranges at a
-reduced speed, a log for identify. The model is the robot's own URDF (franky's model_urdf,
-also written as robot.urdf) unless --robot is given. At the end, or on Ctrl-C or SIGTERM,
---out receives log.parquet (a JointLog: t on the robot's clock), estimate.parquet and
-estimate.csv, contacts.csv (start [s], end [s], joint, peak [N·m]), estimate.png and
-replay.html. Needs franky-control (pip install "ndo_pin[franka]"); --sim also franky-sim.
+(tare and thresholds from --quiet seconds after the first 0.25 s, one line printed per
+event as it happens); --motion excite moves through seeded waypoints within half the joint
+ranges at a reduced speed, a log for identify. The model is the robot's own URDF (franky's
+model_urdf, also written as robot.urdf) unless --robot is given. At the end, or on Ctrl-C
+or SIGTERM, --out receives log.parquet (a JointLog: t on the robot's clock),
+estimate.parquet and estimate.csv, contacts.csv (start [s], end [s], joint, peak [N·m]),
+estimate.png and replay.html. Needs franky-control (pip install "ndo_pin[franka]"); --sim
+also franky-sim.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ __all__ = ["add_arguments", "run"]
 
 OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # as ``estimate``: observer -> default gain
 EXCITE_PER_WAYPOINT = 1.5  # [s]: about what one waypoint takes at the excite speed
+SETTLE = 0.25  # [s] before the quiet window: the observer's start (5/K at K = 45), the arm's
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -93,12 +95,13 @@ def _model(args, franka, folder: Path):
     return model, friction
 
 
-class _Stop(KeyboardInterrupt):
-    """SIGTERM, raised like Ctrl-C so that the motion stops and the results are written."""
-
-
 def _on_sigterm(signum, frame) -> None:
-    raise _Stop
+    """SIGTERM does what Ctrl-C does (the motion stops, the results are written)."""
+    handler = signal.getsignal(signal.SIGINT)
+    if callable(handler):
+        handler(signum, frame)
+    else:
+        raise KeyboardInterrupt
 
 
 def run(args: argparse.Namespace) -> int:
@@ -135,19 +138,26 @@ def _session(args, out: Path, staging: Path, server) -> int:
     from ndo_pin.live.franka import Franka
     from ndo_pin.residual.detector import ContactDetector
 
-    franka = Franka(server.host if server is not None else args.franka)
+    if server is not None:
+        from ndo_pin.live.simserver import TORQUE_DELAY
+
+        franka = Franka(server.host, torque_delay=TORQUE_DELAY)
+    else:
+        franka = Franka(args.franka)
     model, friction = _model(args, franka, staging)
     gain = OBSERVERS[args.observer] if args.gain is None else args.gain
     kind = ndo_pin.MomentumObserver if args.observer == "momentum" else (
         ndo_pin.NonlinearDisturbanceObserver)  # fmt: skip
-    capacity = int((args.duration + 5.0) * 1500)  # 1 kHz with room: nothing is dropped
-    estimator = LiveEstimator(kind(model, gain, friction=friction), capacity=capacity)
     names = tuple(model.names[1:])
     queue = ContactQueue()
     detector = None
     if args.motion == "hold":
-        detector = ContactDetector(model.nv, quiet=args.quiet, joint_names=names,
+        start = franka.robot.state.time.to_msec() * 1e-3 + SETTLE  # on the robot's clock
+        detector = ContactDetector(model.nv, quiet=(start, start + args.quiet), joint_names=names,
                                    on_start=queue.started, on_end=queue.ended)  # fmt: skip
+    capacity = int((args.duration + 5.0) * 1500)  # 1 kHz with room: nothing is dropped
+    estimator = LiveEstimator(kind(model, gain, friction=friction), capacity=capacity,
+                              detector=detector)  # fmt: skip
     if server is not None and args.sim_pushes:
         _schedule(server, franka, args)
 
@@ -160,7 +170,7 @@ def _session(args, out: Path, staging: Path, server) -> int:
           f"{label}: NDO c = {gain:g}", flush=True)  # fmt: skip
     try:
         if args.motion == "hold":
-            franka.hold(estimator, args.duration, detector=detector, events=queue, on_contact=show)
+            franka.hold(estimator, args.duration, events=queue, on_contact=show)
         else:
             from ndo_pin.live.excitation import excitation_waypoints
 
@@ -171,7 +181,7 @@ def _session(args, out: Path, staging: Path, server) -> int:
         interrupted = True
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the results are written whatever comes
     try:
-        return _finish(args, out, staging, model, estimator, detector, interrupted)
+        return _finish(args, out, staging, model, estimator, interrupted)
     finally:
         signal.signal(signal.SIGINT, signal.default_int_handler)
 
@@ -180,7 +190,7 @@ def _schedule(server, franka, args) -> None:
     from ndo_pin.live.pushes import random_pushes
 
     now = franka.robot.state.time.to_msec() * 1e-3
-    start = now + args.quiet + 1.0  # after the quiet window, on the robot's clock
+    start = now + SETTLE + args.quiet + 1.0  # after the quiet window, on the robot's clock
     spacing = max((args.duration - args.quiet - 1.5) / max(args.sim_pushes, 1), 0.6)
     pushes = random_pushes(args.sim_pushes, start=start, spacing=spacing,
                            duration=(0.2, min(0.5, spacing - 0.1)), seed=args.seed)  # fmt: skip
@@ -191,14 +201,11 @@ def _schedule(server, franka, args) -> None:
               f" for {push.duration:.2f} s", flush=True)  # fmt: skip
 
 
-def _finish(args, out, staging, model, estimator, detector, interrupted) -> int:
+def _finish(args, out, staging, model, estimator, interrupted) -> int:
     if estimator.count < 2:
         fail("the robot sent fewer than two samples: nothing to write")
-    result = estimator.finish()
-    contacts = ()
-    if detector is not None:
-        detector.finish(result.log.t[-1])
-        contacts = detector.events
+    result = estimator.finish()  # closes an event still open at the last sample
+    contacts = result.contacts
     written = _write(args, staging, out, model, result, contacts)
     log = result.log
     state = "interrupted" if interrupted else "done"

@@ -30,13 +30,17 @@ class CycleState:
     Attributes:
         t: the robot's clock at the last cycle [s].
         t0: the clock at the first cycle of a torque motion [s], or ``None``.
-        cycles: callbacks run.
+        cycles: samples given to the estimator.
+        held: the previous cycle's (t, q, q̇), when tau_J is delayed.
+        f_hat: zeros [N·m], (nv,): what a command uses before the first estimate.
         error: the first exception a callback raised, or ``None``.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, nv: int = 7) -> None:
         self.t, self.t0, self.cycles = 0.0, None, 0
         self.error: BaseException | None = None
+        self.held: tuple | None = None  # the previous (t, q, dq) with a delayed tau_J
+        self.f_hat = np.zeros(nv)  # the command's f̂ before the first estimate
 
 
 class CycleProbe:
@@ -73,19 +77,37 @@ def make_callbacks(
     law: Any = None,
     torque_motion: Any = None,
     probe: CycleProbe | None = None,
+    delay: int = 0,
 ) -> tuple[Callable, Callable | None]:
     """(estimate, command): the per-cycle callbacks (module docstring); ``command`` is
-    ``None`` without a ``law`` (a ``TorqueLaw``) and its ``torque_motion``."""
+    ``None`` without a ``law`` (a ``TorqueLaw``) and its ``torque_motion``.
+
+    ``delay`` is how many cycles the reported ``tau_J`` lags the torque applied from the
+    state's instant on: 0 for a Franka (its sensors measure the torque at that instant),
+    1 for franky-sim (it reports the torque it applied over the step that just ended). With
+    1, each cycle steps the estimator with the PREVIOUS cycle's (t, q, q̇) and this cycle's
+    ``tau_J``, so each row holds the torque that acted over its interval, and the estimate
+    comes one cycle later.
+    """
+    if delay not in (0, 1):
+        raise ValueError(f"expected a torque delay of 0 or 1 cycles, got {delay!r}")
     step = estimator.step
     detect = None if detector is None else detector.update
+    delayed = bool(delay)
 
     def estimate(robot, dt, rel_time, abs_time, signal) -> None:
         try:
             t = robot.time.to_msec() * 1e-3
-            f_hat = step(t, robot.q, robot.dq, robot.tau_J)
+            q, dq, tau = robot.q, robot.dq, robot.tau_J
+            state.t = t
+            if delayed:
+                held, state.held = state.held, (t, q, dq)
+                if held is None:
+                    return
+                t, q, dq = held
+            f_hat = step(t, q, dq, tau)
             if detect is not None:
                 detect(t, f_hat)
-            state.t = t
             state.cycles += 1
         except BaseException as exc:  # never into the robot library's thread
             state.error = state.error or exc
@@ -93,24 +115,29 @@ def make_callbacks(
     def command(robot, dt, rel_time, abs_time, signal) -> None:
         try:
             t = robot.time.to_msec() * 1e-3
-            q, dq = robot.q, robot.dq
-            f_hat = step(t, q, dq, robot.tau_J)
-            if detect is not None:
-                detect(t, f_hat)
+            q, dq, tau = robot.q, robot.dq, robot.tau_J
+            state.t = t
             if state.t0 is None:
                 state.t0 = t
+            f_hat = state.f_hat
+            row = (t, q, dq)
+            if delayed:
+                row, state.held = state.held, row
+            if row is not None:
+                f_hat = step(row[0], row[1], row[2], tau)
+                if detect is not None:
+                    detect(row[0], f_hat)
+                state.cycles += 1
             torque_motion.set_torque(law(law.row(t - state.t0), q, dq, f_hat))
-            state.t = t
-            state.cycles += 1
         except BaseException as exc:
             state.error = state.error or exc
 
     if probe is not None:
-        return _timed(state, step, detect, probe), None
+        return _timed(state, step, detect, probe, delayed), None
     return estimate, (None if law is None else command)
 
 
-def _timed(state: CycleState, step, detect, probe: CycleProbe) -> Callable:
+def _timed(state: CycleState, step, detect, probe: CycleProbe, delayed: bool) -> Callable:
     clock, ns, times, read_only = time.perf_counter_ns, probe.ns, probe.t, probe.read_only
     capacity = len(ns)
 
@@ -120,6 +147,12 @@ def _timed(state: CycleState, step, detect, probe: CycleProbe) -> Callable:
             t = robot.time.to_msec() * 1e-3
             q, dq, tau = robot.q, robot.dq, robot.tau_J
             read = clock()
+            state.t = t
+            if delayed:
+                held, state.held = state.held, (t, q, dq)
+                if held is None:
+                    return
+                t, q, dq = held
             if read_only:
                 stepped = detected = read
             else:
@@ -128,7 +161,6 @@ def _timed(state: CycleState, step, detect, probe: CycleProbe) -> Callable:
                 if detect is not None:
                     detect(t, f_hat)
                 detected = clock()
-            state.t = t
             state.cycles += 1
             end = clock()
             i = probe.count

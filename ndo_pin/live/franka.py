@@ -29,6 +29,8 @@ motion before the ``KeyboardInterrupt`` goes on, so the estimator holds everythi
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
 from collections.abc import Callable
 from typing import Any, NamedTuple
@@ -89,6 +91,9 @@ class Franka:
             should have); ``False`` runs anywhere (``RealtimeConfig.Ignore``).
         relative_dynamics_factor: the robot's global scale of franky's velocity,
             acceleration and jerk limits; each motion's own factor multiplies it.
+        torque_delay: cycles by which the reported ``tau_J`` lags the torque applied from
+            the state's instant on: 0 for a Franka, 1 for franky-sim
+            (``ndo_pin.live.simserver.TORQUE_DELAY``; ``ndo_pin.live.cycle``).
 
     Raises:
         MissingDependencyError: franky is not installed.
@@ -96,8 +101,16 @@ class Franka:
     """
 
     def __init__(
-        self, host: str, *, realtime: bool = False, relative_dynamics_factor: float = 1.0
+        self,
+        host: str,
+        *,
+        realtime: bool = False,
+        relative_dynamics_factor: float = 1.0,
+        torque_delay: int = 0,
     ) -> None:
+        if torque_delay not in (0, 1):
+            raise InvalidInputError(f"expected torque_delay 0 or 1 [cycles], got {torque_delay!r}")
+        self.torque_delay = torque_delay
         franky = self._franky = _franky()
         config = franky.RealtimeConfig.Enforce if realtime else franky.RealtimeConfig.Ignore
         try:
@@ -107,7 +120,7 @@ class Franka:
             raise FrankaError(f"cannot connect to the Franka at {host}: {exc}") from exc
         self._cycle = CycleState()
         self._stopped, self._stopping, self._torque = "finished", False, False
-        self._preempting = False
+        self._preempting = self._interrupt = False
         self._motion = None
         self._mode = ""
 
@@ -231,14 +244,22 @@ class Franka:
         cycle = self._cycle = CycleState()
         torque_motion = motion if law is not None else None
         self._estimate, command = make_callbacks(cycle, estimator, detector, law, torque_motion,
-                                                 probe)  # fmt: skip
+                                                 probe, self.torque_delay)  # fmt: skip
         motion.register_callback(self._estimate if command is None else command)
         started = time.perf_counter()
         first_t = None
+        self._interrupt = False
+        handler = None
+        if threading.current_thread() is threading.main_thread():
+            # Ctrl-C only sets a flag: franky, checking signals while it waits, would stop
+            # the robot itself and raise its own error instead.
+            handler = signal.signal(signal.SIGINT, self._on_interrupt)
         with estimator.running():
             self.robot.move(motion, asynchronous=True)
             try:
                 while not self._join(POLL):
+                    if self._interrupt:
+                        raise KeyboardInterrupt
                     self._deliver(events, on_contact)
                     if cycle.error is not None:
                         self.stop()
@@ -247,16 +268,23 @@ class Franka:
                     if end is not None and first_t is not None and cycle.t - first_t >= end:
                         self.stop("finished")
             except KeyboardInterrupt:
-                self._stopped = "interrupted"
-                self.robot.stop()
+                self._stopped, self._stopping = "interrupted", True
+                self.robot.stop()  # preempts the motion: the join below expects it
                 self._join(1.0)
                 raise
             finally:
+                if handler is not None:
+                    signal.signal(signal.SIGINT, handler)
                 self._deliver(events, on_contact)
                 self._motion = None
+        if self._interrupt and self._stopped != "interrupted":
+            raise KeyboardInterrupt  # it came as the motion ended
         if cycle.error is not None:
             raise cycle.error
         return MotionReport(mode, cycle.cycles, time.perf_counter() - started, self._stopped)
+
+    def _on_interrupt(self, signum, frame) -> None:
+        self._interrupt = True
 
     def _deliver(self, events: ContactQueue | None, on_contact) -> None:
         if events is None:

@@ -29,10 +29,13 @@ from pathlib import Path
 from ndo_pin.errors import MissingDependencyError, NdoError
 from ndo_pin.live.pushes import Push, SimSpec, SimTruth, push_dict, read_truth
 
-__all__ = ["STARTUP_TIMEOUT", "STOP_TIMEOUT", "SimServer", "SimServerError"]
+__all__ = ["STARTUP_TIMEOUT", "STOP_TIMEOUT", "TORQUE_DELAY", "SimServer", "SimServerError"]
 
 STARTUP_TIMEOUT = 60.0  # [s]: building the MuJoCo scene and importing take a few seconds
 STOP_TIMEOUT = 5.0  # [s]
+TORQUE_DELAY = 1
+"""Cycles by which franky-sim's ``tau_J`` lags: it reports the torque it applied over the step
+that just ended (``Franka(host, torque_delay=TORQUE_DELAY)``)."""
 # Run the script without its folder on sys.path (ndo_pin/live's module names stay unseen).
 _RUN_SCRIPT = (
     "import runpy, sys; sys.path.pop(0); sys.argv = sys.argv[1:];"
