@@ -29,7 +29,11 @@ from ndo_pin.live.pushes import SimSpec, random_pushes  # noqa: E402
 from ndo_pin.live.simserver import TORQUE_DELAY, SimServer  # noqa: E402
 from ndo_pin.residual.detector import MIN_DURATION, ContactDetector  # noqa: E402
 
-K = 45.0  # momentum observer gain [1/s]
+K = 100.0  # momentum observer gain [1/s]: a 2 N·m step crosses 1 N·m in 7 ms
+# [N·m]: the floor under the learned thresholds. After a push, MuJoCo's soft dry friction lets
+# the held arm creep back for about a second, which the identified smooth Coulomb law does not
+# follow: at the default 0.3 N·m that drift alone raised an event (a second after a push).
+THRESHOLD = 1.0
 # [s] held, [s] of settling from the motion before, [s] quiet, pushes of 0.3-0.5 s every 3.6 s
 HOLD, SETTLE, QUIET, PUSHES, SPACING = 40.0, 1.0, 1.0, 10, 3.6
 LOADED = 0.2  # [N·m]: a joint the push's Jᵀ F loads at least this much
@@ -84,7 +88,7 @@ def watched(franka, sim, identified):
     queue = ContactQueue()
     now = franka.robot.state.time.to_msec() * 1e-3
     quiet = (now + SETTLE, now + SETTLE + QUIET)  # the arm settles after the excitation
-    detector = ContactDetector(model.nv, quiet=quiet, joint_names=names,
+    detector = ContactDetector(model.nv, quiet=quiet, threshold=THRESHOLD, joint_names=names,
                                on_start=queue.started, on_end=queue.ended)  # fmt: skip
     observer = ndo_pin.MomentumObserver(model, K, friction=identified.friction)
     estimator = LiveEstimator(observer, capacity=60_000, detector=detector, timed=True)
@@ -200,7 +204,8 @@ def test_a_contact_can_stop_the_motion_or_make_the_arm_compliant(franka, sim, id
     queue = ContactQueue()
     now = franka.robot.state.time.to_msec() * 1e-3
     detector = ContactDetector(model.nv, quiet=(now + SETTLE, now + SETTLE + 0.4),
-                               on_start=queue.started, on_end=queue.ended)  # fmt: skip
+                               threshold=THRESHOLD, on_start=queue.started,
+                               on_end=queue.ended)  # fmt: skip
     observer = ndo_pin.MomentumObserver(model, K, friction=identified.friction)
     estimator = LiveEstimator(observer, capacity=10_000, detector=detector)
     sim.schedule(random_pushes(1, start=now + 1.5, force=(20.0, 20.0), bodies=("link7",),

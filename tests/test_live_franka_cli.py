@@ -19,8 +19,8 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-import ndo_pin
 from ndo_pin.cli import main
+from ndo_pin.logs import read_log
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -88,7 +88,7 @@ def test_ctrl_c_halfway_writes_everything_recorded(tmp_path):
     assert process.returncode == 130, err
     done = next(line for line in rest.splitlines() if line.startswith("interrupted: "))
     samples = int(done.split()[1])
-    log = ndo_pin.read_log(out / "log.parquet")
+    log = read_log(out / "log.parquet")
     assert len(log) == samples > 500  # every sample the estimator saw
     assert np.max(np.diff(log.t)) <= 0.0011 and log.duration < 30.0  # stopped halfway
     table = pq.read_table(out / "estimate.parquet")

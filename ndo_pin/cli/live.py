@@ -50,6 +50,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--quiet", type=positive_float, default=1.0, help="[s] contact-free at the start (1)"
     )
+    parser.add_argument(
+        "--threshold", type=positive_float, metavar="NM",
+        help="least contact threshold [N·m] under those learned in the quiet window (0.3)",
+    )  # fmt: skip
     parser.add_argument("--out", required=True, metavar="DIR", help="folder for the results")
     parser.add_argument("--no-page", action="store_true", help="skip the meshcat page")
     parser.add_argument(
@@ -154,7 +158,8 @@ def _session(args, out: Path, staging: Path, server) -> int:
     if args.motion == "hold":
         start = franka.robot.state.time.to_msec() * 1e-3 + SETTLE  # on the robot's clock
         detector = ContactDetector(model.nv, quiet=(start, start + args.quiet), joint_names=names,
-                                   on_start=queue.started, on_end=queue.ended)  # fmt: skip
+                                   threshold=args.threshold, on_start=queue.started,
+                                   on_end=queue.ended)  # fmt: skip
     capacity = int((args.duration + 5.0) * 1500)  # 1 kHz with room: nothing is dropped
     estimator = LiveEstimator(kind(model, gain, friction=friction), capacity=capacity,
                               detector=detector)  # fmt: skip
