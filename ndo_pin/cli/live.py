@@ -27,6 +27,7 @@ __all__ = ["add_arguments", "run"]
 
 OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # as ``estimate``: observer -> default gain
 EXCITE_PER_WAYPOINT = 1.5  # [s]: about what one waypoint takes at the excite speed
+SIM_THRESHOLD = 1.0  # [N·m]: franky-sim's held arm creeps back after a push (docs/live.md)
 SETTLE = 0.25  # [s] before the quiet window: the observer's start (5/K at K = 45), the arm's
 
 
@@ -52,7 +53,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--threshold", type=positive_float, metavar="NM",
-        help="least contact threshold [N·m] under those learned in the quiet window (0.3)",
+        help="least contact threshold [N·m] under those learned in the quiet window"
+        f" (default {SIM_THRESHOLD:g} with --sim, else the detector's 0.3)",
     )  # fmt: skip
     parser.add_argument("--out", required=True, metavar="DIR", help="folder for the results")
     parser.add_argument("--no-page", action="store_true", help="skip the meshcat page")
@@ -158,7 +160,7 @@ def _session(args, out: Path, staging: Path, server) -> int:
     if args.motion == "hold":
         start = franka.robot.state.time.to_msec() * 1e-3 + SETTLE  # on the robot's clock
         detector = ContactDetector(model.nv, quiet=(start, start + args.quiet), joint_names=names,
-                                   threshold=args.threshold, on_start=queue.started,
+                                   threshold=_threshold(args), on_start=queue.started,
                                    on_end=queue.ended)  # fmt: skip
     capacity = int((args.duration + 5.0) * 1500)  # 1 kHz with room: nothing is dropped
     estimator = LiveEstimator(kind(model, gain, friction=friction), capacity=capacity,
@@ -189,6 +191,10 @@ def _session(args, out: Path, staging: Path, server) -> int:
         return _finish(args, out, staging, model, estimator, interrupted)
     finally:
         signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def _threshold(args) -> float | None:
+    return SIM_THRESHOLD if args.threshold is None and args.sim else args.threshold
 
 
 def _schedule(server, franka, args) -> None:
