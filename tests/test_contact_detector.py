@@ -104,7 +104,7 @@ def test_thresholds_from_the_window_spread_with_floors():
     detector, _, _, _ = _stream(SimpleNamespace(t=t, f_hat=f), quiet=1.0)
     window = f[t <= 1.0]
     np.testing.assert_allclose(detector.thresholds[1], 6 * window[:, 1].std(), rtol=1e-9)
-    np.testing.assert_allclose(detector.thresholds[[0, 2]], [0.3, 0.8], rtol=0.01)
+    np.testing.assert_allclose(detector.thresholds[[0, 2]], [0.4, 0.8], rtol=0.01)
     assert detector.tare[2] == pytest.approx(8.0, abs=0.01)  # tracked since, still ~8
     floor = ndo_pin.residual.contact_thresholds(SimpleNamespace(t=t, f_hat=f), threshold=1.0)
     np.testing.assert_allclose(floor, [1.0, 1.0, 1.0])

@@ -144,7 +144,7 @@ def test_no_false_alarm_over_60_s_of_quiet_motion(truth, identified):
     worst = np.max(np.abs(estimate.f_hat[log.t > 5.0]) / thresholds)
     print(f"60 s quiet: {len(late)} events, largest |f̂|/T = {worst:.2f}")
     assert late == []
-    assert worst < 1.0  # the README's 0.96: not even a sample too short to count as an event
+    assert worst < 1.0  # the README's 0.97: not even a sample too short to count as an event
 
 
 def test_detect_contacts_on_a_synthetic_residual():

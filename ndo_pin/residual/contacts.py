@@ -10,8 +10,8 @@ after a touch (stiction), ``min_duration``.
 
 Isolation: on a serial chain, a force on link i produces joint torque J_iᵀ w only in joints
 1..i (joints after i do not move the contact point), so the most distal joint whose peak
-|f̂_j − μ_j| exceeds T_j (and 10 % of the event's largest peak: the joints beyond, held by
-their friction, take up a few per cent of a touch as the arm moves) bounds the contact: it
+|f̂_j − μ_j|/T_j at the event's strongest sample exceeds 1 and half the largest ratio (the
+joints beyond, held by their friction, take up part of a touch as the arm swings) bounds it: it
 is on that joint's link or beyond (a force whose line passes through joint i's axis leaves
 joint i silent, which moves the bound towards the base, never past the truth). With
 ``model``, ``log`` and ``frame``, the wrench at that frame is estimated at the event's peak
@@ -128,6 +128,7 @@ def detect_contacts(
     hysteresis: float = _detector.HYSTERESIS,
     settle: float = _detector.SETTLE,
     release: float = _detector.RELEASE,
+    hold: float = _detector.HOLD,
     track: float | None = _detector.TRACK,
     min_duration: float = _detector.MIN_DURATION,
     significance: float = _detector.SIGNIFICANCE,
@@ -150,12 +151,13 @@ def detect_contacts(
         floor: least threshold [N·m].
         relative_floor: least threshold as a fraction of the joint's |tare|.
         hysteresis: h in (0, 1]: an event lasts while some |f̂_j − μ_j| > h·T_j.
-        settle, release: an event also ends when the residual holds one level for
-            ``settle`` [s] below ``release`` × its peak; that level is the new tare.
+        settle, release, hold: an event also ends when the residual holds one level for
+            ``settle`` [s] below ``release`` × its largest peak (any level once the event
+            is ``hold`` [s] old); that level is the new tare.
         track: time constant [s] of the tare's drift tracking between events (None: off).
         min_duration: shorter events are dropped [s].
-        significance: for isolation a joint's peak must exceed its threshold and this
-            fraction of the event's largest peak.
+        significance: for isolation a joint's |f̂_j − μ_j|/T_j at the event's strongest
+            sample must exceed 1 and this fraction of the largest ratio there.
         model, log, frame: to estimate the wrench at ``frame`` at each event's peak (q from
             the log sample nearest the peak); all three or none. ``model`` is a
             ``pinocchio.Model``, a robot name or a URDF path.
@@ -190,7 +192,7 @@ def detect_contacts(
         joint_names = tuple(model.names[1:])
     detector = ContactDetector(
         nv, quiet=quiet, threshold=threshold, k=k, floor=floor, relative_floor=relative_floor,
-        hysteresis=hysteresis, settle=settle, release=release, track=track,
+        hysteresis=hysteresis, settle=settle, release=release, hold=hold, track=track,
         min_duration=min_duration, significance=significance, joint_names=joint_names,
     )  # fmt: skip
     if not _run(t, f_hat, detector).ready:

@@ -6,21 +6,25 @@ Per sample (t, f̂), O(nv) work into preallocated arrays (no allocation between 
    thresholds T (``ndo_pin.residual.thresholds``: mean, k·std, floors). Nothing is detected
    before the window ends; samples before its start are ignored.
 2. **Idle**: d = f̂ − μ. An event starts at the first sample where some |d_j| > T_j. While
-   idle, μ follows slow drifts (``track``: a first-order filter of time constant τ [s]), so a
-   decaying stiction offset left by a touch does not raise an alarm of its own.
+   idle, μ follows slow drifts (``track``: a first-order filter of time constant 0.25 s), so
+   a stiction offset creeping back after a touch raises no alarm of its own; a touch's rise
+   (tens of ms) is much faster.
 3. **Event**: per joint the peak of d_j; the event lasts while some |d_j| > h·T_j
    (hysteresis h relative to each joint's threshold). It also ends once the residual has
-   *settled*: every joint within ±T_j of one level for ``settle`` seconds, and there below
-   ``release`` times its peak (or below h·T_j). Joint friction at standstill leaves offsets
-   after a touch (0.5–0.8 N·m on a held Panda, issue 17) that never fall back under h·T_j;
-   the settled level becomes the new tare (re-taring), so the next touch is a new event.
-   A held push stays at its peak, above ``release``, so it is never re-tared away.
+   *settled*: every joint within ±T_j of one level for ``settle`` (0.25 s), there below
+   ``release`` (half) the event's largest peak, or at any level once the event is ``hold``
+   (1 s) old. Joint friction at standstill leaves offsets after a touch (0.5–0.8 N·m on a
+   held Panda, issue 17) that never fall back under h·T_j; the settled level becomes the new
+   tare (re-taring), so the next touch is a new event. A push held at its peak for less
+   than ``hold`` is never re-tared away; one held longer ends there, and its release is a
+   new event.
 4. Events shorter than ``min_duration`` are dropped: an event is *confirmed* (``STARTED`` is
    returned, ``on_start`` called) at the first sample ``min_duration`` after its start.
 
-Isolation: the most distal joint whose peak |d_j| exceeds T_j and ``significance`` (10 %) of
-the event's largest peak (``ndo_pin.residual.contacts``): a touch moves the arm, and the
-joints beyond the touched link, held by their friction, take up a few per cent of it.
+Isolation: the most distal joint whose |d_j|/T_j, at the event's strongest sample, exceeds 1
+and ``significance`` (half) of the largest ratio there (``ndo_pin.residual.contacts``): the
+arm swings as a touch comes and goes, and the joints beyond the touched link, held by their
+friction, take up part of it (up to 45 % of the strongest ratio in the tuning logs).
 
 ``update`` returns ``NOTHING``, ``STARTED`` or ``ENDED``. The callbacks ``on_start(start,
 joint)`` and ``on_end(contact)`` run inside ``update``, i.e. in the control thread: they
@@ -45,7 +49,8 @@ __all__ = ["ENDED", "NOTHING", "STARTED", "ContactDetector"]
 NOTHING, STARTED, ENDED = 0, 1, 2
 """``update``'s codes: no change, an event confirmed at this sample, an event ended."""
 
-HYSTERESIS, SETTLE, RELEASE, TRACK, MIN_DURATION, SIGNIFICANCE = 0.5, 0.25, 0.5, 2.0, 0.005, 0.1
+HYSTERESIS, SETTLE, RELEASE, HOLD, TRACK = 0.5, 0.25, 0.25, 1.0, 0.25
+MIN_DURATION, SIGNIFICANCE, LEAST_RATIO = 0.05, 0.5, 2.0
 _LEARN, _IDLE, _CANDIDATE, _EVENT = range(4)
 
 
@@ -84,11 +89,13 @@ class ContactDetector:
         floor: least threshold [N·m]; relative_floor: least threshold per |tare|.
         hysteresis: h in (0, 1]: an event lasts while some |d_j| > h·T_j.
         settle: [s] the residual must hold one level to end an event by re-taring.
-        release: the settled level must be below this fraction of each joint's peak.
+        release: the settled level must be below this fraction of the event's largest peak
+            on every joint, in the first ``hold`` [s] of the event (after it, any settled
+            level ends it: a touch held still longer is taken as a new offset).
         track: time constant [s] of the idle tare's drift tracking; ``None`` for none.
         min_duration: shorter events are dropped [s].
-        significance: a joint's peak counts for isolation if above its threshold and this
-            fraction of the event's largest peak.
+        significance: a joint counts for isolation if its |d_j|/T_j at the event's
+            strongest sample exceeds 1 and this fraction of the largest ratio there.
         joint_names: names for ``Contact.joint_name`` (else joint_1 … joint_nv).
         on_start: called as ``on_start(start [s], joint)`` when an event is confirmed.
         on_end: called as ``on_end(contact)`` when an event ends.
@@ -111,6 +118,7 @@ class ContactDetector:
         hysteresis: float = HYSTERESIS,
         settle: float = SETTLE,
         release: float = RELEASE,
+        hold: float = HOLD,
         track: float | None = TRACK,
         min_duration: float = MIN_DURATION,
         significance: float = SIGNIFICANCE,
@@ -136,6 +144,7 @@ class ContactDetector:
             raise InvalidInputError(f"expected hysteresis in (0, 1], got {hysteresis!r}")
         self._settle = self._positive("settle", settle, unit="[s]")
         self._release = self._positive("release", release)
+        self._hold = self._positive("hold", hold, unit="[s]")
         self._track = None if track is None else self._positive("track", track, unit="[s]")
         self._rate = 0.0 if track is None else 1.0 / self._track
         self._min = self._positive("min_duration", min_duration, zero=True, unit="[s]")
@@ -155,8 +164,8 @@ class ContactDetector:
         self._steady = QuietWindow(nv)
         # preallocated state, written in place by update()
         (self._tare, self._limit, self._low, self._d, self._a, self._peak,
-         self._peak_abs, self._anchor, self._event_tare, self._scratch) = (
-            np.zeros(nv) for _ in range(10))  # fmt: skip
+         self._peak_abs, self._anchor, self._event_tare, self._scratch, self._at_best) = (
+            np.zeros(nv) for _ in range(11))  # fmt: skip
         self._above = np.zeros(nv, bool)
         self._finite = np.zeros(nv, bool)
         self._events: list[Contact] = []
@@ -330,6 +339,7 @@ class ContactDetector:
         self._peak_abs[:] = self._a
         np.divide(self._a, self._limit, out=self._scratch)
         self._best, self._best_t = float(self._scratch.max()), t
+        self._at_best[:] = self._scratch
         self._anchor[:] = x
         self._steady.reset()
         self._steady.add(x)
@@ -344,6 +354,7 @@ class ContactDetector:
         ratio = float(self._scratch.max())
         if ratio > self._best:
             self._best, self._best_t = ratio, t
+            self._at_best[:] = self._scratch
 
     def _settled(self, t: float, x: np.ndarray) -> bool:
         """Whether the residual has held one level for ``settle`` s, below ``release``·peak."""
@@ -361,23 +372,28 @@ class ContactDetector:
         self._steady.add(x)
         if t - self._since < self._settle:
             return False
-        np.multiply(self._peak_abs, self._release, out=self._scratch)
-        np.maximum(self._scratch, self._low, out=self._scratch)
-        np.greater(self._a, self._scratch, out=self._above)
-        if self._above.any():
-            return False
+        if t - self._start < self._hold:
+            np.maximum(self._low, self._release * float(self._peak_abs.max()), out=self._scratch)
+            np.greater(self._a, self._scratch, out=self._above)
+            if self._above.any():
+                return False
         self._steady.mean(self._tare)  # re-tare on the settled level
         self._last = self._since
         return True
 
     def _significant(self) -> np.ndarray:
-        np.maximum(self._limit, self._share * float(self._peak_abs.max()), out=self._scratch)
-        np.greater(self._peak_abs, self._scratch, out=self._above)
+        # |d| at the event's strongest sample, not each joint's own peak: the arm's swing as
+        # a touch comes and goes, and the offsets it leaves, load the joints beyond too
+        np.greater(self._at_best, max(LEAST_RATIO, self._share * self._best), out=self._above)
         return self._above
 
     def _joint(self) -> int:
         significant = np.flatnonzero(self._significant())
-        return int(significant[-1]) if len(significant) else int(np.argmax(self._peak_abs))
+        if len(significant):
+            return int(significant[-1])
+        # no joint stands out: the weakest claim that is always true, the first joint above
+        # its threshold (a contact on any link loads the joints before it)
+        return int(np.argmax(self._at_best > 1.0))
 
     def _stop(self, end: float, retared: bool) -> int:
         confirmed = self._state == _EVENT or (

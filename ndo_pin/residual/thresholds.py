@@ -37,7 +37,7 @@ QUIET = 1.0
 """[s]: the default quiet window, the first second of the estimate (API and CLI alike)."""
 K = 6.0
 """The default multiple of the quiet window's standard deviation."""
-FLOOR = 0.3
+FLOOR = 0.4
 """[N·m]: the least threshold on any joint (module docstring)."""
 RELATIVE_FLOOR = 0.1
 """The least threshold as a fraction of the joint's |tare| (module docstring)."""
