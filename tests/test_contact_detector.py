@@ -133,7 +133,7 @@ def test_steady_state_allocates_nothing():
 def test_codes_and_finish():
     t = np.arange(400) * DT
     f = np.zeros((400, 2))
-    f[300:] = 2.0
+    f[300:] = 3.0
     detector = ContactDetector(2, threshold=1.0, min_duration=0.01)
     codes = [detector.update(time, row) for time, row in zip(t.tolist(), f, strict=True)]
     assert codes.index(STARTED) == 302 and set(codes) == {NOTHING, STARTED}
@@ -141,6 +141,9 @@ def test_codes_and_finish():
     assert detector.finish(t[-1]) == ENDED and not detector.active
     (event,) = detector.events
     assert (event.start, event.end, event.joint_name) == (1.5, t[-1], "joint_2")
+    # a joint counts for isolation above twice its threshold: at 2 T, only the weakest claim
+    weak = detect_contacts(SimpleNamespace(t=t, f_hat=f * 2 / 3), threshold=1.0)
+    assert weak[0].joint_name == "joint_1" and not any(weak[0].significant)
     assert detector.finish() == NOTHING
 
 
