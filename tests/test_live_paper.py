@@ -91,12 +91,12 @@ def paper():
     except MissingDependencyError as exc:  # pragma: no cover - franky has no wheel here
         pytest.skip(str(exc))
     from ndo_pin.live.pushes import SimSpec
-    from ndo_pin.live.simserver import SimServer
+    from ndo_pin.live.simserver import TORQUE_DELAY, SimServer
 
     setup = PaperSetup()
     with SimServer(SimSpec(payload=setup.payload, initial_q=FR3_START)) as sim:
         try:
-            arm = Franka(sim.host)
+            arm = Franka(sim.host, torque_delay=TORQUE_DELAY)  # franky-sim's tau_J is late
         except MissingDependencyError as exc:  # pragma: no cover
             pytest.skip(str(exc))
         model = ndo_pin.load_model(ASSETS / "fr3_clean.urdf")
@@ -105,8 +105,12 @@ def paper():
 
 def test_the_ndo_cuts_the_tracking_error_five_fold_or_more(paper):
     result, _ = paper
+    print("tracking RMSE [rad] without", result.without.rmse.round(4), "with NDO",
+          result.with_ndo.rmse.round(4), f"norms {result.without.rmse_norm:.4f} /"
+          f" {result.with_ndo.rmse_norm:.4f}, ratio {result.ratio:.1f}x")  # fmt: skip
     # Measured on the loaded 2-core machine (franky-sim then runs ~12x slower than the wall
-    # clock): 0.114 rad without, 0.012 rad with the NDO, 9.4x.
+    # clock): 0.115 rad without, 0.013 rad with the NDO, 8.6x (9.4x before tau_J was aligned
+    # by torque_delay).
     assert result.ratio >= 5.0, (result.without.rmse, result.with_ndo.rmse)
     assert result.without.rmse_norm > 0.05  # the payload and friction are felt without it
     # The compensated run's f̂ holds the payload's weight on the joints that carry it
