@@ -6,10 +6,11 @@ leave no file behind, and take no longer than its deadline. Outcomes are counted
 category: ``foreign`` (an exception that escaped ``main``: a traceback in a terminal),
 ``silent`` (exit 0 on bad input), ``hang`` (past the deadline), ``noisy`` (more than one
 line, or a status other than 2), ``leftover`` (files created), ``orphan`` (a process of a
-killed run still alive). The CI mode runs a fixed list in-process (``main``), three real
-``python -m ndo_pin`` runs and three interrupted ones (about a minute; they wait on real
-time); ``NDO_FUZZ_CLI=long`` adds every pair of bad options and seeded random mutations of
-the input files (``NDO_FUZZ_CLI_EXAMPLES``, default 400).
+killed run still alive). The CI mode runs a fixed list in-process (``main``), two real
+``python -m ndo_pin`` runs on bad input and six interrupted or killed ones (these wait on
+real time, mostly the interpreter's start); ``NDO_FUZZ_CLI=long`` adds every pair of bad
+options and seeded random mutations of the friction file (``NDO_FUZZ_CLI_EXAMPLES``,
+default 400).
 """
 
 from __future__ import annotations
@@ -283,9 +284,9 @@ def _children(pid: int) -> list[int]:
 
 
 def test_a_real_run_on_bad_input_prints_one_line(box):
+    # the two that printed a table, or waited 30 s, before their error (in-process: the rest)
     for argv in (_argv(box, "bench", [("--batch-samples", "1")]),
-                 _argv(box, "study", [("--scheduler", "tcp://127.0.0.1:1")]),
-                 _argv(box, "estimate", [("--friction", str(box / "list.json"))])):  # fmt: skip
+                 _argv(box, "study", [("--scheduler", "tcp://127.0.0.1:1")])):  # fmt: skip
         start = time.perf_counter()
         process = _python(argv)
         out, err = process.communicate(timeout=120)
@@ -320,7 +321,9 @@ def test_an_interrupted_process_study_leaves_no_worker(tmp_path, signum):
 def test_an_interrupt_during_estimates_write_leaves_no_staging_folder(box, tmp_path, signum):
     # Waits on real time: polls for the staging folder, then signals the run inside it.
     out = tmp_path / "OUT"
-    process = _python(["estimate", str(box / "good.csv"), "--robot", "arm3r", "--out", str(out)])
+    argv = ["estimate", str(box / "good.csv"), "--robot", "arm3r", "--no-page", "--contacts",
+            "--quiet", "0", "0.1"]  # fmt: skip
+    process = _python([*argv, "--out", str(out)])  # the page is slow; contacts.png is a figure
     deadline = time.monotonic() + 90
     while time.monotonic() < deadline and process.poll() is None:
         if any(p.name.startswith(".OUT-") for p in tmp_path.iterdir()):
