@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -68,10 +67,23 @@ def _wait_for(process: subprocess.Popen, prefix: str, timeout: float = 120.0) ->
     pytest.fail(f"no line starting with {prefix!r}: {lines}, {process.stderr.read()}")
 
 
-def _listening(host: str) -> bool:
-    with socket.socket() as probe:
-        probe.settimeout(0.5)
-        return probe.connect_ex((host, 1337)) == 0
+def _server_pid(lines: list[str]) -> int:
+    line = next(x for x in lines if x.startswith("franky-sim listening on"))
+    return int(line.rsplit("process ", 1)[1].rstrip(")\n"))
+
+
+def _gone(pid: int, within: float = 10.0) -> bool:
+    """Whether process ``pid`` ends within ``within`` seconds (a zombie counts as gone)."""
+    deadline = time.monotonic() + within
+    while time.monotonic() < deadline:
+        try:
+            with open(f"/proc/{pid}/stat", encoding="utf-8") as stat:
+                if stat.read().rsplit(")", 1)[1].split()[0] == "Z":
+                    return True
+        except FileNotFoundError:
+            return True
+        time.sleep(0.2)
+    return False
 
 
 def test_ctrl_c_halfway_writes_everything_recorded(tmp_path):
@@ -79,7 +91,7 @@ def test_ctrl_c_halfway_writes_everything_recorded(tmp_path):
     process = _live(out, "--duration", "60", "--sim-pushes", "3", "--quiet", "0.5")
     try:
         lines = _wait_for(process, "hold for 60 s")
-        host = lines[0].split()[-1]
+        server = _server_pid(lines)
         time.sleep(4.0)  # real time: a few seconds of holding, then Ctrl-C
         process.send_signal(signal.SIGINT)
         rest, err = process.communicate(timeout=120)
@@ -97,21 +109,18 @@ def test_ctrl_c_halfway_writes_everything_recorded(tmp_path):
     assert header == "start [s],end [s],joint,peak [N·m]"
     for name in ("estimate.csv", "estimate.png", "replay.html", "robot.urdf"):
         assert (out / name).stat().st_size > 0
-    assert not _listening(host)  # franky-sim stopped with the command
+    assert _gone(server)  # franky-sim stopped with the command
 
 
 def test_franky_sim_dies_with_a_killed_command(tmp_path):
     process = _live(tmp_path / "run", "--duration", "60", "--no-page")
     try:
         lines = _wait_for(process, "franky-sim listening on")
-        host = lines[-1].split()[-1]
+        server = _server_pid(lines)
         time.sleep(1.0)  # real time: the command connects and starts holding
         process.kill()  # SIGKILL: no clean-up runs in the command
         process.wait(10)
-        deadline = time.monotonic() + 10.0
-        while _listening(host) and time.monotonic() < deadline:
-            time.sleep(0.2)
-        assert not _listening(host)
+        assert _gone(server)
     finally:
         process.kill()
     assert not (tmp_path / "run").exists()  # nothing half-written

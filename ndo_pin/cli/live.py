@@ -133,7 +133,7 @@ def _start_sim(args):
 
     server = SimServer(SimSpec(payload=args.sim_payload))
     server.start()
-    print(f"franky-sim listening on {server.host}", flush=True)
+    print(f"franky-sim listening on {server.host} (process {server.pid})", flush=True)
     return server
 
 

@@ -145,10 +145,16 @@ class Franka:
         """
         franky = self._franky
         duration = _positive("duration", duration)
-        hold_for = franky.Duration(round(duration * 1e3))
-        waypoint = franky.JointWaypoint(self.pose(), hold_target_duration=hold_for)
-        motion = franky.JointWaypointMotion([waypoint])
-        return self._run("hold", motion, estimator, end=duration, **options)
+        pose = self.pose()
+
+        def holding(seconds: float):
+            hold_for = franky.Duration(max(round(seconds * 1e3), 1))
+            return franky.JointWaypointMotion(
+                [franky.JointWaypoint(pose, hold_target_duration=hold_for)]
+            )
+
+        return self._run("hold", holding(duration), estimator, end=duration, restart=holding,
+                         **options)  # fmt: skip
 
     def excite(
         self,
@@ -230,6 +236,7 @@ class Franka:
         probe: CycleProbe | None = None,
         events: ContactQueue | None = None,
         on_contact: Callable[[ContactEvent, Franka], None] | None = None,
+        restart: Callable[[float], Any] | None = None,
     ) -> MotionReport:
         """Run ``motion`` with the estimator in its callback, wait in ``POLL`` slices.
 
@@ -237,7 +244,10 @@ class Franka:
         ``probe`` (``CycleProbe``) times each cycle's parts (``ndo_pin.live.cycle``);
         ``on_contact(event, franka)`` gets each event of ``events`` in this thread.
         ``end`` [s] after the first cycle the motion is stopped (a motion that does not
-        finish on its own: torque control, or a hold switched to ``comply``).
+        finish on its own: torque control, or a hold switched to ``comply``). If franky's
+        trajectory planner fails (it did, rarely, in a long hold on franky-sim: Ruckig's
+        error -111 with the chattering joint 7), ``restart(seconds left)`` gives the motion
+        that goes on, with the same callback: a few cycles are missing from the log.
         """
         self._mode, self._motion, self._stopped = mode, motion, "finished"
         self._stopping, self._torque = False, law is not None
@@ -257,7 +267,20 @@ class Franka:
         with estimator.running():
             self.robot.move(motion, asynchronous=True)
             try:
-                while not self._join(POLL):
+                while True:
+                    try:
+                        if self._join(POLL):
+                            break
+                    except _PlannerFailed as failed:
+                        left = None if first_t is None or end is None else end - (cycle.t - first_t)
+                        if restart is None or left is None or self._stopping:
+                            raise FrankaError(f"the {mode} motion failed: {failed}") from None
+                        if left <= 0.0:
+                            break
+                        self._motion = restart(left)
+                        self._motion.register_callback(self._estimate)
+                        self.robot.move(self._motion, asynchronous=True)
+                        continue
                     if self._interrupt:
                         raise KeyboardInterrupt
                     self._deliver(events, on_contact)
@@ -302,6 +325,14 @@ class Franka:
             if self._stopping or self._preempting or self._cycle.error is not None:
                 return True  # the preemption we asked for
             raise FrankaError(f"the Franka stopped the {self._mode} motion: {exc}") from exc
+        except RuntimeError as exc:  # franky's trajectory planner (Ruckig)
+            if self._stopping or self._preempting:
+                return True
+            raise _PlannerFailed(str(exc)) from exc
+
+
+class _PlannerFailed(Exception):
+    """franky's trajectory planner gave up on a motion (a ``RuntimeError`` from franky)."""
 
 
 def _positive(name: str, value: object) -> float:

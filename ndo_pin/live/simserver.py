@@ -163,6 +163,11 @@ class SimServer:
         return self._stderr.read()
 
     @property
+    def pid(self) -> int | None:
+        """The server process's id while it runs."""
+        return None if self._process is None else self._process.pid
+
+    @property
     def alive(self) -> bool:
         """Whether the server process is running."""
         return self._process is not None and self._process.poll() is None
