@@ -132,7 +132,10 @@ def test_bad_arguments(arm3r, kwargs, match):
 
 
 def test_unreachable_rate_is_an_error(arm3r):
-    with pytest.raises(ndo_pin.InvalidInputError, match=r"the gain SDP is \w+: no diagonal gain for rate 1000000000\.0 1/s at dq_max"):
+    with pytest.raises(
+        ndo_pin.InvalidInputError,
+        match=r"the gain SDP is \w+: no diagonal gain for rate 1000000000\.0 1/s at dq_max",
+    ):
         ndo_pin.design_gain(arm3r, 1.0, rate=1e9, shape="diagonal", **CHEAP)
 
 
