@@ -50,7 +50,7 @@ NOTHING, STARTED, ENDED = 0, 1, 2
 """``update``'s codes: no change, an event confirmed at this sample, an event ended."""
 
 HYSTERESIS, SETTLE, RELEASE, HOLD, TRACK = 0.5, 0.25, 0.25, 1.0, 0.25
-MIN_DURATION, SIGNIFICANCE, LEAST_RATIO = 0.05, 0.5, 2.0
+MIN_DURATION, SIGNIFICANCE, LEAST_RATIO = 0.005, 0.5, 2.0
 _LEARN, _IDLE, _CANDIDATE, _EVENT = range(4)
 
 
