@@ -14,7 +14,7 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 def section_blocks() -> list[tuple[str, str]]:
     text = README.read_text()
     start = text.index("### Identification, payload and contacts")
-    section = text[start : text.index("## The observer family", start)]
+    section = text[start : text.index("\n## ", start)]  # up to the next section
     return re.findall(r"```(\w+)\n(.*?)```", section, re.S)
 
 
