@@ -34,7 +34,8 @@ __all__ = ["COMMANDS", "DefaultsFormatter", "OneLineParser", "Terminated", "buil
 PROG = "python -m ndo_pin"
 DESCRIPTION = (
     "Disturbance observers for robot manipulators: reproduce the paper, demo, bench, estimate"
-    " from a robot's log, identify from free motion, robustness study."
+    " from a robot's log, identify from free motion, robustness study, live: the observer in"
+    " a robot's 1 kHz loop (a Franka through franky, or franky-sim)."
 )
 
 COMMANDS: dict[str, str] = {  # command -> module; keep sorted
