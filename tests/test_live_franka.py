@@ -1,10 +1,12 @@
 """The Franka adapter end to end against franky-sim: excite → identify → watch seeded pushes.
 
 One franky-sim server (its own process, killed whatever happens) and one franky connection
-serve the whole module, in file order. franky-sim RUNS IN REAL TIME (1 kHz paced to the wall
-clock; slower on a loaded machine): the motions below take about 12 s (excitation), 40 s
-(the watched hold), 2 × 3 s (reactions) and 3 s (the bench section) of robot time, plus the
-server's start-up.
+serve the whole module, in file order. franky-sim RUNS IN REAL TIME OR SLOWER: 1 kHz paced
+to the wall clock and in lockstep with the client (``SimSpec.lockstep``), which costs about
+1.8 ms of wall time per 1 ms step on this machine, so the motions below (about 12 s of
+excitation, 40 s of watched hold, 2 × 3 s of reactions, 3 s of bench: robot time) take
+about two and a half minutes with the server's start-up. Lockstep makes the results the
+machine's load does not change (the same to three decimals with two busy cores beside).
 Torque control (the paper's experiment) is tested in test_live_paper.py.
 The truth is what the server's pre-step callback applied (Jᵀ F per step, on the robot's
 clock), so nothing here is tuned on the estimate it checks.
@@ -68,10 +70,8 @@ def identified(franka, nominal, sim):
     log = estimator.finish().log
     assert report.stopped == "finished" and report.cycles == len(log)
     steps = np.diff(log.t)
-    # franky-sim is paced by a non-real-time machine shared with the test run: a cycle lost
-    # now and then is the machine, not the estimator (0.66 % seen in one run here: at most 2 %,
-    # none longer than 50 ms); identify takes the log with its gaps as it is
-    assert np.all(steps > 0) and np.mean(steps > 0.0011) <= 0.02 and steps.max() <= 0.050
+    # in lockstep no cycle is lost, however loaded the machine (``SimSpec.lockstep``)
+    np.testing.assert_allclose(steps, 1e-3, atol=1e-9)
     assert sim.truth().contacts == ()  # the excitation stayed off the floor and itself
     return ndo_pin.identify(nominal, log)
 
@@ -123,12 +123,9 @@ def test_every_push_is_reported_once_on_a_loaded_joint_within_20_ms(watched):
         (contact,) = found
         delay = contact.start + MIN_DURATION - push.start  # reported once confirmed
         delays.append(delay)
-        # 20 ms is the target per push; on this shared non-real-time machine one push in a run
-        # was once confirmed 51 ms after its onset, so each must be within 60 ms, the median 20 ms
-        assert delay <= 0.060, f"{push.body} at {push.start:.3f} s, {load.round(2)}; {limits}"
+        assert delay <= 0.020, f"{push.body} at {push.start:.3f} s, {load.round(2)}; {limits}"
         assert load[contact.joint] >= LOADED and contact.joint < BODY_JOINTS[push.body]
     print("report delays [ms]", np.round(np.array(delays) * 1e3, 1))
-    assert np.median(delays) <= 0.020
     # each start reached the waiting thread, in order, and nothing else started
     starts = [e.t for e in seen if e.kind == "start"]
     assert starts == [c.start for c in contacts]
@@ -141,12 +138,9 @@ def test_no_event_without_a_push_over_30_s_of_holding(watched):
     for push in truth:
         pushed |= (t >= push.start) & (t <= push.end + 0.3)  # the arm settles after a push
     assert np.count_nonzero(~pushed[t > t[0] + SETTLE + QUIET]) * 1e-3 >= 30.0
-    for contact in contacts:  # during a push, or the held arm creeping back after one
-        # (MuJoCo's soft dry friction, docs/live.md); two runs showed a 14 ms event closed by
-        # finish() in the log's last cycles, as franky ends the hold: not a contact (known, open)
-        if contact.start >= t[-1] - 0.02:
-            continue
-        assert any(p.start - 0.01 <= contact.start <= p.end + 1.0 for p in truth), contact
+    print("events [s]", [(round(c.start, 3), round(c.end, 3), c.joint) for c in contacts])
+    outside = [c for c in contacts if not any(p.start - 0.01 <= c.start <= p.end for p in truth)]
+    assert outside == []
 
 
 def _push_errors(t, f_hat, truth):

@@ -1,11 +1,15 @@
-"""The robot-independent parts of the Franka adapter: push specs and truth files, excitation
-waypoints, the torque law, the contact hand-off, and the message when franky is missing.
-No robot and no simulator here (those are in test_live_franka.py)."""
+"""The robot-independent parts of the Franka adapter: push specs and truth files, the
+simulator's lockstep, excitation waypoints, the torque law, the contact hand-off, and the
+message when franky is missing. No robot and no simulator here (test_live_franka.py has
+them)."""
 
 from __future__ import annotations
 
 import json
+import socket
+import struct
 import sys
+import time
 
 import numpy as np
 import pinocchio as pin
@@ -14,6 +18,7 @@ from numpy.testing import assert_allclose
 
 import ndo_pin
 from ndo_pin.errors import InvalidInputError, MissingDependencyError
+from ndo_pin.live import simprocess
 from ndo_pin.live.events import ContactQueue, describe
 from ndo_pin.live.excitation import excitation_waypoints
 from ndo_pin.live.pushes import Push, SimSpec, random_pushes, read_truth
@@ -33,7 +38,8 @@ def test_spec_round_trips_through_json_and_sorts_pushes():
     pushes = random_pushes(3, start=2.0, spacing=1.0, seed=4)
     spec = SimSpec(pushes[::-1], payload=1.5, payload_com=(0, 0, 0.12), initial_q=HOME)
     again = SimSpec.from_dict(json.loads(json.dumps(spec.to_dict())))
-    assert again == spec
+    assert again == spec and again.lockstep
+    assert SimSpec.from_dict(SimSpec(lockstep=False).to_dict()).lockstep is False
     assert [p.start for p in again.pushes] == [2.0, 3.0, 4.0]
     assert random_pushes(3, start=2.0, spacing=1.0, seed=4) == pushes
     for push in pushes:
@@ -49,6 +55,7 @@ def test_spec_round_trips_through_json_and_sorts_pushes():
         (lambda: Push("link5", (1, 0, 0), 0.0, 0.0), r"Push.duration > 0 \[s\], got 0.0"),
         (lambda: SimSpec(payload=-1.0), r"SimSpec.payload >= 0 \[kg\], got -1.0"),
         (lambda: SimSpec(initial_q=(0.0,) * 6), "SimSpec.initial_q"),
+        (lambda: SimSpec(lockstep=1), "SimSpec.lockstep as True or False, got 1"),
         (lambda: SimSpec.from_dict({"payload": 1, "mass": 2}), r"unknown SimSpec keys \['mass'\]"),
         (lambda: SimSpec.from_dict({"pushes": [{"body": "link5"}]}), "a push as a dict with keys"),
         (lambda: random_pushes(2, start=0.0, spacing=0.4), "longest duration 0.5 s below the"),
@@ -57,6 +64,58 @@ def test_spec_round_trips_through_json_and_sorts_pushes():
 def test_bad_specs_say_what_is_wrong(make, match):
     with pytest.raises(InvalidInputError, match=match):
         make()
+
+
+class _Receiver:
+    """franky-sim's receiver of commands, reduced to one datagram a call."""
+
+    def __init__(self, sock):
+        self.sock = sock
+
+    def receive(self, size):
+        try:
+            return self.sock.recv(65536)[:size]
+        except BlockingIOError:
+            return None
+
+
+class _RobotServer:
+    """What the lockstep reads of franky-sim's robot server (its 1.0.4 attribute names)."""
+
+    def __init__(self, sock, next_id):
+        setattr(self, simprocess._UDP_RECEIVER, _Receiver(sock))
+        setattr(self, simprocess._MESSAGE_ID, next_id)
+        self.handled = []
+
+    def _handle_udp_command(self, data):
+        self.handled.append(struct.unpack("<Q", data[:8])[0])
+
+
+def _command(message_id):
+    return struct.pack("<Q", message_id).ljust(simprocess._COMMAND_SIZE, b"\0")
+
+
+def test_lockstep_waits_for_the_command_of_the_state_just_sent():
+    """State 5 was sent (franky-sim counts on to 6): commands 3 and 4 of a client that fell
+    behind are handled in order, the wait ends at 5 and leaves it for franky-sim's step."""
+    server = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    client = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        server.bind(("127.0.0.1", 0))
+        server.setblocking(False)
+        robot = _RobotServer(server, next_id=6)
+        for message_id in (3, 4, 5):
+            client.sendto(_command(message_id), server.getsockname())
+        simprocess._await_command(robot, server, timeout=1.0)
+        assert robot.handled == [3, 4]
+        assert struct.unpack("<Q", server.recv(8, socket.MSG_PEEK))[0] == 5
+        server.recv(65536)
+        started = time.perf_counter()  # a silent client: the wait gives up after the timeout
+        simprocess._await_command(robot, server, timeout=0.05)
+        assert 0.045 <= time.perf_counter() - started < 1.0 and robot.handled == [3, 4]
+    finally:
+        server.close()
+        client.close()
 
 
 def test_truth_file_is_read_as_written_and_gives_the_torque_at_robot_times(tmp_path):

@@ -78,12 +78,18 @@ class SimSpec:
         payload: mass added at the hand [kg], ≥ 0 (a body fixed to ``robot0_hand``).
         payload_com: its position in the hand's frame [m], (3,).
         initial_q: the arm's starting pose [rad], (7,), or ``None`` for franky-sim's.
+        lockstep: during a motion, the server waits for the client's command of each
+            cycle before stepping (at most 50 ms: ``simprocess.LOCKSTEP_TIMEOUT``), so a
+            loaded machine slows the simulated robot instead of making it lose cycles;
+            ``False`` is franky-sim's own loop, which steps on with the last command that
+            arrived.
     """
 
     pushes: tuple[Push, ...] = ()
     payload: float = 0.0
     payload_com: tuple[float, float, float] = (0.0, 0.0, 0.1)
     initial_q: tuple[float, ...] | None = None
+    lockstep: bool = True
 
     def __post_init__(self) -> None:
         if any(not isinstance(p, Push) for p in self.pushes):
@@ -98,6 +104,10 @@ class SimSpec:
         if self.initial_q is not None:
             q = finite_vector("SimSpec.initial_q", self.initial_q, 7)
             object.__setattr__(self, "initial_q", tuple(q.tolist()))
+        if not isinstance(self.lockstep, bool):
+            raise InvalidInputError(
+                f"expected SimSpec.lockstep as True or False, got {self.lockstep!r}"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-able dict (:meth:`from_dict` reads it back)."""
@@ -106,6 +116,7 @@ class SimSpec:
             "payload": self.payload,
             "payload_com": list(self.payload_com),
             "initial_q": None if self.initial_q is None else list(self.initial_q),
+            "lockstep": self.lockstep,
         }
 
     @classmethod
@@ -117,7 +128,7 @@ class SimSpec:
         """
         if not isinstance(data, dict):
             raise InvalidInputError(f"expected a SimSpec as a dict, got {type(data).__name__}")
-        unknown = set(data) - {"pushes", "payload", "payload_com", "initial_q"}
+        unknown = set(data) - {"pushes", "payload", "payload_com", "initial_q", "lockstep"}
         if unknown:
             raise InvalidInputError(f"unknown SimSpec keys {sorted(unknown)}")
         pushes = tuple(push_from_dict(p) for p in data.get("pushes", ()))
@@ -126,6 +137,7 @@ class SimSpec:
             data.get("payload", 0.0),
             tuple(data.get("payload_com", (0.0, 0.0, 0.1))),
             data.get("initial_q"),
+            data.get("lockstep", True),
         )
 
 

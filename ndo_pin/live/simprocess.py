@@ -6,6 +6,16 @@ nothing of ndo_pin (the package's import costs seconds; the spec was checked by 
 MuJoCo FR3 (with the spec's payload fixed to the hand), binds the first free loopback
 address, prints ``READY <host>`` on stdout and serves at 1 kHz paced to the wall clock.
 
+Lockstep (``SimSpec.lockstep``): franky-sim's own loop processes whatever commands have
+arrived, steps and sends the next state, so a client that answers late (a loaded machine)
+has its command applied a step later or not at all, and the robot's behaviour depends on
+the machine's load. With lockstep, while a motion runs the loop first waits (select on the
+UDP socket, at most ``LOCKSTEP_TIMEOUT``) for the client's command answering the state
+just sent (libfranka numbers it so), as a real robot's
+cycle would have it in time. The robot's clock stays the step count, so a slow machine
+stretches the wall time, not the results (here franky-sim's own step costs about 0.9 ms,
+a lockstepped cycle with franky's client about 1.8 ms: ``docs/live.md``).
+
 Its stdin is the owner's pipe: each line is JSON, ``{"pushes": [...]}`` adds pushes
 (``ndo_pin.live.pushes``), ``{"payload": m}`` sets the mass at the hand [kg]; end of file
 (the owner closed it, or died) stops the server. On Linux it also asks the kernel for
@@ -23,9 +33,13 @@ from __future__ import annotations
 import ctypes
 import json
 import os
+import select
 import signal
+import socket
+import struct
 import sys
 import threading
+import time
 import xml.etree.ElementTree as ET
 from typing import NamedTuple
 
@@ -33,6 +47,11 @@ import numpy as np
 
 _PR_SET_PDEATHSIG = 1
 _MESSAGE_ID = "_FrankaServer__message_id"
+_UDP_SOCKET = "_FrankaServer__udp_socket"  # franky-sim 1.0.4's names
+_UDP_RECEIVER = "_FrankaServer__udp_receiver"
+_COMMAND_SIZE = 8 + 7 * 8 + 7 * 8 + 16 * 8 + 6 * 8 + 2 * 8 + 1 + 1 + 7 * 8 + 1  # libfranka's
+LOCKSTEP_TIMEOUT = 0.05  # [s]: a client silent this long has stopped answering
+PERIOD = 1e-3  # [s]: a step
 
 
 class Push(NamedTuple):
@@ -178,6 +197,52 @@ def _watch_stdin(pusher: _Pusher, server) -> None:
     server.running = False  # the owner closed the pipe or died
 
 
+def _await_command(robot_server, sock, timeout: float) -> None:
+    """Wait until the client's command for the state just sent has arrived.
+
+    libfranka's command carries the number of the state it answers. Commands for older
+    states (a client that fell behind once) are handled here in their order, as
+    franky-sim's own receive loop would, so that the fresh one is the last applied."""
+    receiver = getattr(robot_server, _UDP_RECEIVER, None)
+    wanted = getattr(robot_server, _MESSAGE_ID, None)
+    if receiver is None or wanted is None:
+        return
+    wanted -= 1  # franky-sim counts on after sending
+    deadline = time.perf_counter() + timeout
+    while True:
+        left = deadline - time.perf_counter()
+        if left <= 0.0 or not select.select([sock], [], [], left)[0]:
+            return
+        head = sock.recv(8, socket.MSG_PEEK)
+        if len(head) < 8 or struct.unpack("<Q", head)[0] >= wanted:
+            return
+        data = receiver.receive(_COMMAND_SIZE)
+        if data:
+            robot_server._handle_udp_command(data)
+
+
+def _serve(server, lockstep: bool) -> None:
+    """franky-sim's ``run_forever`` paced to the wall clock, with lockstep (module docstring)."""
+    (robot_server,) = server.robot_servers
+    server.running = True
+    next_step = time.perf_counter()
+    while server.running:
+        moving = lockstep and bool(robot_server.current_motion_id)
+        sock = getattr(robot_server, _UDP_SOCKET, None) if moving else None
+        if sock is not None:
+            try:
+                _await_command(robot_server, sock, LOCKSTEP_TIMEOUT)
+            except OSError:  # the client went away: franky-sim's step sees to it
+                pass
+        server.run_once(realtime=False)  # franky-sim's step, without its sleep
+        next_step += PERIOD
+        delay = next_step - time.perf_counter()
+        if delay > 0.0:
+            time.sleep(delay)
+        elif delay < -0.1:  # far behind (a slow machine, a stall): do not race to catch up
+            next_step = time.perf_counter()
+
+
 def main(argv: list[str]) -> int:
     """Serve until stdin closes or SIGTERM; see the module docstring."""
     _die_with_owner()
@@ -197,7 +262,7 @@ def main(argv: list[str]) -> int:
             threading.Thread(target=_watch_stdin, args=(pusher, server), daemon=True).start()
             print(f"READY {robot.hostname}", flush=True)
             os.dup2(os.open(os.devnull, os.O_WRONLY), 1)  # nobody reads stdout from here on
-            server.run_forever(realtime=True)
+            _serve(server, spec.get("lockstep", True))
     return 0
 
 

@@ -1,13 +1,13 @@
 """franky-sim as the robot: a simulated FR3 served in its own process, killed whatever happens.
 
-``with SimServer(spec) as sim:`` starts ``ndo_pin/live/simprocess.py`` (franky-sim's
-MuJoCo FR3 behind the libfranka network protocol, 1 kHz paced to the wall clock), waits
-for its ``READY <host>`` line and gives ``sim.host``, the address a ``franky.Robot``
-connects to (the first free loopback address: several servers can run side by side). It
-runs in its own process because in the client's it would compete for the GIL with the
-control callback. On leaving the block, or when the owner dies (its stdin pipe closes;
-on Linux also ``PR_SET_PDEATHSIG``), the server stops; a server that does not stop within
-``STOP_TIMEOUT`` is killed.
+``with SimServer(spec) as sim:`` starts ``ndo_pin/live/simprocess.py`` (franky-sim's MuJoCo
+FR3 behind the libfranka network protocol, 1 kHz, in lockstep with its client: ``SimSpec``),
+waits for its ``READY <host>`` line and gives ``sim.host``, the address a ``franky.Robot``
+connects to (the first free loopback address: several servers can run side by side). It runs
+in its own process because in the client's it would compete for the GIL with the control
+callback. On leaving the block, or when the owner dies (its stdin pipe closes; on Linux also
+``PR_SET_PDEATHSIG``), the server stops; a server that does not stop within ``STOP_TIMEOUT``
+is killed.
 
 ``sim.schedule(pushes)`` sends more pushes to the running server, ``sim.set_payload(m)``
 changes the mass at the hand; ``sim.truth()`` reads what it applied so far
