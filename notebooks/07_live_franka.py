@@ -18,8 +18,10 @@
 # a Franka FR3, through the same client stack as a real arm: franky (libfranka) talks to
 # **franky-sim**, a server that speaks libfranka's network protocol and simulates the arm in
 # MuJoCo at 1 kHz (joint damping, rotor inertia, dry friction). The server runs in its own
-# process and **in real time**: each motion below takes as long as it would on the robot
-# (about 12 s of excitation and 8 s of watching).
+# process, **in real time or slower**: each motion takes at least as long as it would on the
+# robot (about 12 s of excitation and 8 s of watching). It runs in lockstep with the client:
+# it waits for the answer to each state before it steps. A slow machine then stretches the
+# wall time but leaves every number below unchanged (`docs/live.md`).
 #
 # The steps: excite the arm and identify it from what the loop recorded, then hold a pose
 # while the simulator pushes the arm, with the meshcat page showing the arm and the
@@ -72,7 +74,7 @@ gap = np.max(np.diff(excitation.t)) * 1e3  # [ms]: 1 when no cycle was lost
 print(f"{report.cycles} cycles ({excitation.duration:.1f} s), largest gap {gap:.0f} ms")
 print("torque RMS not explained [N·m], URDF:      ", urdf_fit.round(3))
 print("torque RMS not explained [N·m], identified:", fit.round(3))
-assert report.cycles == len(excitation)
+assert report.cycles == len(excitation) and gap < 1.1  # lockstep: no cycle lost
 assert np.all(fit < 0.5 * urdf_fit + 0.02) and fit.max() < 0.3
 
 # %% [markdown]
