@@ -1,8 +1,10 @@
-"""``python -m ndo_pin live``: bad arguments, a run stopped with Ctrl-C halfway (everything
-recorded is written), and franky-sim dying with a killed command.
+"""``python -m ndo_pin live``: bad arguments, an excitation that ``identify`` takes as it is,
+a run stopped with Ctrl-C halfway (everything recorded is written), and franky-sim dying
+with a killed command.
 
-The two runs start their own franky-sim (``--sim``, as on a fresh machine) and WAIT ON REAL
-TIME: each about 5 s of start-up and a few seconds of holding before the signal.
+The runs start their own franky-sim (``--sim``, as on a fresh machine) and WAIT ON REAL
+TIME (or slower: franky-sim is in lockstep with the client): each about 5 s of start-up
+and a few seconds of motion.
 """
 
 from __future__ import annotations
@@ -84,6 +86,27 @@ def _gone(pid: int, within: float = 10.0) -> bool:
             return True
         time.sleep(0.2)
     return False
+
+
+def test_an_excitation_run_is_what_identify_takes(tmp_path, capsys):
+    """3 s of excitation (two seeded waypoints), then ``identify`` on its log and URDF."""
+    out = tmp_path / "excite"
+    process = _live(out, "--motion", "excite", "--duration", "3", "--no-page")
+    try:
+        printed, err = process.communicate(timeout=180)
+    finally:
+        process.kill()
+    assert process.returncode == 0, err
+    assert "excite: momentum observer K = 45" in printed and ", 0 contacts" in printed
+    log = read_log(out / "log.parquet")
+    # stopped at 3 s, then franky's stop motion brakes the moving arm (0.28 s measured)
+    assert 2.99 < log.duration < 3.5 and np.max(np.diff(log.t)) <= 0.0011
+    assert np.ptp(log.q, axis=0).max() > 0.1  # it moved
+    capsys.readouterr()
+    code = main(["identify", str(out / "log.parquet"), "--robot", str(out / "robot.urdf"),
+                 "--out", str(tmp_path / "fr3.json")])  # fmt: skip
+    assert code == 0, capsys.readouterr().err
+    assert (tmp_path / "fr3.json").stat().st_size > 0
 
 
 def test_ctrl_c_halfway_writes_everything_recorded(tmp_path):

@@ -154,7 +154,7 @@ class Franka:
             )
 
         return self._run("hold", holding(duration), estimator, end=duration, restart=holding,
-                         **options)  # fmt: skip
+                         ends_itself=True, **options)  # fmt: skip
 
     def excite(
         self,
@@ -237,14 +237,16 @@ class Franka:
         events: ContactQueue | None = None,
         on_contact: Callable[[ContactEvent, Franka], None] | None = None,
         restart: Callable[[float], Any] | None = None,
+        ends_itself: bool = False,
     ) -> MotionReport:
         """Run ``motion`` with the estimator in its callback, wait in ``POLL`` slices.
 
         ``detector.update(t, f_hat)`` (a ``ContactDetector``) runs after each step; a
         ``probe`` (``CycleProbe``) times each cycle's parts (``ndo_pin.live.cycle``);
         ``on_contact(event, franka)`` gets each event of ``events`` in this thread.
-        ``end`` [s] after the first cycle the motion is stopped (a motion that does not
-        finish on its own: torque control, or a hold switched to ``comply``). If franky's
+        ``end`` [s] after the first cycle the motion is stopped, unless it ``ends_itself``
+        then (a hold: its waypoint's duration) and was not switched to ``comply``; ``end``
+        also gives a restart the time left. If franky's
         trajectory planner fails (it did, rarely, in a long hold on franky-sim: Ruckig's
         error -111 with the chattering joint 7), ``restart(seconds left)`` gives the motion
         that goes on, with the same callback: a few cycles are missing from the log.
@@ -288,7 +290,10 @@ class Franka:
                         self.stop()
                     if first_t is None and cycle.cycles:
                         first_t = cycle.t
-                    if end is not None and first_t is not None and cycle.t - first_t >= end:
+                    # a hold ends on its own: stopping it at its deadline too swapped in a
+                    # stop motion for its last cycles, whose transient read as a contact
+                    if (end is not None and (self._torque or not ends_itself)
+                            and first_t is not None and cycle.t - first_t >= end):  # fmt: skip
                         self.stop("finished")
             except KeyboardInterrupt:
                 self._stopped, self._stopping = "interrupted", True
