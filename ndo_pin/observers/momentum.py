@@ -120,6 +120,10 @@ class MomentumObserver(SampledObserver):
         self._diagonal = bool(np.all(self._gain == np.diag(np.diag(self._gain))))
         self._dt_cached = -1.0
         self._decay = np.eye(self._nv)
+        # a diagonal K decays each joint alone: exp(−k dt) as a vector, recomputed when dt
+        # changes (a robot's float stamps change it in the last bits every other sample)
+        self._k = np.diag(self._gain).copy() if self._diagonal else None
+        self._decay_v = np.ones(self._nv)
         # Terms (p, β) of the last sample seen by _step, keyed by the identity of its arrays:
         # the base class stores exactly those arrays once it accepts the sample, so a match
         # means they belong to the committed previous sample. Not observable state.
@@ -148,5 +152,10 @@ class MomentumObserver(SampledObserver):
         momentum1, beta1 = momentum_terms(self._model, self._data, q1, dq1)
         self._memo = (q1, dq1, momentum1, beta1)
         mean = (momentum1 - momentum0) * (1.0 / dt) - tau - 0.5 * (beta0 + beta1)
+        if self._k is not None:  # the same numbers as the diagonal matrix's product
+            if dt != self._dt_cached:
+                self._decay_v = np.exp(-dt * self._k)
+                self._dt_cached = dt
+            return mean + self._decay_v * (self._f_hat - mean)
         decay = self._decay if dt == self._dt_cached else self._decay_matrix(dt)
         return mean + decay.dot(self._f_hat - mean)
