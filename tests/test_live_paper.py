@@ -1,9 +1,9 @@
 """The paper's experiment on a Franka (franky-sim): computed torque with and without the NDO.
 
-The run test waits on real time: franky-sim serves at 1 kHz paced to the wall clock, and
-each of the two runs tracks for 3 s (plus the move to the start and the stop: ~10 s in all
-on an idle machine). franky-sim's hand carries 1.5 kg the model does not know, and its
-joints have MuJoCo's dry friction and damping.
+The run test waits on real time or longer: franky-sim serves at 1 kHz paced to the wall
+clock, in lockstep with the client, and each of the two runs tracks for 3 s (plus the move
+to the start and the stop: about 25 s in all here). franky-sim's hand carries 1.5 kg the
+model does not know, and its joints have MuJoCo's dry friction and damping.
 """
 
 from __future__ import annotations
@@ -108,10 +108,11 @@ def test_the_ndo_cuts_the_tracking_error_five_fold_or_more(paper):
     print("tracking RMSE [rad] without", result.without.rmse.round(4), "with NDO",
           result.with_ndo.rmse.round(4), f"norms {result.without.rmse_norm:.4f} /"
           f" {result.with_ndo.rmse_norm:.4f}, ratio {result.ratio:.1f}x")  # fmt: skip
-    # Measured on the loaded 2-core machine (franky-sim then runs ~12x slower than the wall
-    # clock): 0.115 rad without, 0.013 rad with the NDO, 8.6x (9.4x before tau_J was aligned
-    # by torque_delay).
+    # Measured with franky-sim in lockstep (the same idle or loaded): 0.115 rad without,
+    # 0.013 rad with the NDO, 8.8x (8.6x before lockstep on a loaded machine, 9.4x before
+    # tau_J was aligned by torque_delay).
     assert result.ratio >= 5.0, (result.without.rmse, result.with_ndo.rmse)
+    assert 8.0 < result.ratio < 9.6  # the README's 8.8x
     assert result.without.rmse_norm > 0.05  # the payload and friction are felt without it
     # The compensated run's f̂ holds the payload's weight on the joints that carry it
     # (joints 2 and 4: several N·m, sign as gravity pulls).
