@@ -9,8 +9,8 @@ import json
 import warnings
 
 import numpy as np
-import pinocchio as pin
 import pytest
+from _sines import arm3r_sines
 
 import ndo_pin
 from ndo_pin.errors import IdentificationError, InvalidInputError
@@ -21,15 +21,7 @@ from ndo_pin.models.validation import check_model
 
 @pytest.fixture(scope="module")
 def arm():
-    model = ndo_pin.load_model("arm3r")
-    data = model.createData()
-    t = np.arange(0.0, 3.0, 1e-3)
-    w = 2 * np.pi * np.array([0.5, 0.7, 1.1])
-    q = 0.5 * np.sin(np.outer(t, w))
-    dq = 0.5 * w * np.cos(np.outer(t, w))
-    ddq = -0.5 * w**2 * np.sin(np.outer(t, w))
-    tau = np.array([pin.rnea(model, data, q[k], dq[k], ddq[k]) for k in range(len(t))])
-    names = tuple(model.names[1:])
+    model, t, q, dq, tau, names = arm3r_sines()
 
     def log(torque=tau, length=None):
         return ndo_pin.JointLog.from_arrays(

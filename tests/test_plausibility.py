@@ -7,6 +7,7 @@ import warnings
 import numpy as np
 import pinocchio as pin
 import pytest
+from _sines import arm3r_sines
 
 import ndo_pin
 from ndo_pin.identification import identify
@@ -17,15 +18,7 @@ from ndo_pin.logs.plausibility import UnitWarning
 @pytest.fixture(scope="module")
 def arm():
     """arm3r on a 3 s, 1 kHz multi-sine with τ = RNEA (the issue-18 reproducer)."""
-    model = ndo_pin.load_model("arm3r")
-    data = model.createData()
-    t = np.arange(0.0, 3.0, 1e-3)
-    w = 2 * np.pi * np.array([0.5, 0.7, 1.1])
-    q = 0.5 * np.sin(np.outer(t, w))
-    dq = 0.5 * w * np.cos(np.outer(t, w))
-    ddq = -0.5 * w**2 * np.sin(np.outer(t, w))
-    tau = np.array([pin.rnea(model, data, q[k], dq[k], ddq[k]) for k in range(len(t))])
-    return model, t, q, dq, tau, tuple(model.names[1:])
+    return arm3r_sines()
 
 
 def _log(t, q, tau, dq, names):
