@@ -12,6 +12,7 @@ import pytest
 
 import ndo_pin
 from ndo_pin.residual import ENDED, NOTHING, STARTED, ContactDetector, detect_contacts
+from ndo_pin.residual.thresholds import SMOOTH
 
 DT = 5e-3  # [s]: 200 Hz
 
@@ -89,9 +90,14 @@ def test_offsets_after_a_touch_are_re_tared_not_merged():
     first, second = detect_contacts(estimate)
     assert (first.start, first.joint, first.retared) == (2.0, 0, True)
     np.testing.assert_allclose(first.peak, [5.0, 0.0], atol=1e-12)
-    assert first.end == pytest.approx(2.5, abs=2 * DT)
+    # the one-sample filter comes within T of the new level 2.4 samples after the release
+    # (4.3 e^(-u) = 0.4), and the level starts at the last anchor move before that
+    assert 2.5 + DT <= first.end <= 2.5 + 3 * DT
+    unsmoothed = detect_contacts(estimate, smooth=None)[0]
+    assert unsmoothed.end == pytest.approx(2.5, abs=2 * DT)
     assert (second.start, second.joint, second.retared) == (5.0, 1, False)
-    np.testing.assert_allclose(second.tare, [3.7, -2.0], atol=1e-9)
+    # re-tared on the filter's tail, then tracked for 2.4 s: 1e-6 N·m left
+    np.testing.assert_allclose(second.tare, [3.7, -2.0], atol=1e-5)
     # the old rule (h·T about the first tare, no re-taring) merges them into one event
     merged = detect_contacts(estimate, settle=1e3, track=None)
     assert len(merged) == 1 and merged[0].end == t[-1]
@@ -101,13 +107,29 @@ def test_thresholds_from_the_window_spread_with_floors():
     rng = np.random.default_rng(1)
     t = np.arange(400) * DT
     f = rng.normal([0.0, 0.0, 8.0], [0.001, 0.1, 0.001], (400, 3))
-    detector, _, _, _ = _stream(SimpleNamespace(t=t, f_hat=f), quiet=1.0)
-    window = f[t <= 1.0]
-    np.testing.assert_allclose(detector.thresholds[1], 6 * window[:, 1].std(), rtol=1e-9)
+    f[:, 1] += 0.2 * t  # an arm still settling: 0.2 N·m/s, not noise
+    detector, _, _, _ = _stream(SimpleNamespace(t=t, f_hat=f), quiet=1.0, smooth=None)
+    inside = t <= 1.0
+    window = f[inside]
+    about_line = window[:, 1] - np.polyval(np.polyfit(t[inside], window[:, 1], 1), t[inside])
+    np.testing.assert_allclose(detector.thresholds[1], 6 * about_line.std(), rtol=1e-9)
+    assert 6 * window[:, 1].std() > 1.05 * detector.thresholds[1]  # about the mean: inflated
     np.testing.assert_allclose(detector.thresholds[[0, 2]], [0.4, 0.8], rtol=0.01)
     assert detector.tare[2] == pytest.approx(8.0, abs=0.01)  # tracked since, still ~8
     floor = ndo_pin.residual.contact_thresholds(SimpleNamespace(t=t, f_hat=f), threshold=1.0)
     np.testing.assert_allclose(floor, [1.0, 1.0, 1.0])
+
+
+def test_the_filter_shrinks_white_noise_as_a_first_order_filter_does():
+    rng = np.random.default_rng(3)
+    t = np.arange(4000) * DT
+    f = rng.normal(0.0, 1.0, (4000, 2))
+    estimate = SimpleNamespace(t=t, f_hat=f)
+    raw = ndo_pin.residual.contact_thresholds(estimate, quiet=19.0, smooth=None)
+    smoothed = ndo_pin.residual.contact_thresholds(estimate, quiet=19.0)
+    # x_k = (1 − a) x_(k−1) + a f_k with a = 1 − exp(−1/smooth): var x = a / (2 − a) · var f
+    a = 1.0 - np.exp(-1.0 / SMOOTH)
+    np.testing.assert_allclose(smoothed / raw, np.sqrt(a / (2.0 - a)), rtol=0.1)
 
 
 def test_steady_state_allocates_nothing():
@@ -134,9 +156,14 @@ def test_codes_and_finish():
     t = np.arange(400) * DT
     f = np.zeros((400, 2))
     f[300:] = 3.0
-    detector = ContactDetector(2, threshold=1.0, min_duration=0.01)
+    detector = ContactDetector(2, threshold=1.0, min_duration=0.01, smooth=None)
     codes = [detector.update(time, row) for time, row in zip(t.tolist(), f, strict=True)]
     assert codes.index(STARTED) == 302 and set(codes) == {NOTHING, STARTED}
+    # filtered (one sample), the step of 3 crosses 1 at once: 3·(1 − e⁻¹) = 1.9 > 1; a step of
+    # 1.2 one sample later (1.2·(1 − e⁻²) = 1.04)
+    assert detect_contacts(SimpleNamespace(t=t, f_hat=f), threshold=1.0)[0].start == t[300]
+    low = detect_contacts(SimpleNamespace(t=t, f_hat=f * 0.4), threshold=1.0)
+    assert low[0].start == t[301]
     assert detector.active and detector.events == ()
     assert detector.finish(t[-1]) == ENDED and not detector.active
     (event,) = detector.events

@@ -17,6 +17,7 @@ from _robots import panda
 
 import ndo_pin
 from ndo_pin.residual import PoorExcitationWarning, detect_contacts, estimate_payload
+from ndo_pin.residual.thresholds import SMOOTH
 from ndo_pin.sim import Payload
 
 GAIN = 100.0  # momentum observer gain [1/s]: f̂ lags f_dis by about 1/GAIN
@@ -141,10 +142,14 @@ def test_no_false_alarm_over_60_s_of_quiet_motion(truth, identified):
     events = detect_contacts(estimate, quiet=(0.5, 5.0))
     late = [e for e in events if e.start > 5.0]
     thresholds = ndo_pin.residual.contact_thresholds(estimate, (0.5, 5.0))
-    worst = np.max(np.abs(estimate.f_hat[log.t > 5.0]) / thresholds)
+    # what the detector compares: f̂ through its one-sample first-order filter
+    x, a = estimate.f_hat.copy(), 1.0 - np.exp(-1.0 / SMOOTH)
+    for k in range(1, len(x)):
+        x[k] = x[k - 1] + a * (estimate.f_hat[k] - x[k - 1])
+    worst = np.max(np.abs(x[log.t > 5.0]) / thresholds)
     print(f"60 s quiet: {len(late)} events, largest |f̂|/T = {worst:.2f}")
     assert late == []
-    assert worst < 1.0  # the README's 0.97: not even a sample too short to count as an event
+    assert worst < 1.0  # the README's 0.86: not even a sample too short to count as an event
 
 
 def test_detect_contacts_on_a_synthetic_residual():
@@ -155,11 +160,12 @@ def test_detect_contacts_on_a_synthetic_residual():
     events = detect_contacts(SimpleNamespace(t=t, f_hat=f_hat), threshold=1.0)
     assert len(events) == 1
     event = events[0]
-    assert (event.start, event.end, event.joint, event.joint_name) == (1.0, 1.199, 1, "joint_2")
+    # filtered (one sample), joint 2 is still −3/e after the drop, above h·T = 0.5: 1 ms more
+    assert (event.start, event.end, event.joint, event.joint_name) == (1.0, 1.2, 1, "joint_2")
     np.testing.assert_allclose(event.peak, [2.0, -3.0, 0.0])
     # tared on a quiet first 0.9 s: the same event (the floor 0.3 N·m under a zero spread)
     (tared,) = detect_contacts(SimpleNamespace(t=t, f_hat=f_hat), quiet=(0.0, 0.9))
-    assert (tared.start, tared.end, tared.joint) == (1.0, 1.199, 1)
+    assert (tared.start, tared.end, tared.joint) == (1.0, 1.201, 1)  # h·T = 0.2: 3/e² above
 
 
 def test_contact_thresholds_need_a_real_quiet_segment():
@@ -194,7 +200,7 @@ def test_contacts_figure_draws_each_joint_its_thresholds_and_the_events():
     f_hat = np.zeros((2000, 3))
     f_hat[1000:1200, :2] = (2.0, -3.0)
     estimate = SimpleNamespace(t=t, f_hat=f_hat, joint_names=("a", "b", "c"))
-    events = detect_contacts(estimate, threshold=1.0)
+    events = detect_contacts(estimate, threshold=1.0, smooth=None)
     thresholds = np.array([1.0, 1.5, 2.0])
     fig = contacts_figure(estimate, events, thresholds)
     axes = fig.axes

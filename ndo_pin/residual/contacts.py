@@ -3,10 +3,11 @@
 Once the model explains the arm's motion (or the arm is held still), the residual f̂ is a
 static model error plus noise plus whatever touches the robot. ``detect_contacts`` runs the
 streaming ``ContactDetector`` (``ndo_pin.residual.detector``) over an estimate, so the
-offline events are exactly those a robot's loop sees live: tare and thresholds from a quiet
-window (``ndo_pin.residual.thresholds``: the window's mean; k·std with floors), hysteresis
-relative to each joint's threshold, re-taring when the residual settles on a new level
-after a touch (stiction), ``min_duration``.
+offline events are exactly those a robot's loop sees live: f̂ through a one-sample
+first-order filter (the observer's per-sample velocity noise), tare and thresholds from a
+quiet window (``ndo_pin.residual.thresholds``: the window's mean; k·std about its trend,
+floors), hysteresis relative to each joint's threshold, re-taring when the residual settles
+on a new level after a touch (stiction), ``min_duration``.
 
 Isolation: on a serial chain, a force on link i produces joint torque J_iᵀ w only in joints
 1..i (joints after i do not move the contact point), so the most distal joint whose peak
@@ -36,7 +37,14 @@ from ndo_pin.models.source import as_model
 from ndo_pin.residual import detector as _detector
 from ndo_pin.residual.detector import ContactDetector
 from ndo_pin.residual.event import Contact
-from ndo_pin.residual.thresholds import FLOOR, MIN_QUIET_SAMPLES, QUIET, RELATIVE_FLOOR, K
+from ndo_pin.residual.thresholds import (
+    FLOOR,
+    MIN_QUIET_SAMPLES,
+    QUIET,
+    RELATIVE_FLOOR,
+    SMOOTH,
+    K,
+)
 from ndo_pin.wrench import estimate_wrench
 
 __all__ = ["Contact", "contact_thresholds", "detect_contacts"]
@@ -90,18 +98,19 @@ def contact_thresholds(
     floor: float = FLOOR,
     relative_floor: float = RELATIVE_FLOOR,
     threshold: float | ArrayLike | None = None,
+    smooth: float | None = SMOOTH,
 ) -> np.ndarray:
     """T per joint [N·m], (nv,), from the quiet window: max(k·std, floors, ``threshold``).
 
     Args:
         estimate: an ``Estimate`` (``t`` (N,) [s], ``f_hat`` (N, nv) [N·m]).
         quiet: a duration [s] from the first sample, or (t0, t1) [s].
-        k, floor, relative_floor, threshold: as ``detect_contacts``.
+        k, floor, relative_floor, threshold, smooth: as ``detect_contacts``.
     """
     t, f_hat = _series(estimate)
     detector = ContactDetector(
         f_hat.shape[1], quiet=quiet, threshold=threshold, k=k, floor=floor,
-        relative_floor=relative_floor,
+        relative_floor=relative_floor, smooth=smooth,
     )  # fmt: skip
     for time, row in zip(t.tolist(), f_hat, strict=True):
         detector.update(time, row)
@@ -122,6 +131,7 @@ def detect_contacts(
     *,
     threshold: float | ArrayLike | None = None,
     quiet: float | tuple[float, float] | None = None,
+    smooth: float | None = SMOOTH,
     k: float = K,
     floor: float = FLOOR,
     relative_floor: float = RELATIVE_FLOOR,
@@ -147,7 +157,10 @@ def detect_contacts(
         quiet: the contact-free window: a duration [s] from the first sample or (t0, t1)
             [s]; the first ``QUIET`` = 1 s if neither it nor ``threshold`` is given. Tare
             and thresholds come from it; events are looked for after it.
-        k: the multiple of the window's standard deviation.
+        smooth: time constant [samples] of the first-order filter on f̂ before the window
+            and every test (``ndo_pin.residual.detector``; ``peak`` is of the filtered f̂);
+            ``None`` to use f̂ as it is.
+        k: the multiple of the window's standard deviation about its trend line.
         floor: least threshold [N·m].
         relative_floor: least threshold as a fraction of the joint's |tare|.
         hysteresis: h in (0, 1]: an event lasts while some |f̂_j − μ_j| > h·T_j.
@@ -191,9 +204,10 @@ def detect_contacts(
     if joint_names is None and model is not None:
         joint_names = tuple(model.names[1:])
     detector = ContactDetector(
-        nv, quiet=quiet, threshold=threshold, k=k, floor=floor, relative_floor=relative_floor,
-        hysteresis=hysteresis, settle=settle, release=release, hold=hold, track=track,
-        min_duration=min_duration, significance=significance, joint_names=joint_names,
+        nv, quiet=quiet, threshold=threshold, smooth=smooth, k=k, floor=floor,
+        relative_floor=relative_floor, hysteresis=hysteresis, settle=settle, release=release,
+        hold=hold, track=track, min_duration=min_duration, significance=significance,
+        joint_names=joint_names,
     )  # fmt: skip
     if not _run(t, f_hat, detector).ready:
         raise InvalidInputError(_short_window(quiet, t))

@@ -2,6 +2,15 @@
 
 Per sample (t, f̂), O(nv) work into preallocated arrays (no allocation between events):
 
+0. **Smooth**: x = f̂ through a first-order filter whose time constant is ``smooth``
+   samples (1), x += (f̂ − x)·(1 − exp(−1/smooth)); everything below sees x. A momentum
+   observer passes each sample's velocity noise to f̂ unfiltered (K·M·q̇: σ ≈ 0.1 N·m on a
+   held Panda's shoulder and elbow at K = 45 with 1e-3 rad/s noise, so 6σ ≈ 0.7 N·m),
+   while a touch reaches f̂ no faster than the observer's time constant 1/K (22 ms at
+   K = 45, 4 rows of a 200 Hz log with its repeats dropped). One sample's filter takes the
+   white noise's spread to √(a/(2 − a)) = 0.68 of it (a = 1 − e⁻¹) and delays a touch by
+   about one sample; counted in samples, not seconds, it does so at any rate (1 ms in a
+   1 kHz loop).
 1. **Learn** (unless given ``threshold`` alone): over the quiet window the tare μ and the
    thresholds T (``ndo_pin.residual.thresholds``: mean, k·std, floors). Nothing is detected
    before the window ends; samples before its start are ignored.
@@ -10,14 +19,15 @@ Per sample (t, f̂), O(nv) work into preallocated arrays (no allocation between 
    a stiction offset creeping back after a touch raises no alarm of its own; a touch's rise
    (tens of ms) is much faster.
 3. **Event**: per joint the peak of d_j; the event lasts while some |d_j| > h·T_j
-   (hysteresis h relative to each joint's threshold). It also ends once the residual has
-   *settled*: every joint within ±T_j of one level for ``settle`` (0.25 s), there below
-   ``release`` (half) the event's largest peak, or at any level once the event is ``hold``
-   (1 s) old. Joint friction at standstill leaves offsets after a touch (0.5–0.8 N·m on a
-   held Panda, issue 17) that never fall back under h·T_j; the settled level becomes the new
-   tare (re-taring), so the next touch is a new event. A push held at its peak for less
-   than ``hold`` is never re-tared away; one held longer ends there, and its release is a
-   new event.
+   (hysteresis h relative to each joint's threshold), or the same holds for the unsmoothed
+   f̂ (x lags a jump: crossing the band on its way to a new level is no end). It also ends
+   once the residual has *settled*: every joint within ±T_j of one level for ``settle``
+   (0.25 s), there below ``release`` (half) the event's largest peak, or at any level once
+   the event is ``hold`` (1 s) old. Joint friction at standstill leaves offsets after a
+   touch (0.5–0.8 N·m on a held Panda, issue 17) that never fall back under h·T_j; the
+   settled level becomes the new tare (re-taring), so the next touch is a new event. A push
+   held at its peak for less than ``hold`` is never re-tared away; one held longer ends
+   there, and its release is a new event.
 4. Events shorter than ``min_duration`` are dropped: an event is *confirmed* (``STARTED`` is
    returned, ``on_start`` called) at the first sample ``min_duration`` after its start.
 
@@ -42,7 +52,7 @@ from numpy.typing import ArrayLike
 from ndo_pin.checks import finite_number, finite_vector, integer, positive_vector
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.residual.event import Contact
-from ndo_pin.residual.thresholds import FLOOR, QUIET, RELATIVE_FLOOR, K, QuietWindow
+from ndo_pin.residual.thresholds import FLOOR, QUIET, RELATIVE_FLOOR, SMOOTH, K, QuietWindow
 
 __all__ = ["ENDED", "NOTHING", "STARTED", "ContactDetector"]
 
@@ -85,7 +95,9 @@ class ContactDetector:
         threshold: T per joint [N·m], a number or (nv,): the thresholds if ``quiet`` is
             None, else a floor under the learned ones.
         tare: μ per joint [N·m] when ``quiet`` is None (zeros if omitted).
-        k: multiple of the quiet window's standard deviation.
+        smooth: time constant of the filter on f̂ [samples] (module docstring); ``None``
+            for none.
+        k: multiple of the quiet window's standard deviation (about its trend line).
         floor: least threshold [N·m]; relative_floor: least threshold per |tare|.
         hysteresis: h in (0, 1]: an event lasts while some |d_j| > h·T_j.
         settle: [s] the residual must hold one level to end an event by re-taring.
@@ -112,6 +124,7 @@ class ContactDetector:
         quiet_samples: int | None = None,
         threshold: float | ArrayLike | None = None,
         tare: ArrayLike | None = None,
+        smooth: float | None = SMOOTH,
         k: float = K,
         floor: float = FLOOR,
         relative_floor: float = RELATIVE_FLOOR,
@@ -137,6 +150,8 @@ class ContactDetector:
         self._quiet = None if quiet is None else _window(quiet)
         self._given = None if threshold is None else positive_vector("threshold", threshold, nv)
         self._k = self._positive("k", k)
+        self._smooth = None if smooth is None else self._positive("smooth", smooth)
+        self._alpha = 0.0 if smooth is None else 1.0 - math.exp(-1.0 / self._smooth)
         self._floor = self._positive("floor", floor, zero=True)
         self._relative = self._positive("relative_floor", relative_floor, zero=True)
         self._h = self._positive("hysteresis", hysteresis)
@@ -164,8 +179,8 @@ class ContactDetector:
         self._steady = QuietWindow(nv)
         # preallocated state, written in place by update()
         (self._tare, self._limit, self._low, self._d, self._a, self._peak,
-         self._peak_abs, self._anchor, self._event_tare, self._scratch, self._at_best) = (
-            np.zeros(nv) for _ in range(11))  # fmt: skip
+         self._peak_abs, self._anchor, self._event_tare, self._scratch, self._at_best,
+         self._x) = (np.zeros(nv) for _ in range(12))  # fmt: skip
         self._above = np.zeros(nv, bool)
         self._finite = np.zeros(nv, bool)
         self._events: list[Contact] = []
@@ -246,6 +261,16 @@ class ContactDetector:
                 f" {type(f_hat).__name__} of shape {np.shape(f_hat)}"
             )
         dt, self._t = t - self._t, t
+        raw = f_hat
+        if self._smooth is not None:
+            self._check(t, f_hat)  # before the filter keeps a NaN for ever
+            if dt == math.inf:
+                self._x[:] = f_hat
+            else:
+                np.subtract(f_hat, self._x, out=self._scratch)
+                self._scratch *= self._alpha
+                self._x += self._scratch
+            f_hat = self._x
         state = self._state
         if state == _LEARN:
             self._check(t, f_hat)
@@ -272,7 +297,7 @@ class ContactDetector:
             self._check(t, f_hat)
             self._follow(t)
         np.greater(a, self._low, out=flags)
-        if not np.count_nonzero(flags):
+        if not np.count_nonzero(flags) and (raw is f_hat or self._below(raw)):
             return self._stop(self._last, False)
         if self._settled(t, f_hat):
             return self._stop(self._last, True)
@@ -283,6 +308,13 @@ class ContactDetector:
                 self._on_start(self._start, self._joint())
             return STARTED
         return NOTHING
+
+    def _below(self, raw: np.ndarray) -> bool:
+        """Whether the unsmoothed |f̂ − μ| is at most h·T on every joint."""
+        np.subtract(raw, self._tare, out=self._scratch)
+        np.abs(self._scratch, out=self._scratch)
+        np.less_equal(self._scratch, self._low, out=self._above)
+        return np.count_nonzero(self._above) == self.nv
 
     def _check(self, t: float, f_hat: np.ndarray) -> None:
         np.isfinite(f_hat, out=self._finite)
@@ -319,7 +351,7 @@ class ContactDetector:
                 t0, t1 = t0 + self._first, t1 + self._first
             inside, after = t0 <= t <= t1, t > t1
         if inside:
-            self._window.add(x)
+            self._window.add(t, x)
             if self._samples is None or self._window.count < self._samples:
                 return True
             after = True
@@ -342,7 +374,7 @@ class ContactDetector:
         self._at_best[:] = self._scratch
         self._anchor[:] = x
         self._steady.reset()
-        self._steady.add(x)
+        self._steady.add(t, x)
         self._since = t
 
     def _follow(self, t: float) -> None:
@@ -366,10 +398,10 @@ class ContactDetector:
         if self._above.any():  # moved: a new level starts here
             self._anchor[:] = x
             self._steady.reset()
-            self._steady.add(x)
+            self._steady.add(t, x)
             self._since = t
             return False
-        self._steady.add(x)
+        self._steady.add(t, x)
         if t - self._since < self._settle:
             return False
         if t - self._start < self._hold:

@@ -5,17 +5,21 @@ tare μ_j) plus noise. The tare is the window's mean; the threshold is
 
     T_j = max(k·σ_j, FLOOR, RELATIVE_FLOOR·|μ_j|, threshold_j)
 
-with σ_j the window's standard deviation (about the mean: the static error is taken out,
-not counted as noise), k = 6 (a Gaussian sample exceeds 6σ with probability 2e-9) and
+with σ_j the window's standard deviation about its least-squares line in time (the static
+error is taken out, not counted as noise, and so is a slow trend: an arm still settling into
+its hold drifts by 0.1–0.2 N·m/s on a held Panda's shoulder and elbow in the first seconds,
+which about the mean alone counts as 0.05–0.1 N·m more spread, i.e. 0.3–0.6 N·m more
+threshold at k = 6), k = 6 (a Gaussian sample exceeds 6σ with probability 2e-9) and
 ``threshold_j`` the user's own level when one is given with the window. The floors stand for
 what a short quiet window cannot show:
 
-* ``FLOOR`` = 0.3 N·m: a torque sensor or current reading quantised to ~0.01–0.1 N·m can
+* ``FLOOR`` = 0.4 N·m: a torque sensor or current reading quantised to ~0.01–0.1 N·m can
   sit on one or two codes for a whole second (σ near 0), and a touch moves the arm a little,
   which changes the static model error by a few tenths of a N·m on a Panda-sized arm; a
   hand-tared far joint's threshold of 0.02–0.08 N·m raised false alarms and placed contacts
-  beyond the touched link (issue 17). 0.3 N·m keeps the smallest touches of interest (1 N·m)
-  at more than three thresholds;
+  beyond the touched link (issue 17), and 0.3 or 0.35 N·m still did on the recorded logs
+  tests/test_contacts_recorded.py tunes on. 0.4 N·m keeps the smallest touches of interest
+  (1 N·m) at more than two thresholds;
 * ``RELATIVE_FLOOR`` = 0.1 of the tare: the static error the tare removes is itself a
   fraction of the gravity torque, and that fraction comes back, scaled, as soon as the pose
   changes by the few milliradians a touch and the joints' stiction leave it at.
@@ -31,7 +35,7 @@ import numpy as np
 
 from ndo_pin.errors import InvalidInputError
 
-__all__ = ["FLOOR", "MIN_QUIET_SAMPLES", "QUIET", "RELATIVE_FLOOR", "K", "QuietWindow"]
+__all__ = ["FLOOR", "MIN_QUIET_SAMPLES", "QUIET", "RELATIVE_FLOOR", "SMOOTH", "K", "QuietWindow"]
 
 QUIET = 1.0
 """[s]: the default quiet window, the first second of the estimate (API and CLI alike)."""
@@ -43,13 +47,17 @@ RELATIVE_FLOOR = 0.1
 """The least threshold as a fraction of the joint's |tare| (module docstring)."""
 MIN_QUIET_SAMPLES = 10
 """Fewer samples in the quiet window give no usable spread."""
+SMOOTH = 1.0
+"""[samples]: the time constant of the first-order filter the detector applies to f̂ before
+the window and every test (``ndo_pin.residual.detector``)."""
 
 
 class QuietWindow:
     """Running mean and spread of f̂ over a quiet window, O(nv) per sample, no allocation.
 
-    Sums are taken about the window's first sample (shifted sums): a tare of several N·m
-    next to a spread of 0.01 N·m loses no digits in Σx² − (Σx)²/n.
+    Sums are taken about the window's first sample and time (shifted sums): a tare of
+    several N·m next to a spread of 0.01 N·m loses no digits in Σx² − (Σx)²/n. The sums of
+    u = t − t_first and u·x give the trend's share of the variance, cov(u, x)²/var(u).
 
     Args:
         nv: joints.
@@ -60,20 +68,31 @@ class QuietWindow:
         self._sum = np.zeros(nv)
         self._squares = np.zeros(nv)
         self._scratch = np.zeros(nv)
+        self._cross = np.zeros(nv)  # Σ u·(x − shift)
+        self._product = np.zeros(nv)
+        self._t0 = self._u = self._uu = 0.0  # first t [s], Σu [s], Σu² [s²]
         self.count = 0
 
     def reset(self) -> None:
         """Forget every sample."""
         self._sum[:] = 0.0
         self._squares[:] = 0.0
+        self._cross[:] = 0.0
+        self._u = self._uu = 0.0
         self.count = 0
 
-    def add(self, f_hat: np.ndarray) -> None:
-        """Take one sample f̂ [N·m], (nv,)."""
+    def add(self, t: float, f_hat: np.ndarray) -> None:
+        """Take one sample at t [s]: f̂ [N·m], (nv,)."""
         if self.count == 0:
             self._shift[:] = f_hat
+            self._t0 = t
         np.subtract(f_hat, self._shift, out=self._scratch)
         self._sum += self._scratch
+        u = t - self._t0
+        self._u += u
+        self._uu += u * u
+        np.multiply(self._scratch, u, out=self._product)
+        self._cross += self._product
         self._scratch *= self._scratch
         self._squares += self._scratch
         self.count += 1
@@ -99,7 +118,13 @@ class QuietWindow:
                 f"expected at least {MIN_QUIET_SAMPLES} samples in the quiet window, got {n}"
             )
         mean = self._sum / n
-        spread = np.sqrt(np.maximum(self._squares / n - mean * mean, 0.0))
+        variance = self._squares / n - mean * mean
+        u_mean = self._u / n
+        u_variance = self._uu / n - u_mean * u_mean
+        if u_variance > 0.0:  # the trend's share: cov(u, x)² / var(u)
+            covariance = self._cross / n - u_mean * mean
+            variance -= covariance * covariance / u_variance
+        spread = np.sqrt(np.maximum(variance, 0.0))
         tare = mean + self._shift
         if not (np.all(np.isfinite(tare)) and np.all(np.isfinite(spread))):
             bad = [j for j in range(len(tare)) if not math.isfinite(tare[j] + spread[j])]
