@@ -66,16 +66,26 @@ def test_bench_row_and_table():
     assert table.count("\n") == 2 and "| arm3r | 3 |" in table
 
 
-def test_bench_command_prints_one_row_per_model(capsys):
+def test_bench_command_prints_one_row_per_model(capsys, monkeypatch):
+    asked, real = [], ndo_pin.bench.bench_engine
+
+    def shorter(duration, repeat):
+        # the command's 10 s case, as 0.05 s (bench_engine has its own test): saves ~30 s
+        asked.append((duration, repeat))
+        return real(0.05, repeat)
+
+    monkeypatch.setattr(ndo_pin.bench, "bench_engine", shorter)
     code, out, err = run_cli(
         [
             *("bench", "--models", "arm3r", "--number", "20", "--repeat", "1"),
-            *("--certify-runs", "0", "--batch-samples", "2000", "--live-duration", "0"),
+            *("--engine-runs", "1", "--certify-runs", "0", "--batch-samples", "2000"),
+            *("--live-duration", "0"),
         ],
         capsys,
     )
     assert (code, err) == (0, "")
     assert out.count("| arm3r | 3 |") == 1
+    assert asked == [(10.0, 1)] and "closed loop, 0.05 s at 1 kHz" in out
     assert "batch estimate vs update loop, 2,000 samples, panda_arm (best of each):" in out
 
 
