@@ -28,6 +28,8 @@ import time
 from pathlib import Path
 
 import pytest
+from _procs import children as _children
+from _procs import group as _group
 
 import ndo_pin.sim as sim
 from ndo_pin.cli import main
@@ -253,34 +255,6 @@ def _python(args, **kwargs):
         [sys.executable, "-m", "ndo_pin", *args], cwd=ROOT, env=env, stdout=subprocess.PIPE,
         stderr=subprocess.PIPE, text=True, start_new_session=True, **kwargs,
     )  # fmt: skip
-
-
-def _group(pgid: int) -> list[int]:
-    """PIDs of the live (not zombie) processes of a process group, from /proc."""
-    pids = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[2]) == pgid and fields[0] != "Z":
-            pids.append(int(entry.name))
-    return pids
-
-
-def _children(pid: int) -> list[int]:
-    found = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[1]) == pid:
-                found.append(int(entry.name))
-    return found
 
 
 def test_a_real_run_on_bad_input_prints_one_line(box):

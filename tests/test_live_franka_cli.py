@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+from _procs import gone as _gone
 
 from ndo_pin.cli import main
 from ndo_pin.logs import read_log
@@ -72,20 +73,6 @@ def _wait_for(process: subprocess.Popen, prefix: str, timeout: float = 120.0) ->
 def _server_pid(lines: list[str]) -> int:
     line = next(x for x in lines if x.startswith("franky-sim listening on"))
     return int(line.rsplit("process ", 1)[1].rstrip(")\n"))
-
-
-def _gone(pid: int, within: float = 10.0) -> bool:
-    """Whether process ``pid`` ends within ``within`` seconds (a zombie counts as gone)."""
-    deadline = time.monotonic() + within
-    while time.monotonic() < deadline:
-        try:
-            with open(f"/proc/{pid}/stat", encoding="utf-8") as stat:
-                if stat.read().rsplit(")", 1)[1].split()[0] == "Z":
-                    return True
-        except FileNotFoundError:
-            return True
-        time.sleep(0.2)
-    return False
 
 
 def test_an_excitation_run_is_what_identify_takes(tmp_path, capsys):

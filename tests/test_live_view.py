@@ -9,7 +9,6 @@ figure: it has no visuals) and feed it from a fake 1 kHz loop; they wait on real
 from __future__ import annotations
 
 import itertools
-import os
 import signal
 import subprocess
 import sys
@@ -20,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _procs import children as _children
+from _procs import gone as _gone
 
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.live.slot import SharedSlot
@@ -209,30 +210,6 @@ def test_close_stops_the_viewer_and_its_server(view):
     assert _gone(viewer) and _gone(servers[0])
     assert not view.running and not slot.exists()
     view.close()  # idempotent
-
-
-def _children(pid: int) -> list[int]:
-    found = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                stat = (entry / "stat").read_text()
-            except OSError:
-                continue
-            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
-                found.append(int(entry.name))
-    return found
-
-
-def _gone(pid: int, timeout: float = 10.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            return True
-        time.sleep(0.05)
-    return False
 
 
 _OWNER = """

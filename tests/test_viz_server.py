@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _procs import gone as _gone
 
 from ndo_pin.errors import InvalidInputError, NdoError
 from ndo_pin.viz import LiveServer, Scene, ViewerError, ViewerPortInUseError
@@ -45,17 +46,6 @@ def _listening(pid: int) -> list[tuple[str, int]]:
                 assert len(address) == width
                 found.append((address, int(port, 16)))
     return found
-
-
-def _gone(pid: int, timeout: float = 5.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def test_server_listens_on_loopback_only_and_close_stops_it():
