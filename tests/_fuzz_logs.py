@@ -20,18 +20,17 @@ N cases per category.
 
 from __future__ import annotations
 
-import json
-import os
 import random
-import selectors
 import shutil
-import subprocess
 import sys
 import tempfile
 from collections import Counter
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from _fuzz_workers import run_in_workers
+from _fuzz_workers import table as table_of
+from _fuzz_workers import tally as tally_by
+
 FORMATS = ("csv", "parquet", "sqlite3", "mcap", "ros1")
 KINDS = ("truncate", "bitflip", "mutate")
 CATEGORIES = tuple(f"{fmt}/{kind}" for fmt in FORMATS for kind in KINDS)
@@ -191,67 +190,20 @@ for line in open(sys.argv[1], encoding="utf-8"):
 
 def run_cases(cases: list[tuple[str, Path, Path]]) -> list[dict]:
     """Read every case in worker subprocesses; a crash or hang restarts the worker."""
-    results: dict[int, dict] = {}
-    pending = list(range(len(cases)))
-    env = {**os.environ, "PYTHONPATH": os.environ.get("NDO_FUZZ_TARGET", str(ROOT))}
-    while pending:
-        # The work list goes in a file (written to stdin it could deadlock on full pipes).
-        listing = cases[pending[0]][1].parent.parent / f"worklist_{pending[0]}.txt"
-        listing.write_text(
-            "".join(f"{i}\t{cases[i][1]}\t{cases[i][2]}\n" for i in pending), encoding="utf-8"
-        )
-        worker = subprocess.Popen(
-            [sys.executable, "-c", WORKER, str(listing)],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.DEVNULL,
-            text=True,
-            env=env,
-            cwd=tempfile.gettempdir(),  # "-c" puts the cwd first on sys.path
-        )
-        current = None
-        with selectors.DefaultSelector() as selector:
-            selector.register(worker.stdout, selectors.EVENT_READ)
-            while True:
-                if not selector.select(timeout=_DEADLINE):
-                    worker.kill()
-                    results[current] = {"index": current, "outcome": "hang"}
-                    break
-                line = worker.stdout.readline()
-                if not line:
-                    code = worker.wait()
-                    if current is not None and current not in results:
-                        outcome = "crash" if code < 0 else "other"
-                        results[current] = {"index": current, "outcome": outcome, "code": code}
-                    elif current is None:  # the worker failed before the first case
-                        raise RuntimeError(f"the fuzz worker exited with {code} before any case")
-                    break
-                message = json.loads(line)
-                if "start" in message:
-                    current = message["start"]
-                else:
-                    results[message["index"]] = message
-        worker.wait()
-        pending = [i for i in pending if i not in results]
+    results = run_in_workers(
+        len(cases), lambda i: (str(cases[i][1]), str(cases[i][2])), WORKER, (),
+        cases[0][1].parent.parent, _DEADLINE,
+    )  # fmt: skip
     return [{**results[i], "category": cases[i][0], "file": cases[i][1].parent.name}
             for i in sorted(results)]  # fmt: skip
 
 
 def tally(results: list[dict]) -> dict[str, Counter]:
-    counts = {category: Counter() for category in CATEGORIES}
-    for result in results:
-        counts.setdefault(result["category"], Counter())[result["outcome"]] += 1
-    return counts
+    return tally_by(results, CATEGORIES)
 
 
 def table(counts: dict[str, Counter]) -> str:
-    lines = [f"{'category':<17}" + "".join(f"{o:>8}" for o in OUTCOMES) + f"{'total':>8}"]
-    for category, counter in counts.items():
-        cells = "".join(f"{counter[o]:>8}" for o in OUTCOMES)
-        lines.append(f"{category:<17}{cells}{sum(counter.values()):>8}")
-    total = sum((c for c in counts.values()), Counter())
-    cells = "".join(f"{total[o]:>8}" for o in OUTCOMES)
-    lines.append(f"{'all':<17}{cells}{sum(total.values()):>8}")
-    return "\n".join(lines)
+    return table_of(counts, OUTCOMES, 8)
 
 
 def fuzz(per_category: int, seed: int = 0) -> tuple[dict[str, Counter], list[dict]]:

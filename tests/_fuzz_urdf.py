@@ -19,19 +19,19 @@ mutations per category.
 
 from __future__ import annotations
 
-import json
 import os
 import random
 import re
-import selectors
-import subprocess
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
 from collections import Counter
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from _fuzz_workers import ROOT, run_in_workers
+from _fuzz_workers import table as table_of
+from _fuzz_workers import tally as tally_by
+
 CATEGORIES = ("numbers", "deletions", "structure", "encodings", "entities", "sizes")
 OUTCOMES = ("refused", "loaded", "crash", "hang", "other", "silent")
 BAD_OUTCOMES = ("crash", "hang", "other", "silent")
@@ -318,60 +318,19 @@ def run_cases(cases: list[tuple[str, Path]], loader: str = "ndo_pin") -> list[di
         cases: (category, file) pairs.
         loader: ``"ndo_pin"`` (``load_model``) or ``"pinocchio"`` (``buildModelFromUrdf``).
     """
-    results: dict[int, dict] = {}
-    pending = list(range(len(cases)))
-    env = {**os.environ, "PYTHONPATH": os.environ.get("NDO_FUZZ_TARGET", str(ROOT))}
-    while pending:
-        # The work list goes in a file: written to stdin it would fill the pipe while the
-        # worker's answers fill the other one (a deadlock beyond ~64 kB).
-        listing = cases[pending[0]][1].parent / f"worklist_{pending[0]}.txt"
-        listing.write_text("".join(f"{i}\t{cases[i][1]}\n" for i in pending), encoding="utf-8")
-        worker = subprocess.Popen(
-            [sys.executable, "-c", WORKER, loader, str(listing)],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.DEVNULL,
-            text=True,
-            env=env,
-            cwd=tempfile.gettempdir(),  # "-c" puts the cwd first on sys.path
-        )
-        current = None
-        with selectors.DefaultSelector() as selector:
-            selector.register(worker.stdout, selectors.EVENT_READ)
-            while True:
-                if not selector.select(timeout=_DEADLINE):
-                    worker.kill()
-                    results[current] = {"index": current, "outcome": "hang"}
-                    break
-                line = worker.stdout.readline()
-                if not line:
-                    code = worker.wait()
-                    if current is not None and current not in results:
-                        outcome = "crash" if code < 0 else "other"
-                        results[current] = {"index": current, "outcome": outcome, "code": code}
-                    break
-                message = json.loads(line)
-                if "start" in message:
-                    current = message["start"]
-                else:
-                    results[message["index"]] = message
-        worker.wait()
-        pending = [i for i in pending if i not in results]
+    results = run_in_workers(
+        len(cases), lambda i: (str(cases[i][1]),), WORKER, (loader,), cases[0][1].parent,
+        _DEADLINE,
+    )  # fmt: skip
     return [{**results[i], "category": cases[i][0], "file": cases[i][1].name} for i in results]
 
 
 def tally(results: list[dict]) -> dict[str, Counter]:
-    counts = {category: Counter() for category in CATEGORIES}
-    for result in results:
-        counts[result["category"]][result["outcome"]] += 1
-    return counts
+    return tally_by(results, CATEGORIES)
 
 
 def table(counts: dict[str, Counter]) -> str:
-    lines = [f"{'category':<10}" + "".join(f"{o:>9}" for o in OUTCOMES) + f"{'total':>9}"]
-    for category, counter in counts.items():
-        cells = "".join(f"{counter[o]:>9}" for o in OUTCOMES)
-        lines.append(f"{category:<10}{cells}{sum(counter.values()):>9}")
-    return "\n".join(lines)
+    return table_of(counts, OUTCOMES, 9)
 
 
 def fuzz(per_category: int, seed: int = 0) -> tuple[dict[str, Counter], list[dict]]:
