@@ -4,6 +4,7 @@ back as a (6,) array, which the wrench solve (and the page's tip force) must sti
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from numpy.testing import assert_allclose
 
 import ndo_pin
@@ -52,3 +53,20 @@ def test_estimate_runs_end_to_end_on_a_one_joint_robot(tmp_path, capsys):
     assert main([*args, "--contacts"]) == 0
     assert "samples of 1 joints" in capsys.readouterr().out
     assert {"estimate.png", "replay.html", "contacts.png"} <= {p.name for p in out.iterdir()}
+
+
+def test_payload_on_one_joint_says_the_mass_is_not_identifiable(tmp_path):
+    """One joint sees a load only through its moment about the axis: m·(p + c) with the COM
+    along the arm, so m is not separable (the HAC step once raised on the unexcited columns'
+    zero scores; before that the page printed "± inf kg" as if it were a measurement)."""
+    (tmp_path / "pendulum.urdf").write_text(PENDULUM)
+    urdf = str(tmp_path / "pendulum.urdf")
+    log = record(sim.simulate(sim.Scenario(name="pendulum", robot=urdf), duration=2.0), urdf,
+                 rate=500.0, seed=1)  # fmt: skip
+    estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(urdf), log)
+    message = r"the mass is not identifiable from this log: its torques on 1 joint\(s\) do not"
+    with pytest.warns(ndo_pin.residual.PayloadWarning, match=message):
+        found = ndo_pin.estimate_payload(urdf, log, estimate, "tip")
+    assert np.isinf(found.mass_std) and not found.significant
+    assert np.all(np.isinf(found.com_std))  # c = h/m: not known without m
+    assert {"mcy", "mcz"} <= set(found.unexcited)  # the axis, and the arm's own direction

@@ -12,6 +12,7 @@ the API) and draws them into contacts.png.
 from __future__ import annotations
 
 import argparse
+import math
 
 from ndo_pin.cli.args import fail, non_negative_float
 
@@ -101,7 +102,13 @@ def report(found: dict) -> None:
     if "payload" in found:
         p = found["payload"]
         com = ", ".join(f"{100 * c:.2f}" for c in p.com)
-        print(f"payload at {p.frame}: mass {p.mass:.3f} ± {p.mass_std:.3f} kg, COM ({com}) cm")
+        if math.isfinite(p.mass_std):
+            print(f"payload at {p.frame}: mass {p.mass:.3f} ± {p.mass_std:.3f} kg, COM ({com}) cm")
+        else:
+            print(
+                f"payload at {p.frame}: the mass is not identifiable from this log (its torques"
+                " do not separate it from the COM)"
+            )
         if p.unexcited:
             print(f"  not excited by the poses: {', '.join(p.unexcited)}")
     if "contacts" in found:

@@ -41,13 +41,13 @@ def _bandwidth(g: np.ndarray) -> int:
     """Andrews' AR(1) plug-in bandwidth for Bartlett weights, in samples."""
     centred = g - g.mean(axis=0)
     n = len(centred)
-    head, tail = centred[1:], centred[:-1]
-    denominator = np.sum(tail * tail, axis=0)
-    used = denominator > 0
+    denominator = np.sum(centred[:-1] ** 2, axis=0)
+    used = denominator > 0  # a parameter no sample excites has a zero score: left out
     if not np.any(used):
         return 1
-    rho = np.clip(np.sum(head * tail, axis=0)[used] / denominator[used], -0.99, 0.99)
-    sigma2 = np.sum((head - rho * tail) ** 2, axis=0)[used] / max(n - 1, 1)
+    head, tail = centred[1:, used], centred[:-1, used]
+    rho = np.clip(np.sum(head * tail, axis=0) / denominator[used], -0.99, 0.99)
+    sigma2 = np.sum((head - rho * tail) ** 2, axis=0) / max(n - 1, 1)
     numerator = np.sum(4 * rho**2 * sigma2**2 / ((1 - rho) ** 6 * (1 + rho) ** 2))
     alpha = numerator / np.sum(sigma2**2 / (1 - rho) ** 4)
     return int(np.clip(np.floor(1.1447 * (alpha * n) ** (1 / 3)), 1, max(n // 2, 1)))

@@ -30,6 +30,7 @@ and π follows by least squares over the samples: min Σ_k ‖Y_F,k π + f̂_k�
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 from typing import Any
@@ -49,6 +50,9 @@ from ndo_pin.residual.hac import hac_covariance
 __all__ = ["PayloadEstimate", "PayloadWarning", "PoorExcitationWarning", "estimate_payload"]
 
 _SCALE = np.array([1.0, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01])
+_MASS_LEAK = 0.1
+"""The mass is not identifiable when more than this share of its (scaled) axis lies in the
+directions the log does not excite."""
 
 
 class PoorExcitationWarning(NdoWarning):
@@ -71,7 +75,8 @@ class PayloadEstimate:
         parameters: π in ``Inertia.toDynamicParameters()`` order, (4,) or (10,).
         standard_errors: of ``parameters`` (Newey–West, ``hac``), same shape (inf where
             unexcited).
-        mass_std: standard error of m [kg].
+        mass_std: standard error of m [kg]; inf when the log cannot separate m from the
+            COM (one joint, or poses that do not excite it: a ``PayloadWarning`` says so).
         com_std: standard errors of c [m], (3,) (first order: δc ≈ (δh − c δm)/m).
         samples: samples used.
         residual_rms: RMS of f̂ + Y π per joint after the fit [N·m], (nv,).
@@ -253,10 +258,16 @@ def estimate_payload(
     error = target - known - A @ x
     leak = np.linalg.norm(vt[~strong], axis=0) if np.any(~strong) else np.zeros(columns)
     unexcited = tuple(INERTIAL_NAMES[i] for i in np.flatnonzero(leak > 0.5))
+    # m leaning on an unexcited direction: its estimate takes that direction as zero, so its
+    # σ (from the excited ones) says nothing; e.g. one joint sees m only with the COM along
+    # the arm (its torque is the load's moment about the axis), a 19 % leak on a pendulum
+    confounded = bool(leak[0] > _MASS_LEAK) and "m" not in unexcited
     inverse = vt[strong].T @ np.diag(1.0 / sigma[strong] ** 2) @ vt[strong]
     hac = hac_covariance(A, error, inverse, model.nv)
     std = np.sqrt(np.maximum(np.diag(hac.covariance), 0.0)) * _SCALE[:columns]
     std[list(INERTIAL_NAMES.index(n) for n in unexcited)] = np.inf
+    if confounded:
+        std[0] = np.inf
     if unexcited:
         warnings.warn(
             f"the poses of the log do not excite the payload's {', '.join(unexcited)} at"
@@ -267,9 +278,22 @@ def estimate_payload(
         )
     m = float(theta[0])
     com = theta[1:4] / m if m > 0 else np.zeros(3)
-    com_std = np.sqrt(std[1:4] ** 2 + (com * std[0]) ** 2) / abs(m) if m else np.full(3, np.inf)
+    if m and math.isfinite(std[0]):
+        com_std = np.sqrt(std[1:4] ** 2 + (com * std[0]) ** 2) / abs(m)
+    else:  # no mass, or none identifiable: c = h/m is not known either
+        com_std = np.full(3, np.inf)
     significant = bool(m > 3.0 * std[0])
-    if not significant:
+    if not np.isfinite(std[0]):
+        warnings.warn(
+            f"payload at {frame!r}: the mass is not identifiable from this log: its torques on"
+            f" {model.nv} joint(s) do not separate it from the "
+            f"{', '.join(n for n in unexcited if n != 'm') or 'other parameters'} (move more"
+            " joints, or through more orientations and accelerations); the "
+            f"{m:.4g} kg found is not a measurement",
+            PayloadWarning,
+            stacklevel=2,
+        )
+    elif not significant:
         warnings.warn(
             f"payload at {frame!r}: mass {m:.4g} ± {std[0]:.2g} kg is not distinguishable from"
             " zero (below 3 standard errors): no load, or one too light for this residual",
