@@ -192,9 +192,10 @@ print(f"URDF: mass {with_urdf.mass:.2f} kg, COM {np.round(100 * with_urdf.com, 1
 # %% [markdown]
 # ## Did I touch something, where?
 #
-# Pushes of 60 N on link 3 and then on link 6, 8 cm off their joint axes. The residual is
-# tared by its mean over 3 quiet seconds, and each joint's threshold is 6× its standard
-# deviation there (at least 0.4 N·m); an event lasts while some joint stays above half its
+# Pushes of 60 N on link 3 and then on link 6, 8 cm off their joint axes. The residual,
+# through a one-sample first-order filter, is tared by its mean over 3 quiet seconds, and
+# each joint's threshold is 6× its standard deviation there about its trend line (at least
+# 0.4 N·m); an event lasts while some joint stays above half its
 # threshold, or until the residual settles on a new level. The most distal joint that saw
 # the push bounds where it was: on that joint's link or beyond.
 

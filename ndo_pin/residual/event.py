@@ -16,6 +16,9 @@ __all__ = ["Contact"]
 class Contact:
     """One contact event.
 
+    f̂ below is the residual as the detector sees it: through its ``smooth`` filter (one
+    sample by default, ``ndo_pin.residual.detector``).
+
     Attributes:
         start: first sample above a threshold [s] (the detection time).
         end: last sample above the hysteresis level, or where the residual settled on a new
