@@ -57,6 +57,20 @@ def test_friction_forms_resist_motion_and_saturate():
         JointFriction((1.0,), (1.0,), form="sign")
 
 
+def test_band_friction_inlined_in_the_plant_is_bit_identical(model):
+    from ndo_pin.sim.drive import acceleration_function
+
+    band = JointFriction((0.6, 0.7, 0.8), (0.2, 0.5, 1.0), (0.1, 0.0, -0.1), form="band",
+                         velocity_scale=0.01)  # fmt: skip
+    data = model.createData()
+    accel = acceleration_function(model, data, band, (), (), (), ())
+    tau = np.array([1.0, -2.0, 0.5])
+    for dq in ([0.004, -0.02, 0.0], [-0.0, 0.01, -0.01], [5.0, -3.0, 1e-9]):  # in, edge, out
+        dq = np.array(dq)
+        expected = pin.aba(model, model.createData(), Q0, dq, tau - band.torque(dq))
+        np.testing.assert_array_equal(accel(Q0, dq, 0.0, tau), expected)
+
+
 def test_ripples_have_their_period():
     cog = CoggingRipple((2.0,), (3.0,), (0.0,))
     np.testing.assert_allclose(cog.torque([np.pi / 6], 0.0), [2.0], atol=1e-12)

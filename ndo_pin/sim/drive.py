@@ -4,7 +4,8 @@ Built once per model (``acceleration_function``), so that the RK4 stages of
 ``sim.Plant.advance`` make one Python call each. In the common case (tanh friction, no
 ripple, no contact, zero offset) the closure is a single expression with Coulomb + viscous
 friction inlined, the arithmetic of ``JointFriction.torque`` in its order (x + 0.0 == x, so
-a zero offset drops out), hence bit-identical to calling it.
+a zero offset drops out), hence bit-identical to calling it; the ``"band"`` form is inlined
+alike (max then min: the values of np.clip).
 """
 
 from __future__ import annotations
@@ -66,6 +67,14 @@ def acceleration_function(
 
             return accel
         resist = lambda dq: c * tanh(dq * inv) + v * dq + o  # noqa: E731
+    elif isinstance(friction, JointFriction):  # "band": clip(q̇/v_s, −1, 1)
+        c, v, o = (np.array(x, float) for x in (friction.coulomb, friction.viscous,
+                                                friction.offset))  # fmt: skip
+        inv, low, high = (np.full(model.nv, x) for x in (1.0 / friction.velocity_scale, -1.0,
+                                                          1.0))  # fmt: skip
+        # np.clip's values without its Python wrapper, a fifth of a held arm's run
+        lower, upper = np.maximum, np.minimum
+        resist = lambda dq: c * upper(lower(dq * inv, low), high) + v * dq + o  # noqa: E731
     else:
         resist = None if friction is None else friction.torque
 
