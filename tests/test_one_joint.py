@@ -53,6 +53,11 @@ def test_estimate_runs_end_to_end_on_a_one_joint_robot(tmp_path, capsys):
     assert main([*args, "--contacts"]) == 0
     assert "samples of 1 joints" in capsys.readouterr().out
     assert {"estimate.png", "replay.html", "contacts.png"} <= {p.name for p in out.iterdir()}
+    assert main([*args, "--payload-frame", "tip"]) == 0
+    printed = capsys.readouterr()
+    assert "payload at tip: the mass is not identifiable from this log" in printed.out
+    assert "± inf" not in printed.out
+    assert "warning: payload at 'tip': the mass is not identifiable" in printed.err
 
 
 def test_payload_on_one_joint_says_the_mass_is_not_identifiable(tmp_path):
