@@ -181,8 +181,10 @@ def test_bench_section_times_every_cycle_of_the_callback(franka):
     assert 0.0 < p50 <= p99 <= top
     read, step, detect = (bench.parts[name][0] for name in ("read", "step", "detect"))
     assert 0.0 < max(read, step, detect) <= top  # parts of the whole callback
+    assert 0.0 < bench.warm[0] <= bench.warm[1] <= bench.warm[2]
     table = format_live(bench)
-    assert table.count("\n") == 7 and "whole callback" in table and "bare state read" in table
+    assert table.count("\n") == 8 and "whole callback" in table and "bare state read" in table
+    assert "warm loop" in table
 
 
 def test_rows_aligned_with_franky_sims_late_torque_keep_joint_7_quiet(watched, identified):

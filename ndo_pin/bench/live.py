@@ -5,9 +5,12 @@ Against franky-sim (``ndo_pin.live.simserver``, its own process) through franky:
 ``LiveEstimator.step`` with the momentum observer K = 45 on the FR3's URDF and its
 recorder, ``ContactDetector.update``), each part timed with ``time.perf_counter_ns``
 (``ndo_pin.live.cycle.CycleProbe``), then a hold of ``bare`` seconds whose callback only
-reads the state. Percentiles p50 / p99 / max over every cycle. The goal on a Franka's
-1 ms cycle: p99 ≤ 100 µs and max ≤ 500 µs for the whole callback. What franky does before
-and after the callback (libfranka's state conversion, sending the command) is not in it.
+reads the state, then the same step and detector in a tight loop over the recorded samples
+(no robot: warm caches), which shows how much of the callback's cost is Python running
+cold once a millisecond rather than the work itself. Percentiles p50 / p99 / max over every
+cycle. The goal on a Franka's 1 ms cycle: p99 ≤ 100 µs and max ≤ 500 µs for the whole
+callback. What franky does before and after the callback (libfranka's state conversion,
+sending the command) is not in it.
 """
 
 from __future__ import annotations
@@ -22,7 +25,8 @@ __all__ = ["LiveBench", "bench_live", "format_live"]
 
 
 class LiveBench(NamedTuple):
-    """Per-cycle costs [s] of the parts (name -> (p50, p99, max)), cycles timed and lost."""
+    """Per-cycle costs [s] of the parts (name -> (p50, p99, max)), cycles timed and lost;
+    ``bare``: the read-only callback's; ``warm``: step and detector in a tight loop."""
 
     duration: float
     cycles: int
@@ -30,6 +34,7 @@ class LiveBench(NamedTuple):
     parts: dict[str, tuple[float, float, float]]
     bare_cycles: int
     bare: tuple[float, float, float]
+    warm: tuple[float, float, float]
 
 
 def _stats(x: np.ndarray) -> tuple[float, float, float]:
@@ -70,6 +75,7 @@ def _measure(franka, duration: float, bare: float) -> LiveBench:
     probe = CycleProbe(capacity)
     franka.hold(estimator, duration, detector=detector, probe=probe)
     splits = probe.splits()
+    warm = _warm(model, estimator.finish().log)
     unused = LiveEstimator(ndo_pin.MomentumObserver(model, 45.0), capacity=2)
     reads = CycleProbe(int(bare * 1000) + 2000, read_only=True)
     franka.hold(unused, bare, probe=reads)  # the callback only reads: unused stays empty
@@ -80,7 +86,29 @@ def _measure(franka, duration: float, bare: float) -> LiveBench:
         {name: _stats(values) for name, values in splits.items()},
         reads.count,
         _stats(reads.splits()["read"]),
+        _stats(warm),
     )
+
+
+def _warm(model, log) -> np.ndarray:
+    """Step and detector on the log's rows in a tight loop [s] per sample (after 200)."""
+    import time
+
+    import ndo_pin
+    from ndo_pin.live import LiveEstimator
+    from ndo_pin.residual.detector import ContactDetector
+
+    estimator = LiveEstimator(ndo_pin.MomentumObserver(model, 45.0), capacity=len(log))
+    detector = ContactDetector(model.nv, quiet=1.0)
+    clock = time.perf_counter_ns
+    costs = np.zeros(len(log), dtype=np.int64)
+    t, q, dq, tau = log.t, log.q, log.dq, log.tau
+    with estimator.running():
+        for i in range(len(log)):
+            start = clock()
+            detector.update(t[i], estimator.step(t[i], q[i], dq[i], tau[i]))
+            costs[i] = clock() - start
+    return costs[200:] * 1e-9
 
 
 def format_live(bench: LiveBench) -> str:
@@ -102,6 +130,11 @@ def format_live(bench: LiveBench) -> str:
     lines.append(
         f"  {'bare state read (a callback doing only it)':<42}{p50 * 1e6:8.1f}{p99 * 1e6:8.1f}"
         f"{top * 1e6:9.1f}   ({bench.bare_cycles} cycles)"
+    )
+    p50, p99, top = bench.warm
+    lines.append(
+        f"  {'step + detector in a warm loop (no robot)':<42}{p50 * 1e6:8.1f}{p99 * 1e6:8.1f}"
+        f"{top * 1e6:9.1f}"
     )
     lines.append("  goal for the whole callback: p99 <= 100 µs, max <= 500 µs")
     return "\n".join(lines)
