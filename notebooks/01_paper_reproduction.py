@@ -34,11 +34,13 @@ import itertools
 import tempfile
 from pathlib import Path
 
+import numpy as np
 from IPython.display import Image, display
 
 from ndo_pin.reproduction import format_table, reproduce, run_case
 from ndo_pin.sim import scenarios
 from ndo_pin.sim.ripple import SinusoidalRipple
+from ndo_pin.sim.sweep import DEFAULT_PAYLOADS
 
 # %% [markdown]
 # ## The two scenarios
@@ -129,7 +131,24 @@ display(Image(str(out_dir / "friction_payload_tracking_error.png")))
 display(Image(str(out_dir / "payload_sweep.png")))
 ratios = [row.improvement for row in result.sweep]
 print("improvement per payload:", ", ".join(f"{r:.0f}x" for r in ratios))
+assert [row.payload_kg for row in result.sweep] == list(DEFAULT_PAYLOADS)
 assert min(ratios) >= 19.0 and all(b > a for a, b in itertools.pairwise(ratios[1:]))  # 0–5 kg
+
+# %% [markdown]
+# Per joint too: every joint tracks more than 5× better with the observer at every payload,
+# and the heavier the unknown load, the worse the arm without it does: its error more than
+# doubles from 0 to 5 kg.
+
+# %%
+per_joint = [
+    min(np.divide(row.without.tracking_rmse_rad, row.with_ndo.tracking_rmse_rad))
+    for row in result.sweep
+]
+print("least per-joint improvement per payload:", ", ".join(f"{r:.1f}x" for r in per_joint))
+assert min(per_joint) > 5.0, per_joint
+growth = result.sweep[-1].rmse_without_rad / result.sweep[0].rmse_without_rad
+print(f"error without NDO, 5 kg / 0 kg: {growth:.1f}x")
+assert growth > 2.0, growth
 
 # %% [markdown]
 # ## Where the observer stops helping: ripple frequency

@@ -1,46 +1,20 @@
-"""The payload sweep: improvement at every payload, and executors give the serial result."""
+"""The payload sweep: executors give the serial result; bad payloads are refused.
+
+The default sweep (0 … 5 kg, 10 s each, with and without NDO) is checked where it is run
+anyway, in notebooks/01_paper_reproduction (``reproduce`` runs it): the improvement at every
+payload, overall (≥ 19×) and per joint (> 5×), the error without NDO growing with the load,
+and the README's table of it, line for line. Running it here too took 15–35 s.
+"""
 
 from __future__ import annotations
 
 from concurrent.futures import ProcessPoolExecutor
 
-import numpy as np
 import pytest
 
 from ndo_pin.errors import InvalidInputError
-from ndo_pin.sim.sweep import DEFAULT_PAYLOADS, sweep_row
+from ndo_pin.sim.sweep import sweep_row
 from ndo_pin.study.sweep import check_payloads, payload_sweep
-
-
-@pytest.fixture(scope="module")
-def default_rows():
-    return payload_sweep()  # 0 … 5 kg, 10 s each, with and without NDO: ≈ 7 s
-
-
-def test_ndo_improves_tracking_at_every_payload(default_rows):
-    rows = default_rows
-    assert [row.payload_kg for row in rows] == list(DEFAULT_PAYLOADS)
-    improvement = np.array([row.improvement for row in rows])
-    # Issue target 5× in the joint-norm RMSE; measured 19–37×.
-    assert improvement.min() > 10.0, improvement
-    per_joint = np.array(
-        [np.divide(r.without.tracking_rmse_rad, r.with_ndo.tracking_rmse_rad) for r in rows]
-    )
-    assert per_joint.min() > 5.0, per_joint  # measured ≥ 8 (joint 2 at 0 kg)
-    # A heavier unknown load hurts the uncompensated arm more: the error grows 0 → 5 kg.
-    assert rows[-1].rmse_without_rad > 2.0 * rows[0].rmse_without_rad
-
-
-def test_readme_sweep_table_is_what_the_sweep_gives(default_rows):
-    from pathlib import Path
-
-    from ndo_pin.reproduction.report import format_table
-
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text().splitlines()
-    lines = format_table({}, default_rows).splitlines()[2:]  # the sweep's header and rows
-    assert len(lines) == 1 + len(DEFAULT_PAYLOADS)
-    for line in lines:
-        assert line in readme, line
 
 
 def test_process_pool_gives_the_serial_result():
