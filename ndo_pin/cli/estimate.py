@@ -19,16 +19,15 @@ Ctrl-C or SIGTERM removes the staging folder.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
 import shutil
-import signal
 import tempfile
 from pathlib import Path
 
 from ndo_pin.cli import log_options, residual_options
 from ndo_pin.cli.args import fail, planned_output_dir, positive_float
+from ndo_pin.cli.staging import publish, signals_held
 
 __all__ = ["OBSERVERS", "add_arguments", "run"]
 
@@ -102,7 +101,7 @@ def _write(out: Path, estimate, log, args, model, known, found) -> list[str]:
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = None
     try:
-        with _signals_held():  # a signal between mkdtemp and the assignment would leak it
+        with signals_held():  # a signal between mkdtemp and the assignment would leak it
             staging = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=out.parent))
         estimate.write_csv(staging / "estimate.csv")
         estimate.write_parquet(staging / "estimate.parquet")
@@ -116,32 +115,11 @@ def _write(out: Path, estimate, log, args, model, known, found) -> list[str]:
                 robot, log, estimate.f_hat, staging / "replay.html", package_dirs=args.package_dir
             )
         residual_options.write_figures(found, estimate, staging)
-        with _signals_held():  # --out holds one run's files, never a mix of two
-            out.mkdir(parents=True, exist_ok=True)
-            names = sorted(p.name for p in staging.iterdir())
-            for name in names:
-                os.replace(staging / name, out / name)
-            for name in sorted(set(OUTPUTS) - set(names)):
-                if (out / name).is_file() or (out / name).is_symlink():
-                    (out / name).unlink()
-        return names
+        return publish(staging, out, OUTPUTS)
     finally:
         if staging is not None:
-            with _signals_held():
+            with signals_held():
                 shutil.rmtree(staging, ignore_errors=True)
-
-
-@contextlib.contextmanager
-def _signals_held():
-    """SIGINT and SIGTERM wait until the block is done, then arrive as usual (POSIX)."""
-    if not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -22,6 +22,7 @@ import tempfile
 from pathlib import Path
 
 from ndo_pin.cli.args import fail, non_negative_float, planned_output_dir, positive_float
+from ndo_pin.cli.staging import publish
 
 __all__ = ["add_arguments", "run"]
 
@@ -244,8 +245,4 @@ def _write(args, staging: Path, out: Path, model, result, contacts) -> list[str]
         from ndo_pin.viz.log_page import log_page
 
         log_page(model, log, estimate.f_hat, staging / "replay.html")
-    out.mkdir(parents=True, exist_ok=True)
-    names = sorted(p.name for p in staging.iterdir())
-    for name in names:
-        shutil.move(str(staging / name), str(out / name))
-    return names
+    return publish(staging, out, ())
