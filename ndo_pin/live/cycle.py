@@ -97,34 +97,24 @@ def make_callbacks(
 
     def estimate(robot, dt, rel_time, abs_time, signal) -> None:
         try:
-            t = robot.time.to_msec() * 1e-3
-            q, dq, tau = robot.q, robot.dq, robot.tau_J
-            state.t = t
-            if delayed:
-                held, state.held = state.held, (t, q, dq)
-                if held is None:
-                    return
-                t, q, dq = held
-            f_hat = step(t, q, dq, tau)
-            if detect is not None:
-                detect(t, f_hat)
-            state.cycles += 1
+            row = _row(state, robot, delayed)
+            if row is not None:
+                f_hat = step(*row)
+                if detect is not None:
+                    detect(row[0], f_hat)
+                state.cycles += 1
         except BaseException as exc:  # never into the robot library's thread
             state.error = state.error or exc
 
     def command(robot, dt, rel_time, abs_time, signal) -> None:
         try:
-            t = robot.time.to_msec() * 1e-3
-            q, dq, tau = robot.q, robot.dq, robot.tau_J
-            state.t = t
+            row = _row(state, robot, delayed)
+            t, q, dq = state.held if delayed else row[:3]  # this cycle's, for the law
             if state.t0 is None:
                 state.t0 = t
             f_hat = state.f_hat
-            row = (t, q, dq)
-            if delayed:
-                row, state.held = state.held, row
             if row is not None:
-                f_hat = step(row[0], row[1], row[2], tau)
+                f_hat = step(*row)
                 if detect is not None:
                     detect(row[0], f_hat)
                 state.cycles += 1
@@ -137,6 +127,20 @@ def make_callbacks(
     return estimate, (None if law is None else command)
 
 
+def _row(state: CycleState, robot: Any, delayed: bool) -> tuple | None:
+    """Read the state: the row (t [s], q, q̇, tau_J) to step, ``None`` on a delayed first cycle.
+
+    With a delayed ``tau_J`` the row is the previous cycle's (t, q, q̇) with this cycle's
+    torque, and this cycle's (t, q, q̇) waits in ``state.held``."""
+    t = robot.time.to_msec() * 1e-3
+    q, dq, tau = robot.q, robot.dq, robot.tau_J
+    state.t = t
+    if not delayed:
+        return t, q, dq, tau
+    held, state.held = state.held, (t, q, dq)
+    return None if held is None else (*held, tau)
+
+
 def _timed(state: CycleState, step, detect, probe: CycleProbe, delayed: bool) -> Callable:
     clock, ns, times, read_only = time.perf_counter_ns, probe.ns, probe.t, probe.read_only
     capacity = len(ns)
@@ -144,19 +148,15 @@ def _timed(state: CycleState, step, detect, probe: CycleProbe, delayed: bool) ->
     def timed(robot, dt, rel_time, abs_time, signal) -> None:
         try:
             start = clock()
-            t = robot.time.to_msec() * 1e-3
-            q, dq, tau = robot.q, robot.dq, robot.tau_J
+            row = _row(state, robot, delayed)
             read = clock()
-            state.t = t
-            if delayed:
-                held, state.held = state.held, (t, q, dq)
-                if held is None:
-                    return
-                t, q, dq = held
+            if row is None:
+                return
+            t = row[0]
             if read_only:
                 stepped = detected = read
             else:
-                f_hat = step(t, q, dq, tau)
+                f_hat = step(*row)
                 stepped = clock()
                 if detect is not None:
                     detect(t, f_hat)
