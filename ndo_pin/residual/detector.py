@@ -262,8 +262,11 @@ class ContactDetector:
             )
         dt, self._t = t - self._t, t
         raw = f_hat
-        if self._smooth is not None:
-            self._check(t, f_hat)  # before the filter keeps a NaN for ever
+        # smoothing checks every sample (before the filter keeps a NaN for ever); without
+        # it, only the samples that leave the idle test below (NaN fails its <=)
+        checked = self._smooth is not None
+        if checked:
+            self._check(t, f_hat)
             if dt == math.inf:
                 self._x[:] = f_hat
             else:
@@ -273,7 +276,8 @@ class ContactDetector:
             f_hat = self._x
         state = self._state
         if state == _LEARN:
-            self._check(t, f_hat)
+            if not checked:
+                self._check(t, f_hat)
             if self._learn(t, f_hat):
                 return NOTHING
             state = self._state
@@ -291,10 +295,12 @@ class ContactDetector:
                     d *= min(1.0, dt * self._rate)
                     self._tare += d
                 return NOTHING
-            self._check(t, f_hat)
+            if not checked:
+                self._check(t, f_hat)
             self._begin(t, f_hat)
         else:
-            self._check(t, f_hat)
+            if not checked:
+                self._check(t, f_hat)
             self._follow(t)
         np.greater(a, self._low, out=flags)
         if not np.count_nonzero(flags) and (raw is f_hat or self._below(raw)):
