@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pinocchio as pin
 import pyarrow.parquet as pq
 import pytest
 
@@ -51,3 +52,23 @@ def test_estimate_files_figure_and_page(arm_log, arm3r, tmp_path):
     text = page.read_text()
     assert "f̂ as a tip force" in text and len(text) > 100_000
     assert tip_frame(arm3r) == "tip"
+
+
+def test_the_tip_is_on_the_end_joint_when_sensor_links_come_last(tmp_path):
+    """franky's FR3 URDF lists accelerometer links of links 0–5 after link8: the last body
+    frame sits on the base, the tip is link8 (a Panda with free fingers keeps its hand TCP)."""
+    links = "".join(f'<link name="l{i}"/>' for i in range(4)) + '<link name="base_sensor"/>'
+    joints = "".join(
+        f'<joint name="j{i}" type="revolute"><parent link="l{i - 1}"/><child link="l{i}"/>'
+        '<axis xyz="0 0 1"/><origin xyz="0 0 0.3"/><limit lower="-1" upper="1" effort="1"'
+        ' velocity="1"/></joint>'
+        for i in range(1, 4)
+    )
+    sensor = '<joint name="s" type="fixed"><parent link="l0"/><child link="base_sensor"/></joint>'
+    path = tmp_path / "arm.urdf"
+    path.write_text(f'<robot name="arm">{links}{joints}{sensor}</robot>', encoding="utf-8")
+    model = pin.buildModelFromUrdf(str(path))
+    assert [f.name for f in model.frames if f.type == pin.FrameType.BODY][-1] == "base_sensor"
+    assert tip_frame(model) == "l3"
+    assert tip_frame(ndo_pin.load_model("panda")) == "panda_hand_tcp"
+    assert tip_frame(ndo_pin.load_model("ur5")) == "tool0"

@@ -106,8 +106,8 @@ class Scenario:
         substeps: RK4 sub-steps of the plant per control period, ≥ 1.
         velocity_noise: σ of white noise on the measured q̇ [rad/s], ≥ 0 (0: none).
         seed: seed of the noise.
-        tip_frame: frame whose path is recorded; ``None`` for ``"tip"`` or else the last
-            frame of the model.
+        tip_frame: frame whose path is recorded; ``None`` for the model's tip
+            (``ndo_pin.models.frames.tip_frame``).
         plant: the integrator of the true robot, one of ``PLANTS``: ``"pinocchio"`` (RK4
             on ABA) or ``"mujoco"`` (the bundled arm in MuJoCo, ``sim.mujoco_plant``: a
             different integrator, for exploratory runs).

@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.models.frames import tip_frame
 from ndo_pin.models.loading import load_model
 from ndo_pin.observers.base import DisturbanceObserver, ObserverFactory
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
@@ -84,7 +85,7 @@ def build_observers(
 
 def _tip_frame(model: pin.Model, frame: str | None) -> str:
     if frame is None:
-        return "tip" if model.existFrame("tip") else model.frames[len(model.frames) - 1].name
+        return tip_frame(model)
     if not model.existFrame(frame):
         raise InvalidInputError(f"expected a frame named {frame!r} for the tip, not in the model")
     return frame

@@ -11,6 +11,7 @@ import pinocchio as pin
 
 from ndo_pin.errors import InvalidInputError, NdoError
 from ndo_pin.logs import JointLog, configuration
+from ndo_pin.models.frames import tip_frame
 from ndo_pin.models.loading import REDUCED_MODELS, robot_name
 from ndo_pin.viz.forces import equivalent_tip_force
 from ndo_pin.viz.geometry import VisualRobot, load_visual, locked_visual
@@ -45,14 +46,6 @@ def visual_with_locks(
             robot, lock_joints = robot.name, [n for n in names if n not in own]
     visual = load_visual(robot, package_dirs or ())
     return locked_visual(visual, lock_joints) if lock_joints else visual
-
-
-def tip_frame(model: pin.Model) -> str:
-    """``"tip"`` if the model has it, else its last body frame (a Panda's hand TCP)."""
-    if model.existFrame("tip"):
-        return "tip"
-    bodies = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
-    return bodies[-1] if bodies else model.frames[-1].name
 
 
 def log_page(
