@@ -29,6 +29,7 @@ import numpy as np
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.live._viewer import ARROW_COLOR
 from ndo_pin.live.slot import FrameCounters, SharedSlot
+from ndo_pin.models.frames import tip_frame
 from ndo_pin.models.loading import load_model
 from ndo_pin.viz.inline import live_iframe
 from ndo_pin.viz.page import LegendEntry
@@ -40,14 +41,8 @@ __all__ = ["LiveView", "Watched", "end_frame"]
 _START_TIMEOUT = 60.0  # [s]
 
 
-def end_frame(model) -> str:
-    """``"tip"`` if the model has it, else the last body frame on its last joint (FR3's
-    ``link8``, the flange), where a tip force is drawn by default."""
-    if model.existFrame("tip"):
-        return "tip"
-    last = model.njoints - 1
-    bodies = [f.name for f in model.frames if f.type.name == "BODY" and f.parentJoint == last]
-    return bodies[-1] if bodies else model.frames[-1].name
+end_frame = tip_frame
+"""Where a tip force is drawn by default (FR3's ``link8``, the flange): the models' tip."""
 
 
 def _stop(process: subprocess.Popen, slot: SharedSlot) -> None:
