@@ -10,83 +10,25 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from ndo_pin.checks import int64_array, int64_number, integer, real_array
-from ndo_pin.errors import InvalidInputError, LogError
-from ndo_pin.logs.cleaning import CleaningReport, clean_rows
+from ndo_pin.errors import LogError
+from ndo_pin.logs.cleaning import CleaningReport
+from ndo_pin.logs.fields import (
+    PER_JOINT,
+    checked_labels,
+    checked_matrix,
+    checked_names,
+    checked_stamps,
+    checked_start,
+    cleaned_fields,
+)
 from ndo_pin.logs.files import LogFiles
 from ndo_pin.logs.model_order import column_order, model_joint_names
 from ndo_pin.logs.plausibility import warn_implausible
+from ndo_pin.logs.stamps import fields_from_stamps
 from ndo_pin.logs.transforms import LogTransforms
 from ndo_pin.models.source import as_model
 
 __all__ = ["JointLog"]
-
-_PER_JOINT = ("q", "dq", "tau", "f_ext", "f_dis")
-
-
-def _stamps(value: ArrayLike, source: str) -> np.ndarray:
-    """Time stamps [s] as a float vector (N,): real numbers, one per sample."""
-    try:
-        t = real_array("t", value)
-    except InvalidInputError as exc:  # complex (t + 1j), strings, booleans
-        raise LogError(f"{source}: {exc}") from None
-    if t.ndim != 1:
-        raise LogError(f"{source}: expected t of shape (N,), got shape {t.shape}")
-    if not len(t):
-        raise LogError(f"{source}: expected at least one sample, got 0 rows")
-    return t
-
-
-def _names(value: object, width: int | None, source: str) -> tuple[str, ...] | None:
-    """Joint names as a tuple of n strings (``None`` stays ``None``)."""
-    if value is None:
-        return None
-    unordered = isinstance(value, str | bytes | set | frozenset | dict)
-    if unordered or not hasattr(value, "__iter__"):
-        raise LogError(f"{source}: expected joint_names as a list of strings, got {value!r:.80}")
-    names = tuple(value)
-    if not all(isinstance(name, str | np.str_) for name in names):
-        raise LogError(f"{source}: expected joint_names as strings, got {list(names)!r:.120}")
-    if width is not None and len(names) != width:
-        raise LogError(f"{source}: expected {width} joint_names, got {len(names)}")
-    # A table's header is read stripped (foreign files write "t, q_a"): such a name would
-    # not come back from the package's own CSV or Parquet file.
-    padded = [name for name in names if not name or name != name.strip()]
-    if padded:
-        raise LogError(
-            f"{source}: expected joint names that are not empty and have no leading or trailing"
-            f" whitespace, got {padded[0]!r}"
-        )
-    return tuple(str(name) for name in names)
-
-
-def _start(value: object, source: str) -> int:
-    try:
-        return int64_number("start_ns", value)
-    except InvalidInputError as exc:  # 'x', nan, None, 10**30
-        raise LogError(f"{source}: {exc}") from None
-
-
-def _matrix(name: str, value: ArrayLike, n: int, width: int | None) -> np.ndarray:
-    try:
-        array = real_array(name, value)  # a copy: the log's arrays are made read-only
-    except InvalidInputError as exc:  # strings, booleans, complex, ragged rows
-        raise LogError(str(exc)) from None
-    if array.ndim == 1 and width == 1:
-        array = array[:, None]
-    if array.ndim != 2 or array.shape[0] != n or (width is not None and array.shape[1] != width):
-        shape = f"({n}, {width if width is not None else 'n'})"
-        raise LogError(f"expected {name} of shape {shape}, got shape {array.shape}")
-    return array
-
-
-def _labels(value: object, n: int, source: str) -> np.ndarray:
-    if isinstance(value, str | bytes):
-        raise LogError(f"{source}: expected labels as one string per sample, got {value!r:.80}")
-    labels = np.array(value, dtype=str).reshape(-1)
-    if labels.shape != (n,):
-        raise LogError(f"{source}: expected labels of shape ({n},), got {labels.shape}")
-    return labels
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,21 +69,21 @@ class JointLog(LogFiles, LogTransforms):
     cleaning: CleaningReport = field(default_factory=CleaningReport)
 
     def __post_init__(self) -> None:
-        names = _names(self.joint_names, None, self.source)
+        names = checked_names(self.joint_names, None, self.source)
         if len(set(names)) != len(names) or not names:
             raise LogError(f"{self.source}: expected unique joint names, got {list(names)}")
-        t = _stamps(self.t, self.source)
+        t = checked_stamps(self.t, self.source)
         n = len(names)
         if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):
             raise LogError(f"{self.source}: expected finite, strictly increasing time stamps")
         arrays: dict[str, Any] = {"t": t, "joint_names": names}
-        for name in _PER_JOINT:
+        for name in PER_JOINT:
             value = getattr(self, name)
             if value is None:
                 if name in ("q", "tau"):
                     raise LogError(f"{self.source}: expected {name}, got None")
                 continue
-            array = _matrix(name, value, len(t), n)
+            array = checked_matrix(name, value, len(t), n)
             bad = np.argwhere(~np.isfinite(array))
             if bad.size:
                 row, col = bad[0]
@@ -151,8 +93,8 @@ class JointLog(LogFiles, LogTransforms):
                 )
             arrays[name] = array
         if self.labels is not None:
-            arrays["labels"] = _labels(self.labels, len(t), self.source)
-        start_ns = _start(self.start_ns, self.source)
+            arrays["labels"] = checked_labels(self.labels, len(t), self.source)
+        start_ns = checked_start(self.start_ns, self.source)
         ends = [round(float(x) * 1e9) for x in (t[0], t[-1])]
         ends += [start_ns + end for end in ends]
         if not all(-(2**63) <= end < 2**63 for end in ends):  # stamps_ns would overflow
@@ -204,59 +146,11 @@ class JointLog(LogFiles, LogTransforms):
             LogError: inconsistent shapes, names that do not match the columns, no usable row,
                 or (``clean=False``) a row that breaks a rule.
         """
-        fields, _ = cls._cleaned_arrays(
+        fields, _ = cleaned_fields(
             t, q, tau, dq, joint_names, f_ext=f_ext, f_dis=f_dis, labels=labels,
             start_ns=start_ns, clean=clean, source=source, malformed=malformed,
         )  # fmt: skip
         return cls(**fields)
-
-    @classmethod
-    def _cleaned_arrays(
-        cls, t, q, tau, dq, joint_names, *, f_ext, f_dis, labels, start_ns, clean, source,
-        malformed,
-    ) -> tuple[dict[str, Any], np.ndarray]:  # fmt: skip
-        """The fields of :meth:`from_arrays`' log, and the mask of the rows it kept (N,)."""
-        source = str(source)
-        t = _stamps(t, source)
-        n = len(t)
-        try:
-            malformed = integer("malformed", malformed)
-        except InvalidInputError as exc:
-            raise LogError(f"{source}: {exc}") from None
-        start_ns = _start(start_ns, source)
-        joint_names = _names(joint_names, None, source)
-        q = _matrix("q", q, n, None if joint_names is None else len(joint_names))
-        width = q.shape[1]
-        names = joint_names or tuple(f"joint_{i + 1}" for i in range(width))
-        per_joint = {
-            "q": q,
-            "tau": _matrix("tau", tau, n, width),
-            "dq": None if dq is None else _matrix("dq", dq, n, width),
-            "f_ext": None if f_ext is None else _matrix("f_ext", f_ext, n, width),
-            "f_dis": None if f_dis is None else _matrix("f_dis", f_dis, n, width),
-        }
-        label_array = None if labels is None else _labels(labels, n, source)
-        measured = [per_joint[k] for k in ("q", "dq", "tau") if per_joint[k] is not None]
-        truth = [per_joint[k] for k in ("f_ext", "f_dis") if per_joint[k] is not None]
-        keep, report = clean_rows(
-            t,
-            measured + truth,
-            measured=len(measured),
-            source=source,
-            malformed=malformed,
-            strict=not clean,
-        )
-        kept = {k: None if a is None else a[keep] for k, a in per_joint.items()}
-        fields = dict(
-            t=t[keep],
-            joint_names=names,
-            labels=None if label_array is None else label_array[keep],
-            start_ns=start_ns,
-            source=source,
-            cleaning=report,
-            **kept,
-        )
-        return fields, keep
 
     @classmethod
     def from_stamps(cls, stamps_ns: ArrayLike, q: ArrayLike, tau: ArrayLike, **kwargs) -> JointLog:
@@ -270,28 +164,7 @@ class JointLog(LogFiles, LogTransforms):
             stamps_ns: integer stamps [ns], (N,).
             q, tau, **kwargs: as :meth:`from_arrays` (not ``t`` nor ``start_ns``).
         """
-        source = str(kwargs.get("source", "arrays"))
-        if "t" in kwargs or "start_ns" in kwargs:
-            raise LogError(f"{source}: from_stamps takes the stamps, not t or start_ns")
-        try:
-            ns = int64_array("stamps_ns", stamps_ns)
-        except InvalidInputError as exc:
-            raise LogError(f"{source}: {exc}") from None
-        if ns.ndim != 1 or not len(ns):
-            raise LogError(f"{source}: expected stamps_ns of shape (N,), N >= 1, got {ns.shape}")
-        middle = np.int64(np.sort(ns)[len(ns) // 2])
-        t = _offsets(ns, middle) / 1e9
-        defaults = dict(dq=None, joint_names=None, f_ext=None, f_dis=None, labels=None)
-        options = {"clean": True, "source": source, "malformed": 0, **defaults, **kwargs}
-        fields, keep = cls._cleaned_arrays(t, q, tau, start_ns=0, **options)
-        kept = ns[keep]
-        offsets = _offsets(kept, kept[0])
-        if offsets.dtype.kind == "f":  # a difference beyond int64
-            raise LogError(
-                f"{source}: the kept stamps span more than int64 ns (292 years): from"
-                f" {int(kept[0])} to {int(kept.max())} ns"
-            )
-        return cls(**{**fields, "t": offsets / 1e9, "start_ns": int(kept[0])})
+        return cls(**fields_from_stamps(stamps_ns, q, tau, **kwargs))
 
     @property
     def stamps_ns(self) -> np.ndarray:
@@ -322,7 +195,7 @@ class JointLog(LogFiles, LogTransforms):
         window = slice(start, stop)
         changes = {
             name: getattr(self, name)[window]
-            for name in ("t", *_PER_JOINT, "labels")
+            for name in ("t", *PER_JOINT, "labels")
             if getattr(self, name) is not None
         }
         return replace(self, **changes)
@@ -348,21 +221,7 @@ class JointLog(LogFiles, LogTransforms):
             return self
         changes = {
             name: getattr(self, name)[:, order]
-            for name in _PER_JOINT
+            for name in PER_JOINT
             if getattr(self, name) is not None
         }
         return replace(self, joint_names=wanted, **changes)
-
-
-def _offsets(ns: np.ndarray, origin: np.int64) -> np.ndarray:
-    """ns − origin, exact where it fits int64; where it wraps (a stamp 292 years off, which
-    int64 subtraction would turn into a few ns), the float difference instead, negative
-    only where the stamp is before the origin."""
-    difference = ns - origin  # wraps silently on overflow
-    wrapped = (ns > origin) != (difference > 0)
-    wrapped &= ns != origin
-    if not wrapped.any():
-        return difference
-    exact = difference.astype(float)
-    exact[wrapped] = ns[wrapped].astype(float) - float(origin)
-    return exact

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ndo_pin.errors import LogError
+from ndo_pin.logs.fields import checked_matrix  # the log's own shape check
 
 if TYPE_CHECKING:
     from ndo_pin.logs.joint_log import JointLog
@@ -66,9 +67,7 @@ class LogTransforms:
         Raises:
             LogError: shapes that do not match the log, or non-finite values.
         """
-        from ndo_pin.logs.joint_log import _matrix  # the log's own shape check
-
-        current = _matrix("current", current, len(self), self.n)
+        current = checked_matrix("current", current, len(self), self.n)
         try:
             gains = np.broadcast_to(np.array(gains, dtype=float), (self.n,))
         except (TypeError, ValueError):
