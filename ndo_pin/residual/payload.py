@@ -32,20 +32,25 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from ndo_pin.checks import finite_number
-from ndo_pin.errors import InvalidInputError, NdoWarning
+from ndo_pin.errors import InvalidInputError
 from ndo_pin.identification.filtering import filter_motion
 from ndo_pin.identification.regressor import INERTIAL_NAMES
 from ndo_pin.logs import JointLog, configuration
 from ndo_pin.models.source import as_model
 from ndo_pin.residual.alignment import _SPAN, align_baseline, resample, residual_array
 from ndo_pin.residual.hac import hac_covariance
+from ndo_pin.residual.load_regressor import chain_reach, load_regressors, point_inertia
+from ndo_pin.residual.payload_estimate import (
+    PayloadEstimate,
+    PayloadWarning,
+    PoorExcitationWarning,
+)
 
 __all__ = ["PayloadEstimate", "PayloadWarning", "PoorExcitationWarning", "estimate_payload"]
 
@@ -53,97 +58,6 @@ _SCALE = np.array([1.0, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01])
 _MASS_LEAK = 0.1
 """The mass is not identifiable when more than this share of its (scaled) axis lies in the
 directions the log does not excite."""
-
-
-class PoorExcitationWarning(NdoWarning):
-    """The poses of a log do not excite some parameter; its estimate is not from the data."""
-
-
-class PayloadWarning(NdoWarning):
-    """A payload estimate that is not a load: a mass not above its noise, a COM out of reach."""
-
-
-@dataclass(frozen=True, eq=False)
-class PayloadEstimate:
-    """A rigid load's inertial parameters estimated from the residual.
-
-    Attributes:
-        mass: m [kg].
-        com: centre of mass in the frame's axes, from its origin [m], (3,).
-        inertia: rotational inertia about the centre of mass, frame axes [kg·m²], (3, 3);
-            None unless estimated (``inertia=True``).
-        parameters: π in ``Inertia.toDynamicParameters()`` order, (4,) or (10,).
-        standard_errors: of ``parameters`` (Newey–West, ``hac``), same shape (inf where
-            unexcited).
-        mass_std: standard error of m [kg]; inf when the log cannot separate m from the
-            COM (one joint, or poses that do not excite it: a ``PayloadWarning`` says so).
-        com_std: standard errors of c [m], (3,) (first order: δc ≈ (δh − c δm)/m).
-        samples: samples used.
-        residual_rms: RMS of f̂ + Y π per joint after the fit [N·m], (nv,).
-        unexcited: names of the parameters the poses did not excite.
-        frame: the frame's name.
-        significant: the mass is distinguishable from zero (m > 3·mass_std, excited).
-        effective_samples: independent samples the correlated residual is worth [1].
-        lag: the baseline's time lag behind the log [s] (0 without a baseline).
-    """
-
-    mass: float
-    com: np.ndarray
-    inertia: np.ndarray | None
-    parameters: np.ndarray
-    standard_errors: np.ndarray
-    mass_std: float
-    com_std: np.ndarray
-    samples: int
-    residual_rms: np.ndarray
-    unexcited: tuple[str, ...]
-    frame: str
-    significant: bool
-    effective_samples: float
-    lag: float = 0.0
-
-    def __post_init__(self) -> None:
-        for array in (
-            self.com,
-            self.inertia,
-            self.parameters,
-            self.standard_errors,
-            self.com_std,
-            self.residual_rms,
-        ):
-            if array is not None:
-                array.flags.writeable = False
-
-
-def _regressors(model, frame_id, q, dq, ddq) -> np.ndarray:
-    data = model.createData()
-    rows = np.empty((len(q), model.nv, 10))
-    for k in range(len(q)):
-        pin.rnea(model, data, q[k], dq[k], ddq[k])
-        pin.updateFramePlacements(model, data)
-        body = pin.frameBodyRegressor(model, data, frame_id).copy()
-        jacobian = pin.computeFrameJacobian(model, data, q[k], frame_id, pin.LOCAL)
-        rows[k] = jacobian.T @ body
-    return rows
-
-
-def _point_inertia(h: np.ndarray, m: float) -> np.ndarray:
-    """Inertia about the origin of a point mass m at c = h/m, in the last 6 parameters."""
-    if m <= 0.0:
-        return np.zeros(6)
-    c = h / m
-    about = m * (c @ c * np.eye(3) - np.outer(c, c))
-    return about[[0, 0, 1, 0, 1, 2], [0, 1, 1, 2, 2, 2]]
-
-
-def _reach(model: pin.Model, frame_id: int) -> float:
-    """Length of the chain from the base to the frame [m]: no point of the arm is farther."""
-    frame = model.frames[frame_id]
-    length, joint = float(np.linalg.norm(frame.placement.translation)), frame.parentJoint
-    while joint > 0:
-        length += float(np.linalg.norm(model.jointPlacements[joint].translation))
-        joint = model.parents[joint]
-    return length
 
 
 def _optional_time(name: str, value: Any) -> float | None:
@@ -230,7 +144,7 @@ def estimate_payload(
         raise InvalidInputError(f"expected samples between start {start} and end {end} s")
     frame_id = model.getFrameId(frame)
     q = configuration(model, motion.q[keep])
-    Y = _regressors(model, frame_id, q, motion.dq[keep], motion.ddq[keep])
+    Y = load_regressors(model, frame_id, q, motion.dq[keep], motion.ddq[keep])
     A_full = Y.reshape(-1, 10)
     columns = 10 if inertia else 4
     A = A_full[:, :columns] * _SCALE[:columns]
@@ -254,7 +168,7 @@ def estimate_payload(
         x = vt[strong].T @ ((u[:, strong].T @ (target - known)) / sigma[strong])
         theta = x * _SCALE[:columns]
         if not inertia:
-            known = A_full[:, 4:] @ _point_inertia(theta[1:4], theta[0])
+            known = A_full[:, 4:] @ point_inertia(theta[1:4], theta[0])
     error = target - known - A @ x
     leak = np.linalg.norm(vt[~strong], axis=0) if np.any(~strong) else np.zeros(columns)
     unexcited = tuple(INERTIAL_NAMES[i] for i in np.flatnonzero(leak > 0.5))
@@ -300,7 +214,7 @@ def estimate_payload(
             PayloadWarning,
             stacklevel=2,
         )
-    reach = _reach(model, frame_id)
+    reach = chain_reach(model, frame_id)
     if significant and np.linalg.norm(com) > reach:
         warnings.warn(
             f"payload at {frame!r}: COM {np.linalg.norm(com):.3g} m from the frame, beyond the"
