@@ -6,6 +6,7 @@ them)."""
 from __future__ import annotations
 
 import json
+import signal
 import socket
 import struct
 import sys
@@ -19,8 +20,11 @@ from numpy.testing import assert_allclose
 import ndo_pin
 from ndo_pin.errors import InvalidInputError, MissingDependencyError
 from ndo_pin.live import simprocess
+from ndo_pin.live.cycle import CycleState
 from ndo_pin.live.events import ContactQueue, describe
 from ndo_pin.live.excitation import excitation_waypoints
+from ndo_pin.live.interrupt import InterruptFlag
+from ndo_pin.live.motion import Deadline, joint_waypoints, positive_seconds
 from ndo_pin.live.pushes import Push, SimSpec, random_pushes, read_truth
 from ndo_pin.live.torque import TorqueLaw
 from ndo_pin.sim.controller import ComputedTorqueController
@@ -124,8 +128,14 @@ def test_truth_file_is_read_as_written_and_gives_the_torque_at_robot_times(tmp_p
     rows = [
         {"contact": "start", "t": 0.5, "t_sim": 0.6, "ncon": 3},
         {"contact": "end", "t": 0.7, "t_sim": 0.8, "ncon": 0},
-        {"push": 0, "body": "link5", "force": [18, 0, 0], "t": [1.0, 1.001],
-         "t_sim": [1.1, 1.101], "tau": tau},
+        {
+            "push": 0,
+            "body": "link5",
+            "force": [18, 0, 0],
+            "t": [1.0, 1.001],
+            "t_sim": [1.1, 1.101],
+            "tau": tau,
+        },
     ]
     path.write_text("".join(json.dumps(r) + "\n" for r in rows) + '{"push": 1, "bo')  # cut
     truth = read_truth(path)
@@ -198,3 +208,40 @@ def test_missing_franky_says_how_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "franky", None)  # import franky raises ImportError
     with pytest.raises(MissingDependencyError, match=r'pip install "ndo_pin\[franka\]"'):
         franka.Franka("127.0.0.1")
+
+
+def test_a_motion_stops_at_its_deadline_unless_it_ends_itself():
+    cycle = CycleState()
+    hold, excite = Deadline(2.0, ends_itself=True), Deadline(None, ends_itself=False)
+    for deadline in (hold, excite):
+        deadline.note(cycle)  # no cycle yet: no start, no time left
+        assert deadline.first_t is None and deadline.left(5.0) is None
+    cycle.t, cycle.cycles = 10.0, 1
+    hold.note(cycle)
+    cycle.t = 11.5
+    hold.note(cycle)  # the first cycle's time stays
+    assert hold.first_t == 10.0 and hold.left(11.5) == pytest.approx(0.5)
+    assert not hold.due(12.0, torque=False)  # a hold ends itself at 2 s
+    assert hold.due(12.0, torque=True) and not hold.due(11.999, torque=True)  # complied
+    assert not excite.due(1e9, torque=True)
+
+
+def test_ctrl_c_only_sets_the_flag_while_caught():
+    flag, before = InterruptFlag(), signal.getsignal(signal.SIGINT)
+    flag.catch()
+    try:
+        signal.raise_signal(signal.SIGINT)  # the handler runs here, in the main thread
+        assert flag.raised
+    finally:
+        flag.release()
+    assert signal.getsignal(signal.SIGINT) is before
+    flag.catch()  # a new motion starts unflagged
+    flag.release()
+    assert not flag.raised and signal.getsignal(signal.SIGINT) is before
+
+
+def test_waypoints_and_durations_are_checked_before_franky_moves():
+    with pytest.raises(InvalidInputError, match=r"waypoints of shape \(N, 7\), got \(3, 6\)"):
+        joint_waypoints(np.zeros((3, 6)))
+    with pytest.raises(InvalidInputError, match=r"duration > 0 \[s\], got -1.0"):
+        positive_seconds("duration", -1.0)

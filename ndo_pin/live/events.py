@@ -9,9 +9,10 @@ thread takes them with :meth:`ContactQueue.drain` and prints, plots or reacts th
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable
 from typing import Any, NamedTuple
 
-__all__ = ["ContactEvent", "ContactQueue", "describe"]
+__all__ = ["ContactEvent", "ContactQueue", "deliver", "describe"]
 
 
 class ContactEvent(NamedTuple):
@@ -57,6 +58,18 @@ class ContactQueue:
         while self._events:
             out.append(self._events.popleft())
         return out
+
+
+def deliver(
+    events: ContactQueue | None, on_contact: Callable[[ContactEvent, Any], None] | None, arm: Any
+) -> None:
+    """Drain ``events`` (if any) in the waiting thread, handing each to
+    ``on_contact(event, arm)`` (if given; the events are drained either way)."""
+    if events is None:
+        return
+    for event in events.drain():
+        if on_contact is not None:
+            on_contact(event, arm)
 
 
 def describe(event: ContactEvent, names: tuple[str, ...]) -> str:

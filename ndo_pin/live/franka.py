@@ -4,13 +4,10 @@ The only module of ndo_pin that imports franky (``pip install "ndo_pin[franka]"`
 for CPython 3.10–3.13 on Linux x86_64), and only when a :class:`Franka` is made.
 
 Every mode registers one callback (``ndo_pin.live.cycle``) on a franky motion; franky
-calls it in its control thread at every cycle with the robot's state. It reads
-``state.time`` (the robot's clock, ms), ``state.q``, ``state.dq`` and ``state.tau_J`` (the
-measured joint torque: the total applied, gravity included) and hands them straight to
-``estimator.step`` (a
-``LiveEstimator``): franky's properties already return fresh float64 arrays of shape (7,),
-which ``step`` copies into its preallocated rows, so any copy here would be a second one
-(measured in ``ndo_pin.bench.live``). Modes:
+calls it in its control thread at every cycle, and it hands ``state.time`` (the robot's
+clock, ms), ``state.q``, ``state.dq`` and ``state.tau_J`` (gravity included) to
+``estimator.step`` (a ``LiveEstimator``) without a copy of its own (docs/live.md, "What
+runs in the callback"). Modes:
 
 * :meth:`Franka.hold`: a ``JointWaypointMotion`` holding the current pose for a while;
 * :meth:`Franka.excite`: a ``JointWaypointMotion`` through given waypoints
@@ -29,19 +26,25 @@ motion before the ``KeyboardInterrupt`` goes on, so the estimator holds everythi
 
 from __future__ import annotations
 
-import signal
-import threading
 import time
 from collections.abc import Callable
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndo_pin.checks import finite_number
-from ndo_pin.errors import InvalidInputError, MissingDependencyError, NdoError
+from ndo_pin.errors import InvalidInputError, MissingDependencyError
 from ndo_pin.live.cycle import CycleProbe, CycleState, make_callbacks
-from ndo_pin.live.events import ContactEvent, ContactQueue
+from ndo_pin.live.events import ContactEvent, ContactQueue, deliver
+from ndo_pin.live.interrupt import InterruptFlag
+from ndo_pin.live.motion import (
+    Deadline,
+    FrankaError,
+    MotionReport,
+    PlannerFailed,
+    joint_waypoints,
+    positive_seconds,
+)
 from ndo_pin.live.torque import TorqueLaw
 
 __all__ = ["INSTALL", "POLL", "Franka", "FrankaError", "MotionReport"]
@@ -49,27 +52,6 @@ __all__ = ["INSTALL", "POLL", "Franka", "FrankaError", "MotionReport"]
 INSTALL = 'pip install "ndo_pin[franka]"'
 POLL = 0.005  # [s]: how often the waiting thread looks at events and deadlines
 WATCHDOG = 0.05  # [s]: SimpleTorqueMotion stops if no torque arrives for this long
-
-
-class FrankaError(NdoError, RuntimeError):
-    """The robot refused a motion or the connection failed (franky's message inside)."""
-
-
-class MotionReport(NamedTuple):
-    """How a motion went.
-
-    Attributes:
-        mode: ``"hold"``, ``"excite"`` or ``"track"``.
-        cycles: callbacks run (samples given to the estimator).
-        wall: wall-clock duration [s].
-        stopped: ``"finished"``, ``"stopped"`` (by :meth:`Franka.stop`), ``"complied"``
-            (switched by :meth:`Franka.comply`, then finished) or ``"interrupted"``.
-    """
-
-    mode: str
-    cycles: int
-    wall: float
-    stopped: str
 
 
 def _franky():
@@ -120,7 +102,8 @@ class Franka:
             raise FrankaError(f"cannot connect to the Franka at {host}: {exc}") from exc
         self._cycle = CycleState()
         self._stopped, self._stopping, self._torque = "finished", False, False
-        self._preempting = self._interrupt = False
+        self._preempting = False
+        self._interrupt = InterruptFlag()
         self._motion = None
         self._mode = ""
 
@@ -144,7 +127,7 @@ class Franka:
                 (:meth:`_run`).
         """
         franky = self._franky
-        duration = _positive("duration", duration)
+        duration = positive_seconds("duration", duration)
         pose = self.pose()
 
         def holding(seconds: float):
@@ -169,9 +152,7 @@ class Franka:
         ``relative_dynamics_factor`` scales franky's velocity, acceleration and jerk limits.
         """
         franky = self._franky
-        points = np.asarray(waypoints, dtype=float)
-        if points.ndim != 2 or points.shape[1] != 7 or not np.all(np.isfinite(points)):
-            raise InvalidInputError(f"expected waypoints of shape (N, 7), got {points.shape}")
+        points = joint_waypoints(waypoints)
         factor = franky.RelativeDynamicsFactor(float(relative_dynamics_factor))
         motion = franky.JointWaypointMotion(
             [franky.JointWaypoint(p) for p in points], relative_dynamics_factor=factor
@@ -244,9 +225,7 @@ class Franka:
         ``detector.update(t, f_hat)`` (a ``ContactDetector``) runs after each step; a
         ``probe`` (``CycleProbe``) times each cycle's parts (``ndo_pin.live.cycle``);
         ``on_contact(event, franka)`` gets each event of ``events`` in this thread.
-        ``end`` [s] after the first cycle the motion is stopped, unless it ``ends_itself``
-        then (a hold: its waypoint's duration) and was not switched to ``comply``; ``end``
-        also gives a restart the time left. If franky's
+        ``end`` and ``ends_itself``: when the motion is stopped (``Deadline``). If franky's
         trajectory planner fails (it did, rarely, in a long hold on franky-sim: Ruckig's
         error -111 with the chattering joint 7), ``restart(seconds left)`` gives the motion
         that goes on, with the same callback: a few cycles are missing from the log.
@@ -259,13 +238,8 @@ class Franka:
                                                  probe, self.torque_delay)  # fmt: skip
         motion.register_callback(self._estimate if command is None else command)
         started = time.perf_counter()
-        first_t = None
-        self._interrupt = False
-        handler = None
-        if threading.current_thread() is threading.main_thread():
-            # Ctrl-C only sets a flag: franky, checking signals while it waits, would stop
-            # the robot itself and raise its own error instead.
-            handler = signal.signal(signal.SIGINT, self._on_interrupt)
+        deadline = Deadline(end, ends_itself)
+        self._interrupt.catch()  # Ctrl-C only sets a flag (franky would stop the robot itself)
         with estimator.running():
             self.robot.move(motion, asynchronous=True)
             try:
@@ -273,8 +247,8 @@ class Franka:
                     try:
                         if self._join(POLL):
                             break
-                    except _PlannerFailed as failed:
-                        left = None if first_t is None or end is None else end - (cycle.t - first_t)
+                    except PlannerFailed as failed:
+                        left = deadline.left(cycle.t)
                         if restart is None or left is None or self._stopping:
                             raise FrankaError(f"the {mode} motion failed: {failed}") from None
                         if left <= 0.0:
@@ -283,17 +257,13 @@ class Franka:
                         self._motion.register_callback(self._estimate)
                         self.robot.move(self._motion, asynchronous=True)
                         continue
-                    if self._interrupt:
+                    if self._interrupt.raised:
                         raise KeyboardInterrupt
-                    self._deliver(events, on_contact)
+                    deliver(events, on_contact, self)
                     if cycle.error is not None:
                         self.stop()
-                    if first_t is None and cycle.cycles:
-                        first_t = cycle.t
-                    # a hold ends on its own: stopping it at its deadline too swapped in a
-                    # stop motion for its last cycles, whose transient read as a contact
-                    if (end is not None and (self._torque or not ends_itself)
-                            and first_t is not None and cycle.t - first_t >= end):  # fmt: skip
+                    deadline.note(cycle)
+                    if deadline.due(cycle.t, self._torque):
                         self.stop("finished")
             except KeyboardInterrupt:
                 self._stopped, self._stopping = "interrupted", True
@@ -301,25 +271,14 @@ class Franka:
                 self._join(1.0)
                 raise
             finally:
-                if handler is not None:
-                    signal.signal(signal.SIGINT, handler)
-                self._deliver(events, on_contact)
+                self._interrupt.release()
+                deliver(events, on_contact, self)
                 self._motion = None
-        if self._interrupt and self._stopped != "interrupted":
+        if self._interrupt.raised and self._stopped != "interrupted":
             raise KeyboardInterrupt  # it came as the motion ended
         if cycle.error is not None:
             raise cycle.error
         return MotionReport(mode, cycle.cycles, time.perf_counter() - started, self._stopped)
-
-    def _on_interrupt(self, signum, frame) -> None:
-        self._interrupt = True
-
-    def _deliver(self, events: ContactQueue | None, on_contact) -> None:
-        if events is None:
-            return
-        for event in events.drain():
-            if on_contact is not None:
-                on_contact(event, self)
 
     def _join(self, timeout: float) -> bool:
         """Whether the motion is over (finished, or preempted after a stop we asked for)."""
@@ -333,15 +292,4 @@ class Franka:
         except RuntimeError as exc:  # franky's trajectory planner (Ruckig)
             if self._stopping or self._preempting:
                 return True
-            raise _PlannerFailed(str(exc)) from exc
-
-
-class _PlannerFailed(Exception):
-    """franky's trajectory planner gave up on a motion (a ``RuntimeError`` from franky)."""
-
-
-def _positive(name: str, value: object) -> float:
-    number = finite_number(name, value, "[s]")
-    if number <= 0.0:
-        raise InvalidInputError(f"expected {name} > 0 [s], got {value!r}")
-    return number
+            raise PlannerFailed(str(exc)) from exc
