@@ -12,6 +12,7 @@ import pytest
 
 import ndo_pin
 from ndo_pin.residual import ENDED, NOTHING, STARTED, ContactDetector, detect_contacts
+from ndo_pin.residual.detector_step import quiet_step
 from ndo_pin.residual.thresholds import SMOOTH
 
 DT = 5e-3  # [s]: 200 Hz
@@ -172,6 +173,37 @@ def test_codes_and_finish():
     weak = detect_contacts(SimpleNamespace(t=t, f_hat=f * 2 / 3), threshold=1.0)
     assert weak[0].joint_name == "joint_1" and not any(weak[0].significant)
     assert detector.finish() == NOTHING
+
+
+@pytest.mark.parametrize("smooth", [SMOOTH, None])
+def test_the_compiled_quiet_step_is_its_python_version(smooth):
+    """The same events, to the bit, with the quiet step run as plain Python (its source)."""
+    estimate, _ = _residual(7)
+    events = []
+    for compiled in (True, False):
+        detector = ContactDetector(7, quiet=(0.5, 2.5), smooth=smooth)
+        if not compiled:
+            detector._quiet_step = quiet_step
+        rows = zip(estimate.t, estimate.f_hat, strict=True)
+        codes = [detector.update(float(t), f.copy()) for t, f in rows]
+        detector.finish()
+        events.append((codes, detector.events, detector.tare))
+    assert events[0][0] == events[1][0] and len(events[0][1]) >= 2
+    _same(events[0][1], events[1][1])
+    np.testing.assert_array_equal(events[0][2], events[1][2])
+
+
+def test_other_real_dtypes_and_strides_are_taken_as_float64():
+    estimate, _ = _residual(3, duration=8.0)
+    expected = detect_contacts(estimate)
+    detector = ContactDetector(7)
+    wide = np.repeat(estimate.f_hat, 2, axis=1)  # a strided view per row below
+    for t, f in zip(estimate.t, wide, strict=True):
+        detector.update(float(t), f[::2])
+    detector.finish()
+    _same(expected, detector.events)
+    with pytest.raises(ndo_pin.InvalidInputError, match="f_hat as a real array, got dtype complex"):
+        ContactDetector(2, threshold=1.0).update(0.0, np.zeros(2, complex))
 
 
 def test_detector_refuses_bad_input():

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-from scipy.stats import qmc
 
 __all__ = ["joint_bounds", "sobol_configurations"]
 
@@ -22,6 +21,8 @@ def joint_bounds(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
 
 def sobol_configurations(model: pin.Model, n_samples: int, seed: int = 0) -> list[np.ndarray]:
     """n_samples (rounded up to a power of two) normalized configurations, each (nq,)."""
+    from scipy.stats import qmc  # here: scipy.stats's import takes about a second
+
     lower, upper = joint_bounds(model)
     sampler = qmc.Sobol(d=model.nq, scramble=True, seed=seed)
     points = lower + sampler.random_base2(int(np.ceil(np.log2(max(n_samples, 2))))) * (

@@ -22,7 +22,6 @@ from __future__ import annotations
 import numbers
 from dataclasses import dataclass
 
-import cvxpy as cp
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
@@ -82,6 +81,8 @@ class GainDesign:
 
 def _solve(mdots, masses, sigma, shape, budget, rate):
     """One SDP; returns (Y, β, status, seconds)."""
+    import cvxpy as cp  # here: cvxpy's import costs ~1 s, paid only by a design
+
     nv = len(sigma)
     # Scale the LMIs by D = diag(1/√Mᵢᵢ): same feasible set, entries of order one.
     scale = 1.0 / np.sqrt(np.mean(np.diagonal(masses, axis1=1, axis2=2), axis=0))

@@ -32,7 +32,6 @@ keeps each J strictly positive so the identified model has a positive-definite m
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 
 from ndo_pin.errors import IdentificationError
@@ -92,6 +91,8 @@ def solve(
     Raises:
         IdentificationError: the solver did not reach an optimal solution.
     """
+    import cvxpy as cp  # here: cvxpy's import costs ~1 s, paid only by a fit that uses it
+
     p = len(prior)
     x = cp.Variable(p)
     A = R * scale / np.sqrt(rows)

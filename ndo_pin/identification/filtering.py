@@ -18,7 +18,6 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from scipy import signal
 
 from ndo_pin.checks import finite_number
 from ndo_pin.errors import InvalidInputError
@@ -78,6 +77,8 @@ def log_rate(t: np.ndarray, cutoff: float) -> float:
 
 def lowpass(x: np.ndarray, cutoff: float, rate: float) -> np.ndarray:
     """The zero-phase Butterworth low-pass of ``x`` along its first axis."""
+    from scipy import signal  # here: scipy.signal's import takes about a second
+
     sos = signal.butter(ORDER, cutoff, fs=rate, output="sos")
     return signal.sosfiltfilt(sos, x, axis=0)
 

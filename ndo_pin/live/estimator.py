@@ -160,6 +160,9 @@ class LiveEstimator:
         self._observer, self._nq, self._nv = observer, model.nq, model.nv
         self._names = model_joint_names(model)
         self._update = getattr(observer, "update_unchecked", observer.update)
+        compile_step = getattr(observer, "compile", None)
+        if callable(compile_step):  # the compiled update, loaded now rather than in the loop
+            compile_step()
         self._detector, self._filter, self._on_contact = detector, velocity_filter, on_contact
         if velocity_filter is not None:
             velocity_filter.reset(model.nq, model.nv)

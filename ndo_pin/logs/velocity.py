@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.signal import savgol_coeffs, savgol_filter
 
 from ndo_pin.errors import LogError
 
@@ -49,6 +48,8 @@ def _check(n: int, window: int, order: int) -> None:
 
 def noise_gain(window: int = 11, order: int = 2, dt: float = 1e-3) -> float:
     """g = σ_q̇ / σ_q for white position noise on a uniform grid of step dt [1/s]."""
+    from scipy.signal import savgol_coeffs  # here: scipy.signal's import takes about a second
+
     _check(window, window, order)
     return float(np.linalg.norm(savgol_coeffs(window, order, deriv=1, delta=dt)))
 
@@ -84,6 +85,8 @@ def velocity_from_positions(
             f" median step of {step!r} s (smallest {float(dt.min())!r} s)"
         )
     if np.max(np.abs(dt - step)) <= UNIFORM * step:
+        from scipy.signal import savgol_filter  # here: its import takes about a second
+
         return savgol_filter(q, window, order, deriv=1, delta=step, axis=0, mode="interp")
     half, n = window // 2, len(t)
     out = np.empty_like(q)

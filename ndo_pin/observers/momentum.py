@@ -128,6 +128,8 @@ class MomentumObserver(SampledObserver):
         # the base class stores exactly those arrays once it accepts the sample, so a match
         # means they belong to the committed previous sample. Not observable state.
         self._memo: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._kernel = None  # compile(): the compiled update and its two state buffers
+        self._slot_memo: tuple[np.ndarray, np.ndarray, int] | None = None
 
     @property
     def gain(self) -> np.ndarray:
@@ -143,7 +145,58 @@ class MomentumObserver(SampledObserver):
             self._dt_cached = dt
         return self._decay
 
+    def compile(self) -> bool:
+        """Use the compiled update from now on (``ndo_pin.observers.momentum_step``), for a
+        control loop: with a diagonal K the per-sample arithmetic after Pinocchio's three
+        calls becomes one compiled call (the estimates agree to rounding). It imports numba
+        and loads (or compiles, once per machine) the kernel now, so that the first update
+        in a 1 kHz loop does not. After it, the array ``update_unchecked`` returns is
+        overwritten two updates later (two buffers take turns); ``update`` still returns a
+        copy.
+
+        Returns:
+            Whether the compiled update is used: ``False`` for a K that is not diagonal
+            (its matrix exponential stays in NumPy).
+        """
+        if not self._diagonal:
+            return False
+        if self._kernel is None:
+            from ndo_pin.observers.momentum_step import momentum_update
+
+            nv = self._nv
+            buffers = np.zeros((2, 3, nv))
+            rows = (buffers[0, 2], buffers[1, 2])
+            eye, zeros = np.eye(nv), np.zeros(nv)
+            momentum_update(eye, eye, zeros, zeros, zeros, 1.0, self._k, buffers[0], buffers[1])
+            buffers[:] = 0.0
+            self._kernel, self._buffers, self._rows = momentum_update, buffers, rows
+        return True
+
+    def _compiled_step(self, q0, dq0, q1, dq1, tau, dt):
+        # Buffer `before` holds the committed sample's (p, β, r); `after` gets the new one.
+        # A miss (after reset, or a rejected sample) rebuilds `before` from (q0, q̇0) in the
+        # buffer r does not live in, so a rejected sample never overwrites the state.
+        model, data, buffers, rows = self._model, self._data, self._buffers, self._rows
+        memo = self._slot_memo
+        if memo is not None and memo[0] is q0 and memo[1] is dq0 and self._f_hat is rows[memo[2]]:
+            before = memo[2]
+        else:
+            before = 1 if self._f_hat is rows[1] else 0
+            buffers[before, 0], buffers[before, 1] = momentum_terms(model, data, q0, dq0)
+            buffers[before, 2] = self._f_hat
+        after = 1 - before
+        self._kernel(
+            pin.crba(model, data, q1),
+            pin.computeCoriolisMatrix(model, data, q1, dq1),
+            pin.computeGeneralizedGravity(model, data, q1),
+            dq1, tau, dt, self._k, buffers[before], buffers[after],
+        )  # fmt: skip
+        self._slot_memo = (q1, dq1, after)
+        return rows[after]
+
     def _step(self, q0, dq0, q1, dq1, tau, dt):
+        if self._kernel is not None:
+            return self._compiled_step(q0, dq0, q1, dq1, tau, dt)
         memo = self._memo
         if memo is not None and memo[0] is q0 and memo[1] is dq0:
             momentum0, beta0 = memo[2], memo[3]

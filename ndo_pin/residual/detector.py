@@ -51,6 +51,16 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.checks import finite_number, finite_vector, integer, positive_vector
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.residual.detector_step import (
+    ABOVE,
+    CALM,
+    FILTER,
+    KEEP,
+    NON_FINITE,
+    ROWS,
+    START,
+    compiled_quiet_step,
+)
 from ndo_pin.residual.event import Contact
 from ndo_pin.residual.thresholds import FLOOR, QUIET, RELATIVE_FLOOR, SMOOTH, K, QuietWindow
 
@@ -62,6 +72,7 @@ NOTHING, STARTED, ENDED = 0, 1, 2
 HYSTERESIS, SETTLE, RELEASE, HOLD, TRACK = 0.5, 0.25, 0.25, 1.0, 0.25
 MIN_DURATION, SIGNIFICANCE, LEAST_RATIO = 0.005, 0.5, 2.0
 _LEARN, _IDLE, _CANDIDATE, _EVENT = range(4)
+_FLOAT64 = np.dtype(np.float64)
 
 
 def _window(quiet: object) -> tuple[float, float, bool]:
@@ -178,9 +189,16 @@ class ContactDetector:
         self._window = QuietWindow(nv)
         self._steady = QuietWindow(nv)
         # preallocated state, written in place by update()
-        (self._tare, self._limit, self._low, self._d, self._a, self._peak,
-         self._peak_abs, self._anchor, self._event_tare, self._scratch, self._at_best,
-         self._x) = (np.zeros(nv) for _ in range(12))  # fmt: skip
+        # the compiled quiet step's rows (detector_step.ROWS), then the event's own state
+        self._work = np.zeros((len(ROWS), nv))
+        self._quiet_step = compiled_quiet_step()
+        for writeable in (True, False):  # load both kinds now, not at a live loop's first f̂
+            sample = np.zeros(nv)
+            sample.flags.writeable = writeable
+            self._quiet_step(sample, np.zeros((len(ROWS), nv)), KEEP, 0.5, True, 0.5)
+        self._x, self._tare, self._limit, self._low, self._d, self._a = self._work
+        (self._peak, self._peak_abs, self._anchor, self._event_tare, self._scratch,
+         self._at_best) = (np.zeros(nv) for _ in range(6))  # fmt: skip
         self._above = np.zeros(nv, bool)
         self._finite = np.zeros(nv, bool)
         self._events: list[Contact] = []
@@ -260,48 +278,41 @@ class ContactDetector:
                 f"expected f_hat as a float array of shape ({self.nv},), got"
                 f" {type(f_hat).__name__} of shape {np.shape(f_hat)}"
             )
+        if f_hat.dtype is not _FLOAT64 or not f_hat.flags.c_contiguous:
+            if f_hat.dtype.kind not in "fiu":
+                raise InvalidInputError(f"expected f_hat as a real array, got dtype {f_hat.dtype}")
+            f_hat = np.ascontiguousarray(f_hat, dtype=np.float64)
         dt, self._t = t - self._t, t
-        raw = f_hat
-        # smoothing checks every sample (before the filter keeps a NaN for ever); without
-        # it, only the samples that leave the idle test below (NaN fails its <=)
-        checked = self._smooth is not None
-        if checked:
+        raw, work, state = f_hat, self._work, self._state
+        smoothed = self._smooth is not None
+        mode = KEEP if not smoothed else (START if dt == math.inf else FILTER)
+        # the tare's drift tracking, on a quiet idle sample
+        gain = min(1.0, dt * self._rate) if self._rate and dt < math.inf else 0.0
+        code = self._quiet_step(f_hat, work, mode, self._alpha, state == _IDLE, gain)
+        if code == NON_FINITE:  # only with smoothing, before the filter keeps a NaN for ever
             self._check(t, f_hat)
-            if dt == math.inf:
-                self._x[:] = f_hat
-            else:
-                np.subtract(f_hat, self._x, out=self._scratch)
-                self._scratch *= self._alpha
-                self._x += self._scratch
+        if code != ABOVE:
+            if code == CALM:
+                self._calm = t
+            return NOTHING
+        if smoothed:
             f_hat = self._x
-        state = self._state
+        else:  # without smoothing a NaN reaches here (it fails the threshold test)
+            self._check(t, f_hat)
         if state == _LEARN:
-            if not checked:
-                self._check(t, f_hat)
             if self._learn(t, f_hat):
                 return NOTHING
-            state = self._state
-        d, a, flags = self._d, self._a, self._above
-        np.subtract(f_hat, self._tare, out=d)
-        np.abs(d, out=a)
-        if state == _IDLE:
-            # one comparison tests "no joint above its threshold" and "finite" (NaN fails <=)
-            np.less_equal(a, self._limit, out=flags)
-            if np.count_nonzero(flags) == self.nv:
-                np.less_equal(a, self._low, out=flags)
-                if np.count_nonzero(flags) == self.nv:
+            code = self._quiet_step(f_hat, work, KEEP, self._alpha, True, gain)  # now idle
+            if code != ABOVE:
+                if code == CALM:
                     self._calm = t
-                if self._rate and dt < math.inf:
-                    d *= min(1.0, dt * self._rate)
-                    self._tare += d
                 return NOTHING
-            if not checked:
-                self._check(t, f_hat)
+            self._begin(t, f_hat)
+        elif state == _IDLE:
             self._begin(t, f_hat)
         else:
-            if not checked:
-                self._check(t, f_hat)
             self._follow(t)
+        a, flags = self._a, self._above
         np.greater(a, self._low, out=flags)
         if not np.count_nonzero(flags) and (raw is f_hat or self._below(raw)):
             return self._stop(self._last, False)

@@ -1,0 +1,82 @@
+"""``ContactDetector``'s work per sample while nothing happens, compiled (numba): one call.
+
+Most samples of a run are quiet: smooth f̂, compare |x − μ| with the thresholds, let the tare
+follow slow drifts. In NumPy that is about a dozen small array operations a sample, each a
+few microseconds in a 1 kHz callback that runs cold; here they are one call
+(docs/live.md, "What a cycle costs"). The arithmetic is the detector's, in the same order,
+so the events are the same to the bit (tests/test_contact_detector.py). What happens at the
+start of an event and during it stays in Python (``ContactDetector``): it is rare.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+__all__ = ["ABOVE", "CALM", "NON_FINITE", "QUIET", "ROWS", "compiled_quiet_step", "quiet_step"]
+
+ROWS = ("x", "tare", "limit", "low", "d", "a")
+"""The rows of the work array (nv columns each): smoothed f̂, tare μ, thresholds T, h·T,
+d = x − μ and |d| [N·m]."""
+NON_FINITE, ABOVE, QUIET, CALM = -1, 0, 1, 2
+"""``quiet_step``'s codes: f̂ not finite (nothing changed); some joint above its threshold,
+or not tested; every joint within its threshold; and also within h·T (calm)."""
+KEEP, FILTER, START = 0, 1, 2
+"""Smoothing modes: x is f̂'s copy already (or no smoothing); filter; first sample, x = f̂."""
+
+
+@lru_cache(maxsize=1)
+def compiled_quiet_step():
+    """:func:`quiet_step` compiled (numba imported here, not with the package: it costs
+    a noticeable fraction of a second; the machine code is cached on disk after the first)."""
+    from numba import njit
+
+    return njit(cache=True)(quiet_step)
+
+
+def quiet_step(f_hat, work, mode, alpha, idle, gain):
+    """Smooth, form d and |d|, and (``idle``) test and track the tare.
+
+    Args:
+        f_hat: the estimate [N·m], (nv,).
+        work: the detector's state, rows ``ROWS``, (6, nv) float64, updated in place.
+        mode: ``KEEP``, ``FILTER`` (x += (f̂ − x)·alpha) or ``START`` (x = f̂); with ``KEEP``
+            d is formed from f̂ itself when there is no smoothing (the caller passes x as f̂
+            once x holds the sample).
+        alpha: the smoothing filter's weight; idle: test the thresholds;
+        gain: the tare's step toward x on a quiet sample, min(1, dt/track) (0: none).
+
+    Returns:
+        ``NON_FINITE`` (only checked when smoothing), ``ABOVE``, ``QUIET`` or ``CALM``.
+    """
+    n = f_hat.shape[0]
+    if mode != KEEP:
+        for i in range(n):
+            if not np.isfinite(f_hat[i]):
+                return NON_FINITE
+        for i in range(n):
+            if mode == FILTER:
+                work[0, i] += (f_hat[i] - work[0, i]) * alpha
+            else:
+                work[0, i] = f_hat[i]
+        source = work[0]
+    else:
+        source = f_hat
+    quiet, calm = True, True
+    for i in range(n):
+        d = source[i] - work[1, i]
+        a = abs(d)
+        work[4, i] = d
+        work[5, i] = a
+        if not a <= work[2, i]:  # NaN fails it too
+            quiet = False
+        elif not a <= work[3, i]:
+            calm = False
+    if not (idle and quiet):
+        return ABOVE
+    if gain > 0.0:
+        for i in range(n):
+            work[4, i] *= gain
+            work[1, i] += work[4, i]
+    return CALM if calm else QUIET
