@@ -170,7 +170,7 @@ def detect_contacts(
         track: time constant [s] of the tare's drift tracking between events (None: off).
         min_duration: shorter events are dropped [s].
         significance: for isolation a joint's |f̂_j − μ_j|/T_j at the event's strongest
-            sample must exceed 1 and this fraction of the largest ratio there.
+            sample must exceed 2 and this fraction of the largest ratio there.
         model, log, frame: to estimate the wrench at ``frame`` at each event's peak (q from
             the log sample nearest the peak); all three or none. ``model`` is a
             ``pinocchio.Model``, a robot name or a URDF path.
