@@ -14,7 +14,8 @@ computed-torque experiment on a Franka).
 """
 
 from ndo_pin.live.cost import StepTiming
-from ndo_pin.live.estimator import LiveEstimator, LiveResult, StreamingDetector
+from ndo_pin.live.estimator import LiveEstimator
+from ndo_pin.live.result import LiveResult, StreamingDetector
 from ndo_pin.live.velocity import CausalVelocityFilter
 
 __all__ = [

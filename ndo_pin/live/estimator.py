@@ -27,77 +27,26 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndo_pin.checks import real_array
 from ndo_pin.errors import InvalidInputError, NdoWarning
 from ndo_pin.estimation.result import Estimate, observer_settings
 from ndo_pin.live.cost import StepTiming
 from ndo_pin.live.gc_hold import gc_held
+from ndo_pin.live.result import LiveResult, StreamingDetector
 from ndo_pin.live.ring import RingRecorder
+from ndo_pin.live.samples import copy_into, refuse_non_finite
 from ndo_pin.live.velocity import CausalVelocityFilter
 from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.model_order import model_joint_names
 from ndo_pin.observers.base import DisturbanceObserver
 from ndo_pin.residual.contacts import Contact
 
-__all__ = ["LiveEstimator", "LiveResult", "StreamingDetector"]
-
-
-@runtime_checkable
-class StreamingDetector(Protocol):
-    """What the live estimator needs of an online contact detector: the shape of
-    ``ndo_pin.residual.detector.ContactDetector``."""
-
-    def update(self, t: float, f_hat: np.ndarray) -> int:
-        """Take the estimate at t [s] ((nv,), a view: copy what you keep); return a code,
-        nonzero (``STARTED``, ``ENDED``) when an event is confirmed or ends at this sample."""
-        ...
-
-    def finish(self, t: float | None = None) -> int:
-        """Close an event still open at the last sample t [s]."""
-        ...
-
-    @property
-    def events(self) -> Sequence[Contact]:
-        """The ended events, in time order."""
-        ...
-
-
-@dataclass(frozen=True, eq=False)
-class LiveResult:
-    """What a live run saw and estimated; arrays are read-only.
-
-    Attributes:
-        log: the samples as a ``JointLog`` (N rows, the model's joint names; ``source`` is
-            ``"live"``); its ``dq`` is the velocity the observer used (the filtered one when
-            a velocity filter ran), so ``ndo_pin.estimate`` on it gives ``estimate``.
-        estimate: the live estimate at every row [N·m], (N, nv).
-        contacts: the detector's events, in time order (empty without a detector); one
-            still open at the last sample ends there.
-        timing: the cost of each step, if the estimator was built with ``timed=True``.
-        dropped: rows lost because the run outgrew ``capacity`` (the log holds the last
-            ``capacity`` rows; offline estimation then starts from zeros at its first row,
-            so it agrees with the live estimate only once that transient has died out).
-        dq_measured: the measured velocities [rad/s], (N, nv), when a velocity filter ran.
-    """
-
-    log: JointLog
-    estimate: Estimate
-    contacts: tuple[Contact, ...]
-    timing: StepTiming | None
-    dropped: int
-    dq_measured: np.ndarray | None
-
-    def __post_init__(self) -> None:
-        if self.dq_measured is not None:
-            self.dq_measured.flags.writeable = False
+__all__ = ["LiveEstimator"]
 
 
 _FLOAT64 = np.dtype(np.float64)
@@ -219,31 +168,6 @@ class LiveEstimator:
             )
         return seconds
 
-    def _copy(self, name: str, row: np.ndarray, value: ArrayLike) -> None:
-        if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == row.shape:
-            row[:] = value
-            return
-        array = real_array(name, value, copy=False, size=len(row))
-        if array.shape != row.shape:
-            raise InvalidInputError(
-                f"expected {name} of shape {row.shape}, got shape {array.shape}"
-            )
-        row[:] = array
-
-    @staticmethod
-    def _refuse_non_finite(seconds: float, *rows: np.ndarray) -> None:
-        for name, row in zip(("q", "dq", "tau"), rows, strict=True):
-            bad = np.flatnonzero(~np.isfinite(row))
-            if bad.size:
-                raise InvalidInputError(
-                    f"expected finite {name}, got {row[bad[0]]} at index {bad[0]}"
-                    f" (t = {seconds!r} s); the sample was refused"
-                )
-        raise InvalidInputError(  # finite entries whose sum overflows: absurd, refused too
-            f"expected q, dq and tau of a robot, got entries summing beyond 1.8e308 (t ="
-            f" {seconds!r} s); the sample was refused"
-        )
-
     def step(self, t: float | int, q: ArrayLike, dq: ArrayLike, tau: ArrayLike) -> np.ndarray:
         """Take one sample (a ``JointLog`` row) and return the estimate at it.
 
@@ -282,11 +206,11 @@ class LiveEstimator:
             np.copyto(measured, dq)
             np.copyto(tau_row, tau)
         else:
-            self._copy("q", q_row, q)
-            self._copy("dq", measured, dq)
-            self._copy("tau", tau_row, tau)
+            copy_into("q", q_row, q)
+            copy_into("dq", measured, dq)
+            copy_into("tau", tau_row, tau)
         if not math.isfinite(ring.inputs[i].dot(self._ones)):  # one sum for q, q̇ and τ
-            self._refuse_non_finite(seconds, q_row, measured, tau_row)
+            refuse_non_finite(seconds, q_row, measured, tau_row)
         if self._filter is not None:
             self._filter.update(seconds, q_row, measured, dq_row)
         if ring.count == 0:
