@@ -78,6 +78,9 @@ def _server_pid(lines: list[str]) -> int:
 def test_an_excitation_run_is_what_identify_takes(tmp_path, capsys):
     """3 s of excitation (two seeded waypoints), then ``identify`` on its log and URDF."""
     out = tmp_path / "excite"
+    out.mkdir()
+    for name in ("replay.html", "notes.txt"):  # a previous run's page, and the user's file
+        (out / name).write_text("before", encoding="utf-8")
     process = _live(out, "--motion", "excite", "--duration", "3", "--no-page")
     try:
         printed, err = process.communicate(timeout=180)
@@ -89,6 +92,8 @@ def test_an_excitation_run_is_what_identify_takes(tmp_path, capsys):
     # stopped at 3 s, then franky's stop motion brakes the moving arm (0.28 s measured)
     assert 2.99 < log.duration < 3.5 and np.max(np.diff(log.t)) <= 0.0011
     assert np.ptp(log.q, axis=0).max() > 0.1  # it moved
+    # --out holds this run's files only: the old page is gone, the user's file stays
+    assert not (out / "replay.html").exists() and (out / "notes.txt").read_text() == "before"
     capsys.readouterr()
     code = main(["identify", str(out / "log.parquet"), "--robot", str(out / "robot.urdf"),
                  "--out", str(tmp_path / "fr3.json")])  # fmt: skip

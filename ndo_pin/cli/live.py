@@ -26,6 +26,9 @@ from ndo_pin.cli.staging import publish
 
 __all__ = ["add_arguments", "run"]
 
+OUTPUTS = ("contacts.csv", "estimate.csv", "estimate.parquet", "estimate.png", "log.parquet",
+           "replay.html", "robot.urdf")  # fmt: skip
+"""The command's own names in ``--out``: one of them this run does not write is removed."""
 OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # as ``estimate``: observer -> default gain
 EXCITE_PER_WAYPOINT = 1.5  # [s]: about what one waypoint takes at the excite speed
 SIM_THRESHOLD = 1.0  # [N·m]: franky-sim's held arm creeps back after a push (docs/live.md)
@@ -245,4 +248,4 @@ def _write(args, staging: Path, out: Path, model, result, contacts) -> list[str]
         from ndo_pin.viz.log_page import log_page
 
         log_page(model, log, estimate.f_hat, staging / "replay.html")
-    return publish(staging, out, ())
+    return publish(staging, out, OUTPUTS)
