@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _robots import panda
 from numpy.testing import assert_allclose
 
 import ndo_pin
 from ndo_pin.errors import InvalidInputError
-from tests._robots import panda
 
 DT = 1e-3  # [s]
 
