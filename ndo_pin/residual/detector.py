@@ -60,7 +60,7 @@ from ndo_pin.residual.detector_step import (
 )
 from ndo_pin.residual.event import Contact
 from ndo_pin.residual.open_event import OpenEvent
-from ndo_pin.residual.thresholds import FLOOR, QUIET, RELATIVE_FLOOR, SMOOTH, K, QuietWindow
+from ndo_pin.residual.thresholds import FLOOR, QUIET, RELATIVE_FLOOR, SMOOTH, K, QuietSpan
 
 __all__ = ["ENDED", "NOTHING", "STARTED", "ContactDetector"]
 
@@ -139,7 +139,7 @@ class ContactDetector:
          self._smooth, self._alpha, self._h, self._settle, self._release, self._hold,
          self._rate, self._min, self._share, self._names, self._on_start,
          self._on_end) = settings  # fmt: skip
-        self._window = QuietWindow(nv)
+        self._span = QuietSpan(nv, self._quiet, self._samples)
         self._event = OpenEvent(nv)
         # preallocated state, written in place by update(): the compiled quiet step's rows
         self._work = np.zeros((len(ROWS), nv))
@@ -165,10 +165,9 @@ class ContactDetector:
 
     def reset(self) -> None:
         """Forget every sample and event (the settings stay; a given threshold stays)."""
-        self._window.reset()
+        self._span.reset()
         self._events.clear()
         self._state = _LEARN if (self._quiet or self._samples) else _IDLE
-        self._first = math.nan
         self._t = -math.inf
         self._calm = math.nan
 
@@ -231,9 +230,7 @@ class ContactDetector:
         if code == NON_FINITE:  # only with smoothing, before the filter keeps a NaN for ever
             self._check(t, f_hat)
         if code != ABOVE:
-            if code == CALM:
-                self._calm = t
-            return NOTHING
+            return self._quiet_sample(code, t)
         if smoothed:
             f_hat = self._x
         else:  # without smoothing a NaN reaches here (it fails the threshold test)
@@ -244,9 +241,7 @@ class ContactDetector:
                 return NOTHING
             code = self._quiet_step(f_hat, work, KEEP, self._alpha, True, gain)  # now idle
             if code != ABOVE:
-                if code == CALM:
-                    self._calm = t
-                return NOTHING
+                return self._quiet_sample(code, t)
             self._begin(t, f_hat)
         elif state == _IDLE:
             self._begin(t, f_hat)
@@ -265,6 +260,11 @@ class ContactDetector:
             if self._on_start is not None:
                 self._on_start(event.start, event.joint(self._least()))
             return STARTED
+        return NOTHING
+
+    def _quiet_sample(self, code: int, t: float) -> int:
+        if code == CALM:
+            self._calm = t
         return NOTHING
 
     def _below(self, raw: np.ndarray) -> bool:
@@ -300,27 +300,14 @@ class ContactDetector:
     # -- the states ----------------------------------------------------------------------
     def _learn(self, t: float, x: np.ndarray) -> bool:
         """Take a window sample; True while the window lasts (the sample is used up)."""
-        if math.isnan(self._first):
-            self._first = t
-        if self._samples is not None:
-            inside, after = self._window.count < self._samples, False
-        else:
-            t0, t1, relative = self._quiet
-            if relative:
-                t0, t1 = t0 + self._first, t1 + self._first
-            inside, after = t0 <= t <= t1, t > t1
-        if inside:
-            self._window.add(t, x)
-            if self._samples is None or self._window.count < self._samples:
-                return True
-            after = True
-        if not after:
+        over, used = self._span.take(t, x)
+        if not over:
             return True
-        tare, limit = self._window.levels(self._k, self._floor, self._relative, self._given)
-        self._tare[:], self._limit[:] = tare, limit
+        levels = self._span.window.levels(self._k, self._floor, self._relative, self._given)
+        self._tare[:], self._limit[:] = levels
         np.multiply(self._limit, self._h, out=self._low)
         self._state, self._calm = _IDLE, t
-        return inside  # the window's last sample is used up; a later one is detected
+        return used  # the window's last sample is used up; a later one is detected
 
     def _begin(self, t: float, x: np.ndarray) -> None:
         self._state = _CANDIDATE

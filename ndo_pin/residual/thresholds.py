@@ -35,7 +35,16 @@ import numpy as np
 
 from ndo_pin.errors import InvalidInputError
 
-__all__ = ["FLOOR", "MIN_QUIET_SAMPLES", "QUIET", "RELATIVE_FLOOR", "SMOOTH", "K", "QuietWindow"]
+__all__ = [
+    "FLOOR",
+    "MIN_QUIET_SAMPLES",
+    "QUIET",
+    "RELATIVE_FLOOR",
+    "SMOOTH",
+    "K",
+    "QuietSpan",
+    "QuietWindow",
+]
 
 QUIET = 1.0
 """[s]: the default quiet window, the first second of the estimate (API and CLI alike)."""
@@ -136,3 +145,44 @@ class QuietWindow:
         if threshold is not None:
             limit = np.maximum(limit, threshold)
         return tare, limit
+
+
+class QuietSpan:
+    """Which samples make the quiet window, and the window's running sums (``QuietWindow``).
+
+    Args:
+        nv: joints.
+        quiet: (t0, t1, relative) [s], relative meaning from the first sample offered; or
+            ``None`` with ``samples``.
+        samples: the first ``samples`` samples offered, instead of a span of time.
+    """
+
+    def __init__(self, nv: int, quiet: tuple[float, float, bool] | None, samples: int | None):
+        self._quiet, self._samples = quiet, samples
+        self.window = QuietWindow(nv)
+        self._first = math.nan
+
+    def reset(self) -> None:
+        """Forget every sample offered."""
+        self.window.reset()
+        self._first = math.nan
+
+    def take(self, t: float, x: np.ndarray) -> tuple[bool, bool]:
+        """Offer the sample x [N·m] (nv,) at t [s]: (over, used), whether the window ends
+        with it and whether it went into the window (a sample before the span is not used,
+        and the window is not over)."""
+        if math.isnan(self._first):
+            self._first = t
+        if self._samples is not None:
+            inside, after = self.window.count < self._samples, False
+        else:
+            t0, t1, relative = self._quiet
+            if relative:
+                t0, t1 = t0 + self._first, t1 + self._first
+            inside, after = t0 <= t <= t1, t > t1
+        if inside:
+            self.window.add(t, x)
+            if self._samples is None or self.window.count < self._samples:
+                return False, True
+            after = True
+        return after, inside
