@@ -164,11 +164,13 @@ class MomentumObserver(SampledObserver):
             from ndo_pin.observers.momentum_step import momentum_update
 
             nv = self._nv
-            buffers = np.zeros((2, 3, nv))
-            rows = (buffers[0, 2], buffers[1, 2])
+            buffers = np.zeros((2, 4, nv))
             eye, zeros = np.eye(nv), np.zeros(nv)
-            momentum_update(eye, eye, zeros, zeros, zeros, 1.0, self._k, buffers[0], buffers[1])
-            buffers[:] = 0.0
+            buffers[:, 3] = 1.0
+            momentum_update(eye, eye, zeros, zeros, zeros, 1.0, buffers, 0)
+            buffers[:, :3] = 0.0
+            buffers[:, 3] = self._k
+            rows = (buffers[0, 2], buffers[1, 2])
             self._kernel, self._buffers, self._rows = momentum_update, buffers, rows
         return True
 
@@ -189,7 +191,7 @@ class MomentumObserver(SampledObserver):
             pin.crba(model, data, q1),
             pin.computeCoriolisMatrix(model, data, q1, dq1),
             pin.computeGeneralizedGravity(model, data, q1),
-            dq1, tau, dt, self._k, buffers[before], buffers[after],
+            dq1, tau, dt, buffers, before,
         )  # fmt: skip
         self._slot_memo = (q1, dq1, after)
         return rows[after]

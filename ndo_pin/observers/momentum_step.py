@@ -21,19 +21,23 @@ __all__ = ["momentum_update"]
 
 
 @njit(cache=True)
-def momentum_update(M, C, G, dq, tau, dt, rates, before, after):  # pragma: no cover - compiled
-    """One update: ``after`` from ``before`` and the new sample's rigid-body terms.
+def momentum_update(M, C, G, dq, tau, dt, buffers, before):  # pragma: no cover - compiled
+    """One update: slot ``1 − before`` of ``buffers`` from slot ``before`` and the new
+    sample's rigid-body terms (few arguments: each one costs a cold call microseconds).
 
     Args:
         M: M(q_k+1) [kg·m²], (nv, nv); C: C(q_k+1, q̇_k+1) [N·m·s], (nv, nv); G: G(q_k+1)
             [N·m], (nv,): the new sample's terms (Pinocchio's CRBA, Coriolis matrix, gravity).
         dq: q̇_k+1 [rad/s], (nv,); tau: the torque held over the interval [N·m], (nv,).
-        dt: the interval [s], > 0; rates: K's diagonal [1/s], (nv,).
-        before: rows p_k [N·m·s], β_k [N·m], r_k [N·m] of the previous sample, (3, nv).
-        after: the same rows at the new sample, written, (3, nv).
+        dt: the interval [s], > 0.
+        buffers: (2, 4, nv): per slot the rows p [N·m·s], β [N·m], r [N·m] of a sample and
+            K's diagonal [1/s]; slot ``before`` holds the previous sample's.
+        before: 0 or 1.
     """
     n = dq.shape[0]
     inverse = 1.0 / dt
+    old = buffers[before]
+    new = buffers[1 - before]
     for i in range(n):
         momentum = 0.0
         beta = 0.0
@@ -41,8 +45,8 @@ def momentum_update(M, C, G, dq, tau, dt, rates, before, after):  # pragma: no c
             momentum += M[i, j] * dq[j]
             beta += C[j, i] * dq[j]
         beta -= G[i]
-        after[0, i] = momentum
-        after[1, i] = beta
-        mean = (momentum - before[0, i]) * inverse - tau[i]
-        mean -= 0.5 * (before[1, i] + beta)
-        after[2, i] = mean + np.exp(-dt * rates[i]) * (before[2, i] - mean)
+        new[0, i] = momentum
+        new[1, i] = beta
+        mean = (momentum - old[0, i]) * inverse - tau[i]
+        mean -= 0.5 * (old[1, i] + beta)
+        new[2, i] = mean + np.exp(-dt * old[3, i]) * (old[2, i] - mean)
