@@ -147,6 +147,7 @@ def _session(args, out: Path, staging: Path, server) -> int:
     from ndo_pin.live.events import ContactQueue, describe
     from ndo_pin.live.franka import Franka
     from ndo_pin.residual.detector import ContactDetector
+    from ndo_pin.residual.detector_step import compiled_quiet_step
 
     if server is not None:
         from ndo_pin.live.simserver import TORQUE_DELAY
@@ -160,6 +161,11 @@ def _session(args, out: Path, staging: Path, server) -> int:
         ndo_pin.NonlinearDisturbanceObserver)  # fmt: skip
     names = tuple(model.names[1:])
     queue = ContactQueue()
+    # the compiled steps first: compiling them on a fresh machine takes seconds, which must
+    # not pass between reading the robot's clock for the quiet window and the hold's start
+    observer = kind(model, gain, friction=friction)
+    observer.compile()
+    compiled_quiet_step()
     detector = None
     if args.motion == "hold":
         start = franka.robot.state.time.to_msec() * 1e-3 + SETTLE  # on the robot's clock
@@ -167,8 +173,7 @@ def _session(args, out: Path, staging: Path, server) -> int:
                                    threshold=_threshold(args), on_start=queue.started,
                                    on_end=queue.ended)  # fmt: skip
     capacity = int((args.duration + 5.0) * 1500)  # 1 kHz with room: nothing is dropped
-    estimator = LiveEstimator(kind(model, gain, friction=friction), capacity=capacity,
-                              detector=detector)  # fmt: skip
+    estimator = LiveEstimator(observer, capacity=capacity, detector=detector)
     if server is not None and args.sim_pushes:
         _schedule(server, franka, args)
 

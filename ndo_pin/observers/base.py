@@ -178,6 +178,11 @@ class SampledObserver:
                 " unchanged"
             )
 
+    def compile(self) -> bool:
+        """Use a compiled update from now on, if this observer has one (loaded now, not at a
+        control loop's first sample); returns whether it does. Here: none (``False``)."""
+        return False
+
     def _accept(self) -> None:
         """Hook: commit what the last ``_step`` prepared beyond its estimate (it was finite)."""
 

@@ -144,10 +144,6 @@ class ContactDetector:
         # preallocated state, written in place by update(): the compiled quiet step's rows
         self._work = np.zeros((len(ROWS), nv))
         self._quiet_step = compiled_quiet_step()
-        for writeable in (True, False):  # load both kinds now, not at a live loop's first f̂
-            sample = np.zeros(nv)
-            sample.flags.writeable = writeable
-            self._quiet_step(sample, np.zeros((len(ROWS), nv)), KEEP, 0.5, True, 0.5)
         self._x, self._tare, self._limit, self._low, self._d, self._a = self._work
         self._scratch = np.zeros(nv)
         self._above = np.zeros(nv, bool)

@@ -28,11 +28,17 @@ KEEP, FILTER, START = 0, 1, 2
 
 @lru_cache(maxsize=1)
 def compiled_quiet_step():
-    """:func:`quiet_step` compiled (numba imported here, not with the package: it costs
-    a noticeable fraction of a second; the machine code is cached on disk after the first)."""
+    """:func:`quiet_step` compiled, loaded for read-only and writable f̂ (numba imported
+    here, not with the package: it costs a noticeable fraction of a second; the machine code
+    is cached on disk after the first compilation). Once per process."""
     from numba import njit
 
-    return njit(cache=True)(quiet_step)
+    compiled = njit(cache=True)(quiet_step)
+    for writeable in (True, False):  # both kinds of f̂ now (compiling takes seconds the first
+        sample = np.zeros(1)  # time on a machine), not at a live loop's first sample
+        sample.flags.writeable = writeable
+        compiled(sample, np.zeros((len(ROWS), 1)), KEEP, 0.5, True, 0.5)
+    return compiled
 
 
 def quiet_step(f_hat, work, mode, alpha, idle, gain):
