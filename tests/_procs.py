@@ -28,25 +28,6 @@ def children(pid: int) -> list[int]:
     return [child for child, fields in _stats() if int(fields[1]) == pid]
 
 
-def forks(pid: int) -> list[int]:
-    """The children of ``pid`` that are its pool's workers: forked (its own command line)
-    or started by multiprocessing, not a helper a library runs for a moment (``ldconfig``
-    when a shared library is looked up) or a pool's resource tracker."""
-    try:
-        command = Path(f"/proc/{pid}/cmdline").read_bytes()
-    except OSError:
-        return []
-    found = []
-    for child in children(pid):
-        try:
-            line = Path(f"/proc/{child}/cmdline").read_bytes()
-        except OSError:  # it ended meanwhile
-            continue
-        if line == command or (b"multiprocessing" in line and b"resource_tracker" not in line):
-            found.append(child)
-    return found
-
-
 def group(pgid: int) -> list[int]:
     """The PIDs of the live (not zombie) processes of process group ``pgid``."""
     return [pid for pid, fields in _stats() if int(fields[2]) == pgid and fields[0] != "Z"]

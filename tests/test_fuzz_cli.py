@@ -28,7 +28,7 @@ import time
 from pathlib import Path
 
 import pytest
-from _procs import forks as _forks
+from _procs import children as _children
 from _procs import group as _group
 
 import ndo_pin.sim as sim
@@ -277,11 +277,9 @@ def test_an_interrupted_process_study_leaves_no_worker(tmp_path, signum):
     argv = ["study", "--samples", "6", "--chunk-size", "1", "--scheduler", "processes"]
     process = _python([*argv, "--workers", "2", "--no-figure", "--out", str(out)])
     deadline = time.monotonic() + 90
-    # its pool's workers, not any child: once on CI the run ended normally (exit 0), as if
-    # a short-lived helper counted as a worker and the signal came before the study ran
-    while len(_forks(process.pid)) < 2 and time.monotonic() < deadline:
+    while len(_children(process.pid)) < 2 and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert len(_forks(process.pid)) >= 2, "the pool never started"
+    assert len(_children(process.pid)) >= 2, "the pool never started"
     time.sleep(1.0)  # the workers are inside their first sample
     process.send_signal(signum)
     _, err = process.communicate(timeout=60)  # pipes close: no worker holds them
@@ -350,9 +348,9 @@ def test_pool_workers_die_with_a_sigkilled_caller():
         start_new_session=True,
     )  # fmt: skip
     deadline = time.monotonic() + 60
-    while len(_forks(process.pid)) < 2 and time.monotonic() < deadline:
+    while len(_children(process.pid)) < 2 and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert len(_forks(process.pid)) >= 2, "the pool never started"
+    assert len(_children(process.pid)) >= 2, "the pool never started"
     time.sleep(0.5)  # past the initializer
     process.kill()  # no handler runs: only the kernel's parent-death signal is left
     process.wait(timeout=10)
