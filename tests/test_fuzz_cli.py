@@ -249,11 +249,18 @@ def test_mutated_input_files_never_traceback(box, capsys):
     assert not failures, "\n".join(failures[:20])
 
 
+def _default_sigint() -> None:
+    # A shell's background job starts with SIGINT ignored, and Python keeps an ignored
+    # SIGINT ignored: the tests that send one would then see a run that never hears it.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _python(args, **kwargs):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     return subprocess.Popen(
         [sys.executable, "-m", "ndo_pin", *args], cwd=ROOT, env=env, stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE, text=True, start_new_session=True, **kwargs,
+        stderr=subprocess.PIPE, text=True, start_new_session=True,
+        preexec_fn=_default_sigint, **kwargs,
     )  # fmt: skip
 
 
