@@ -117,12 +117,12 @@ class MomentumObserver(SampledObserver):
     ) -> None:
         super().__init__(model, friction)
         self._gain = momentum_gain(self._nv, gain)
-        self._diagonal = bool(np.all(self._gain == np.diag(np.diag(self._gain))))
+        diagonal = bool(np.all(self._gain == np.diag(np.diag(self._gain))))
         self._dt_cached = -1.0
         self._decay = np.eye(self._nv)
-        # a diagonal K decays each joint alone: exp(−k dt) as a vector, recomputed when dt
-        # changes (a robot's float stamps change it in the last bits every other sample)
-        self._k = np.diag(self._gain).copy() if self._diagonal else None
+        # a diagonal K (None otherwise) decays each joint alone: exp(−k dt) as a vector,
+        # recomputed when dt changes (a robot's float stamps change it in the last bits)
+        self._k = np.diag(self._gain).copy() if diagonal else None
         self._decay_v = np.ones(self._nv)
         # Terms (p, β) of the last sample seen by _step, keyed by the identity of its arrays:
         # the base class stores exactly those arrays once it accepts the sample, so a match
@@ -137,11 +137,9 @@ class MomentumObserver(SampledObserver):
         return self._gain
 
     def _decay_matrix(self, dt: float) -> np.ndarray:
+        """exp(−K dt) of a K that is not diagonal (a diagonal one decays as a vector)."""
         if dt != self._dt_cached:
-            if self._diagonal:
-                self._decay = np.diag(np.exp(-dt * np.diag(self._gain)))
-            else:
-                self._decay = expm(-dt * self._gain)
+            self._decay = expm(-dt * self._gain)
             self._dt_cached = dt
         return self._decay
 
@@ -158,7 +156,7 @@ class MomentumObserver(SampledObserver):
             Whether the compiled update is used: ``False`` for a K that is not diagonal
             (its matrix exponential stays in NumPy).
         """
-        if not self._diagonal:
+        if self._k is None:
             return False
         if self._kernel is None:
             from ndo_pin.observers.momentum_step import momentum_update
