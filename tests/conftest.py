@@ -103,3 +103,15 @@ def identified():
     from _logs import identified_panda
 
     return identified_panda()
+
+
+# Tests that start a robot (franky-sim), a meshcat server or a browser run in one xdist group,
+# on one worker, one at a time: franky-sim in lockstep keeps about one core busy, and two of
+# them, or a server and a browser beside one, would share the two cores a CI machine has.
+_ONE_AT_A_TIME = ("test_live_", "test_readme_live", "test_viz_", "07_live_franka")
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.path.name.startswith(_ONE_AT_A_TIME):
+            item.add_marker(pytest.mark.xdist_group("robot"))
