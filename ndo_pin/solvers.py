@@ -1,4 +1,4 @@
-"""Solving a cvxpy problem with Clarabel, every failure of the solver as one ``NdoError``.
+"""Solving with Clarabel, a cvxpy problem or conic data, every failure as one ``NdoError``.
 
 Clarabel is written in Rust; a panic inside it reaches Python as ``pyo3_runtime.PanicException``,
 which derives from ``BaseException`` (not ``Exception``), so ``except Exception`` and the CLI's
@@ -10,12 +10,24 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from ndo_pin.errors import NdoError
 
 if TYPE_CHECKING:
     import cvxpy as cp
 
-__all__ = ["is_panic", "solve"]
+__all__ = ["is_panic", "solve", "solve_conic"]
+
+_STATUS = {
+    "Solved": "optimal",
+    "AlmostSolved": "optimal_inaccurate",
+    "PrimalInfeasible": "infeasible",
+    "AlmostPrimalInfeasible": "infeasible_inaccurate",
+    "DualInfeasible": "unbounded",
+    "AlmostDualInfeasible": "unbounded_inaccurate",
+}
+"""Clarabel's statuses that end a solve, by cvxpy's names (the rest are failures)."""
 
 
 def is_panic(exc: BaseException) -> bool:
@@ -48,3 +60,61 @@ def solve(problem: cp.Problem, what: str, error: type[NdoError]) -> str:
             raise
         raise error(f"{what} failed: Clarabel panicked ({exc})") from exc
     return str(problem.status)
+
+
+def solve_conic(
+    cost: np.ndarray,
+    A: np.ndarray,
+    b: np.ndarray,
+    cones: list[tuple[str, int]],
+    what: str,
+    error: type[NdoError],
+) -> tuple[np.ndarray | None, str]:
+    """Minimise costᵀx subject to A x + s = b, s in ``cones``, with Clarabel (no quadratic term).
+
+    Args:
+        cost: (n,); A: (rows, n); b: (rows,).
+        cones: ("psd", k) for a k×k PSD cone in Clarabel's packed upper triangle, or
+            ("soc", k) for a second-order cone of k rows, in the order of A's rows.
+        what: the problem's name for the message; error: the ``NdoError`` subclass to raise.
+
+    Returns:
+        (x, status): x (n,) when the solve ended with a solution ("optimal" or
+        "optimal_inaccurate"), else None; the status by cvxpy's names.
+
+    Raises:
+        error: non-finite data, Clarabel stopped without an answer (numerical trouble, its
+            iteration or time limit), or Clarabel panicked.
+    """
+    import clarabel
+    from scipy import sparse
+
+    for name, value in (("cost", cost), ("A", A), ("b", b)):
+        if not np.all(np.isfinite(value)):
+            raise error(f"{what} failed in Clarabel (ValueError: non-finite entries in {name})")
+    kinds = {"psd": clarabel.PSDTriangleConeT, "soc": clarabel.SecondOrderConeT}
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    n = len(cost)
+    try:
+        solver = clarabel.DefaultSolver(
+            sparse.csc_matrix((n, n)),
+            np.ascontiguousarray(cost, dtype=float),
+            sparse.csc_matrix(A),
+            np.ascontiguousarray(b, dtype=float),
+            [kinds[kind](size) for kind, size in cones],
+            settings,
+        )
+        solution = solver.solve()
+    except BaseException as exc:  # a Rust panic is a BaseException: nothing else is caught
+        if not is_panic(exc):
+            raise
+        raise error(f"{what} failed: Clarabel panicked ({exc})") from exc
+    name = str(solution.status).rsplit(".", 1)[-1]
+    if name not in _STATUS:
+        raise error(f"{what} failed in Clarabel ({name}: it stopped without an answer)")
+    status = _STATUS[name]
+    x = np.array(solution.x, dtype=float)
+    if status.startswith("optimal") and np.all(np.isfinite(x)):
+        return x, status
+    return None, status

@@ -6,7 +6,7 @@ panic (a BaseException) is reported as the solver's failure.
 
 from __future__ import annotations
 
-import cvxpy as cp
+import clarabel
 import numpy as np
 import pytest
 
@@ -109,7 +109,8 @@ CHEAP = {"n_samples": 8, "n_certify": 16}
         ({"velocity_noise": 1e300}, GainError, "the gain SDP failed in Clarabel"),
         ({"n_samples": 2**40}, InvalidInputError, "n_samples as an integer from 1 to 4096"),
         ({"n_certify": 2**40}, InvalidInputError, "n_certify as an integer from 1 to 1048576"),
-        ({"noise": 1e300}, InvalidInputError, "unbounded: no symmetric gain for noise budget 1e"),
+        # Clarabel stops without progress (through cvxpy it called this budget unbounded)
+        ({"noise": 1e300}, GainError, r"failed in Clarabel \(InsufficientProgress: it stopped"),
     ],
 )
 def test_design_gain_refuses_numbers_out_of_scale(arm3r, kwargs, error, match):
@@ -119,10 +120,14 @@ def test_design_gain_refuses_numbers_out_of_scale(arm3r, kwargs, error, match):
 
 
 def test_a_clarabel_panic_in_design_gain_is_a_gain_error(arm3r, monkeypatch):
-    def panic(self, *args, **kwargs):
-        raise PanicException("called `Option::unwrap()` on a `None` value")
+    class Panicking:  # Clarabel's solver is a Rust type: its methods cannot be patched
+        def __init__(self, *args):
+            pass
 
-    monkeypatch.setattr(cp.Problem, "solve", panic)
+        def solve(self):
+            raise PanicException("called `Option::unwrap()` on a `None` value")
+
+    monkeypatch.setattr(clarabel, "DefaultSolver", Panicking)
     with pytest.raises(GainError, match=r"the gain SDP failed: Clarabel panicked \(called"):
         ndo_pin.design_gain(arm3r, 1.0, noise=1.0, **CHEAP)
 

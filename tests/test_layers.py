@@ -54,7 +54,7 @@ RANKS = {
     "ndo_pin.friction": 3,
     "ndo_pin.checks": 2,
     "ndo_pin.folders": 2,
-    "ndo_pin.solvers": 2,  # cvxpy + Clarabel, its failures and panics as NdoErrors
+    "ndo_pin.solvers": 2,  # Clarabel (direct or through cvxpy), failures and panics as NdoErrors
     "ndo_pin.timing": 2,
     "ndo_pin.errors": 0,
 }

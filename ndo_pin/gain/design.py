@@ -31,11 +31,10 @@ from ndo_pin.certificate import VelocityBox, whitened
 from ndo_pin.certificate.sampling import sobol_configurations
 from ndo_pin.certify import Certificate, certify
 from ndo_pin.checks import finite_number, integer
-from ndo_pin.errors import GainError, InvalidInputError
+from ndo_pin.errors import InvalidInputError
+from ndo_pin.gain.sdp import solve_gain_sdp
 from ndo_pin.gain.units import per_joint, velocity_box
 from ndo_pin.models.source import as_model
-from ndo_pin.observers.gains import lower_triangular_ones
-from ndo_pin.solvers import solve
 
 __all__ = ["SHAPES", "GainDesign", "design_gain"]
 
@@ -80,40 +79,11 @@ class GainDesign:
 
 
 def _solve(mdots, masses, sigma, shape, budget, rate):
-    """One SDP; returns (Y, β, status, seconds)."""
-    import cvxpy as cp  # here: cvxpy's import costs ~1 s, paid only by a design
-
-    nv = len(sigma)
-    # Scale the LMIs by D = diag(1/√Mᵢᵢ): same feasible set, entries of order one.
-    scale = 1.0 / np.sqrt(np.mean(np.diagonal(masses, axis1=1, axis2=2), axis=0))
-    d = np.diag(scale)
-    if shape == "symmetric":
-        y = cp.Variable((nv, nv), symmetric=True)
-        sym = 2 * y
-    elif shape == "diagonal":
-        y = cp.diag(cp.Variable(nv))
-        sym = 2 * y
-    else:
-        c = cp.Variable()
-        x = lower_triangular_ones(nv)
-        y = c * x
-        sym = c * (x + x.T)
-    beta = cp.Variable() if rate is None else float(rate)
-    constraints = [
-        d @ (sym - mdot - 2 * beta * mass) @ d >> 0
-        for mdot, mass in zip(mdots, masses, strict=True)
-    ]
-    noise = cp.norm(y @ np.diag(sigma), "fro")
-    if rate is None:
-        problem = cp.Problem(cp.Maximize(beta), [*constraints, noise <= budget])
-    else:
-        problem = cp.Problem(cp.Minimize(noise), constraints)
-    seconds, _ = timing.wall(lambda: solve(problem, "the gain SDP", GainError))
-    if problem.status not in ("optimal", "optimal_inaccurate"):
-        return None, np.nan, problem.status, seconds
-    value = np.array(y.value, dtype=float)
-    value = 0.5 * (value + value.T) if shape == "symmetric" else value
-    return value, float(beta.value if rate is None else rate), problem.status, seconds
+    """One SDP (``ndo_pin.gain.sdp``); returns (Y, β, status, seconds)."""
+    seconds, (gain, beta, status) = timing.wall(
+        lambda: solve_gain_sdp(mdots, masses, sigma, shape, budget, rate)
+    )
+    return gain, beta, status, seconds
 
 
 def _screen(box, terms, masses, offset, exact):
