@@ -144,3 +144,48 @@ def test_model_by_name_and_bad_model():
         ndo_pin.design_gain(3, 1.0, noise=1.0)
     d = ndo_pin.design_gain("arm3r", 1.0, noise=BUDGET, shape="paper", **CHEAP)
     np.testing.assert_allclose(d.gain, 50.0 * X, rtol=1e-4)
+
+
+@pytest.mark.parametrize("shape", ["symmetric", "diagonal", "paper"])
+@pytest.mark.parametrize("given", ["noise", "rate"])
+def test_the_conic_form_is_the_sdp_cvxpy_solves(shape, given):
+    # Two ways to one SDP: ndo_pin.gain.sdp packs the LMIs by hand; cvxpy canonicalises them.
+    import cvxpy as cp
+
+    from ndo_pin.gain.sdp import gain_basis, solve_gain_sdp
+
+    rng = np.random.default_rng(3)
+    nv, m = 3, 12
+    roots = rng.normal(size=(m, nv, nv))
+    masses = roots @ roots.transpose(0, 2, 1) + 0.5 * np.eye(nv)
+    mdots = rng.normal(size=(m, nv, nv))
+    mdots = mdots + mdots.transpose(0, 2, 1)
+    sigma = np.array([1.0, 0.5, 2.0])
+    budget, rate = (30.0, None) if given == "noise" else (None, 2.0)
+    gain, beta, status = solve_gain_sdp(mdots, masses, sigma, shape, budget, rate)
+
+    basis = gain_basis(nv, shape)
+    x = cp.Variable(len(basis))
+    Y = sum(x[i] * basis[i] for i in range(len(basis)))
+    b = cp.Variable() if rate is None else rate
+    lmis = [(Y + Y.T - mdot - 2 * b * mass) >> 0 for mdot, mass in zip(mdots, masses)]
+    noise = cp.norm(Y @ np.diag(sigma), "fro")
+    if rate is None:
+        problem = cp.Problem(cp.Maximize(b), [*lmis, noise <= budget])
+    else:
+        problem = cp.Problem(cp.Minimize(noise), lmis)
+    problem.solve(solver=cp.CLARABEL)
+    assert status == problem.status == "optimal"
+    # the optimal value to the solver's tolerance; the gain only to its square root, as the
+    # objective is flat near the optimum (and, for a budget, the optimal Y need not be unique)
+    expected = np.tensordot(x.value, basis, axes=1)
+    np.testing.assert_allclose(gain, expected, atol=2e-3 * np.abs(expected).max())
+    if rate is None:
+        np.testing.assert_allclose(beta, b.value, rtol=1e-6)
+        np.testing.assert_allclose(np.linalg.norm(gain * sigma), budget, rtol=1e-6)
+    else:
+        np.testing.assert_allclose(np.linalg.norm(gain * sigma), problem.value, rtol=1e-6)
+    # every LMI holds at the answer (up to the solver's tolerance)
+    for mdot, mass in zip(mdots, masses):
+        lowest = np.linalg.eigvalsh(gain + gain.T - mdot - 2 * beta * mass).min()
+        assert lowest > -1e-6 * np.abs(mdot).max()
