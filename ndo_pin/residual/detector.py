@@ -1,26 +1,15 @@
 """``ContactDetector``: contact events in a residual, one sample at a time, as a robot's loop needs.
 
-Per sample (t, f̂), O(nv) work into preallocated arrays (no allocation between events); why
-each rule and number, measured on recorded logs: docs/identification.md §6.
-
-0. **Smooth**: x = f̂ through a first-order filter of ``smooth`` samples (1): a momentum
-   observer passes each sample's velocity noise to f̂ unfiltered, a touch arrives no faster
-   than 1/K; the filter takes white noise to 0.68 of its spread for one sample of delay.
-1. **Learn** (unless given ``threshold`` alone): over the quiet window, the tare μ and the
-   thresholds T (``ndo_pin.residual.thresholds``). Nothing is detected before it ends.
-2. **Idle**: d = x − μ; an event starts at the first sample where some |d_j| > T_j. μ follows
-   slow drifts meanwhile (``track``, 0.25 s). While nothing happens, this is one compiled
-   call (``ndo_pin.residual.detector_step``).
-3. **Event** (``ndo_pin.residual.open_event``): per joint the peak of d_j; it lasts while
-   some |d_j| > h·T_j (of x or of the unsmoothed f̂), or until the residual has *settled*
-   on one level for ``settle`` (0.25 s) below ``release`` of the peak (any level after
-   ``hold``, 1 s): friction at standstill leaves offsets after a touch, and the settled
-   level becomes the new tare (re-taring), so the next touch is a new event.
-4. Events shorter than ``min_duration`` are dropped: an event is *confirmed* (``STARTED``,
-   ``on_start``) at its first sample ``min_duration`` after its start.
-
+Per sample (t, f̂), O(nv) work into preallocated arrays (no allocation between events): f̂
+is smoothed (``smooth`` samples); tare μ and thresholds T are learned over the quiet window
+(``ndo_pin.residual.thresholds``); while idle, one compiled call per sample compares and lets
+μ follow slow drifts (``ndo_pin.residual.detector_step``); an event starts where some
+|d_j| = |x_j − μ_j| > T_j and lasts while some |d_j| > h·T_j, or until the residual settles
+on a new level, which becomes the tare (``ndo_pin.residual.open_event``). It is confirmed
+(``STARTED``, ``on_start``) ``min_duration`` after its start; shorter ones are dropped.
 Isolation: the most distal joint whose |d_j|/T_j at the event's strongest sample exceeds 2
-(``LEAST_RATIO``) and ``significance`` (half) of the largest ratio there.
+(``LEAST_RATIO``) and ``significance`` (half) of the largest ratio there. Each rule and
+number, and the recorded logs behind them: docs/identification.md §6.
 
 ``update`` returns ``NOTHING``, ``STARTED`` or ``ENDED``. The callbacks ``on_start(start,
 joint)`` and ``on_end(contact)`` run inside ``update``, i.e. in the control thread: they
@@ -56,10 +45,12 @@ from ndo_pin.residual.detector_step import (
     NON_FINITE,
     ROWS,
     START,
+    as_sample,
+    check_finite,
     compiled_quiet_step,
 )
 from ndo_pin.residual.event import Contact
-from ndo_pin.residual.open_event import OpenEvent
+from ndo_pin.residual.open_event import OpenEvent, within
 from ndo_pin.residual.thresholds import FLOOR, QUIET, RELATIVE_FLOOR, SMOOTH, K, QuietSpan
 
 __all__ = ["ENDED", "NOTHING", "STARTED", "ContactDetector"]
@@ -146,8 +137,7 @@ class ContactDetector:
         self._quiet_step = compiled_quiet_step()
         self._x, self._tare, self._limit, self._low, self._d, self._a = self._work
         self._scratch = np.zeros(nv)
-        self._above = np.zeros(nv, bool)
-        self._finite = np.zeros(nv, bool)
+        self._above, self._finite = np.zeros(nv, bool), np.zeros(nv, bool)
         self._events: list[Contact] = []
         self.reset()
         if self._quiet is None and self._samples is None:
@@ -167,7 +157,6 @@ class ContactDetector:
         self._t = -math.inf
         self._calm = math.nan
 
-    # -- results -------------------------------------------------------------------------
     @property
     def ready(self) -> bool:
         """Whether tare and thresholds are known (the quiet window is over)."""
@@ -207,15 +196,13 @@ class ContactDetector:
         """
         if not t > self._t:
             raise InvalidInputError(f"expected increasing t [s], got {t!r} after {self._t!r}")
-        if f_hat.__class__ is not np.ndarray or f_hat.shape != self._shape:
-            raise InvalidInputError(
-                f"expected f_hat as a float array of shape ({self.nv},), got"
-                f" {type(f_hat).__name__} of shape {np.shape(f_hat)}"
-            )
-        if f_hat.dtype is not _FLOAT64 or not f_hat.flags.c_contiguous:
-            if f_hat.dtype.kind not in "fiu":
-                raise InvalidInputError(f"expected f_hat as a real array, got dtype {f_hat.dtype}")
-            f_hat = np.ascontiguousarray(f_hat, dtype=np.float64)
+        if (
+            f_hat.__class__ is not np.ndarray
+            or f_hat.dtype is not _FLOAT64
+            or f_hat.shape != self._shape
+            or not f_hat.flags.c_contiguous
+        ):
+            f_hat = as_sample(f_hat, self._shape)
         dt, self._t = t - self._t, t
         raw, work, state = f_hat, self._work, self._state
         smoothed = self._smooth is not None
@@ -224,13 +211,13 @@ class ContactDetector:
         gain = min(1.0, dt * self._rate) if self._rate and dt < math.inf else 0.0
         code = self._quiet_step(f_hat, work, mode, self._alpha, state == _IDLE, gain)
         if code == NON_FINITE:  # only with smoothing, before the filter keeps a NaN for ever
-            self._check(t, f_hat)
+            check_finite(t, f_hat, self._finite)
         if code != ABOVE:
             return self._quiet_sample(code, t)
         if smoothed:
             f_hat = self._x
         else:  # without smoothing a NaN reaches here (it fails the threshold test)
-            self._check(t, f_hat)
+            check_finite(t, f_hat, self._finite)
         event = self._event
         if state == _LEARN:
             if self._learn(t, f_hat):
@@ -238,14 +225,16 @@ class ContactDetector:
             code = self._quiet_step(f_hat, work, KEEP, self._alpha, True, gain)  # now idle
             if code != ABOVE:
                 return self._quiet_sample(code, t)
-            self._begin(t, f_hat)
-        elif state == _IDLE:
-            self._begin(t, f_hat)
+        if state in (_LEARN, _IDLE):
+            self._state = _CANDIDATE
+            event.begin(t, f_hat, self._d, self._a, self._limit, self._tare, self._calm)
         else:
             event.follow(t, self._d, self._a, self._limit)
         a, flags = self._a, self._above
         np.greater(a, self._low, out=flags)
-        if not np.count_nonzero(flags) and (raw is f_hat or self._below(raw)):
+        if not np.count_nonzero(flags) and (
+            raw is f_hat or within(raw, self._tare, self._low, self._scratch, flags)
+        ):
             return self._stop(event.last, False)
         if event.settled(t, f_hat, a, self._limit, self._low, self._settle, self._release,
                          self._hold, self._tare):  # fmt: skip
@@ -262,18 +251,6 @@ class ContactDetector:
         if code == CALM:
             self._calm = t
         return NOTHING
-
-    def _below(self, raw: np.ndarray) -> bool:
-        """Whether the unsmoothed |f̂ − μ| is at most h·T on every joint."""
-        np.subtract(raw, self._tare, out=self._scratch)
-        np.abs(self._scratch, out=self._scratch)
-        np.less_equal(self._scratch, self._low, out=self._above)
-        return np.count_nonzero(self._above) == self.nv
-
-    def _check(self, t: float, f_hat: np.ndarray) -> None:
-        np.isfinite(f_hat, out=self._finite)
-        if not self._finite.all():
-            raise InvalidInputError(f"expected finite f_hat at t = {t!r} s, got {f_hat.tolist()}")
 
     def finish(self, t: float | None = None) -> int:
         """End an open event at the last sample (``t`` [s] is only checked, if given).
@@ -293,7 +270,6 @@ class ContactDetector:
             self._on_start(event.start, event.joint(self._least()))
         return self._stop(event.last, False)
 
-    # -- the states ----------------------------------------------------------------------
     def _learn(self, t: float, x: np.ndarray) -> bool:
         """Take a window sample; True while the window lasts (the sample is used up)."""
         over, used = self._span.take(t, x)
@@ -304,10 +280,6 @@ class ContactDetector:
         np.multiply(self._limit, self._h, out=self._low)
         self._state, self._calm = _IDLE, t
         return used  # the window's last sample is used up; a later one is detected
-
-    def _begin(self, t: float, x: np.ndarray) -> None:
-        self._state = _CANDIDATE
-        self._event.begin(t, x, self._d, self._a, self._limit, self._tare, self._calm)
 
     def _least(self) -> float:
         """The ratio a joint must exceed at the strongest sample to count for isolation."""

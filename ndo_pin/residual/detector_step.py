@@ -14,7 +14,19 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["ABOVE", "CALM", "NON_FINITE", "QUIET", "ROWS", "compiled_quiet_step", "quiet_step"]
+from ndo_pin.errors import InvalidInputError
+
+__all__ = [
+    "ABOVE",
+    "CALM",
+    "NON_FINITE",
+    "QUIET",
+    "ROWS",
+    "as_sample",
+    "check_finite",
+    "compiled_quiet_step",
+    "quiet_step",
+]
 
 ROWS = ("x", "tare", "limit", "low", "d", "a")
 """The rows of the work array (nv columns each): smoothed f̂, tare μ, thresholds T, h·T,
@@ -24,6 +36,30 @@ NON_FINITE, ABOVE, QUIET, CALM = -1, 0, 1, 2
 or not tested; every joint within its threshold; and also within h·T (calm)."""
 KEEP, FILTER, START = 0, 1, 2
 """Smoothing modes: x is f̂'s copy already (or no smoothing); filter; first sample, x = f̂."""
+
+
+def as_sample(f_hat, shape: tuple[int]) -> np.ndarray:
+    """f̂ as the compiled step takes it: a C-contiguous float64 array of ``shape``.
+
+    Raises:
+        InvalidInputError: not an ndarray of that shape, or not of a real dtype.
+    """
+    if f_hat.__class__ is not np.ndarray or f_hat.shape != shape:
+        raise InvalidInputError(
+            f"expected f_hat as a float array of shape ({shape[0]},), got"
+            f" {type(f_hat).__name__} of shape {np.shape(f_hat)}"
+        )
+    if f_hat.dtype.kind not in "fiu":
+        raise InvalidInputError(f"expected f_hat as a real array, got dtype {f_hat.dtype}")
+    return np.ascontiguousarray(f_hat, dtype=np.float64)
+
+
+def check_finite(t: float, f_hat: np.ndarray, finite: np.ndarray) -> None:
+    """Raise ``InvalidInputError`` naming t [s] and f̂ unless f̂ is finite (``finite``: a
+    preallocated bool (nv,) array, written)."""
+    np.isfinite(f_hat, out=finite)
+    if not finite.all():
+        raise InvalidInputError(f"expected finite f_hat at t = {t!r} s, got {f_hat.tolist()}")
 
 
 @lru_cache(maxsize=1)

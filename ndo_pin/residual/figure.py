@@ -52,7 +52,11 @@ def contacts_figure(estimate: Any, contacts: Sequence[Contact], thresholds: np.n
     ]
     # above the top panel, where constrained layout keeps room for it: never over the data
     axes[0].legend(
-        handles=legend, loc="lower center", bbox_to_anchor=(0.5, 1.0), fontsize=8, ncols=2,
+        handles=legend,
+        loc="lower center",
+        bbox_to_anchor=(0.5, 1.0),
+        fontsize=8,
+        ncols=2,
         frameon=False,
     )
     axes[-1].set_xlabel("time [s]")

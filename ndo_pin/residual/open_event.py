@@ -14,7 +14,16 @@ import numpy as np
 from ndo_pin.residual.event import Contact
 from ndo_pin.residual.thresholds import QuietWindow
 
-__all__ = ["OpenEvent"]
+__all__ = ["OpenEvent", "within"]
+
+
+def within(raw, tare, low, scratch, flags) -> bool:
+    """Whether the unsmoothed |f̂ − μ| is at most h·T (``low``) on every joint (``scratch``
+    and the bool ``flags`` are preallocated (nv,) arrays, written)."""
+    np.subtract(raw, tare, out=scratch)
+    np.abs(scratch, out=scratch)
+    np.less_equal(scratch, low, out=flags)
+    return np.count_nonzero(flags) == len(flags)
 
 
 class OpenEvent:
