@@ -8,8 +8,12 @@ joint friction is stiction-like: Coulomb levels U(0.5, 0.8) N·m in the ``"band"
 holding controller's extra torque (up to the Coulomb level) is left in the residual after
 the touch, creeping back over seconds.
 
-The arm is held at a pose by computed torque on the nominal model (ω = 10 rad/s: a soft
-hold, as a user touching the arm would set). Touches: one link at a time (uniform over
+The arm is held at a pose as a Franka holds one: joint impedance on the nominal model,
+K (q_d − q) + D (q̇_d − q̇) + C q̇ + G, diagonal K = ω² (M_jj + 0.3) and D = 2ω (M_jj + 0.3) at
+the pose (ω = 10 rad/s: a soft hold, as a user touching the arm would set). Until issue 17's
+last round the hold was computed torque with the same diagonal, whose M(q)·K_p·e coupling
+left torques on joints that friction held still, which no Franka hold asks for
+(docs/identification.md §6). Touches: one link at a time (uniform over
 links 1–7), 0.3–0.7 s long, 1.5–4 s apart, a constant force at the link's ``push_link``
 point, tangent to the circle about the joint's axis and tilted towards the axis by up to
 45° (random sign and tilt), scaled so that the largest joint
@@ -31,6 +35,7 @@ from _robots import panda, true_panda
 from ndo_pin.friction import JointFriction
 from ndo_pin.logs import LogCleaningWarning, record
 from ndo_pin.sim import ContactForce, MultiSineReference, Scenario, simulate
+from ndo_pin.sim.controller import JointImpedanceController
 
 POSE = (0.0, -0.3, 0.0, -1.9, 0.0, 1.7, 0.8)
 QUIET = 3.0  # [s] before the first touch (the hold settles in the first second)
@@ -102,8 +107,8 @@ def touch_log(seed: int, duration: float = 30.0) -> TouchLog:
         form="band",
         velocity_scale=1e-2,
     )
-    diagonal = np.diag(pin.crba(nominal, nominal.createData(), np.array(POSE)))
-    scale = (diagonal + 0.3) / diagonal
+    inertia = np.diag(pin.crba(nominal, nominal.createData(), np.array(POSE))) + 0.3
+    hold = JointImpedanceController(nominal, OMEGA**2 * inertia, 2 * OMEGA * inertia)
     forces, touches = _touches(seed, duration)
     scenario = Scenario(
         name="touched",
@@ -112,8 +117,6 @@ def touch_log(seed: int, duration: float = 30.0) -> TouchLog:
         friction=friction,
         contacts=tuple(forces),
         reference=_still(nv),
-        kp=tuple(OMEGA**2 * scale),
-        kd=tuple(2 * OMEGA * scale),
         dt=1e-3,
         duration=duration,
         transient=0.0,
@@ -121,7 +124,7 @@ def touch_log(seed: int, duration: float = 30.0) -> TouchLog:
         velocity_noise=1e-3,
         seed=seed,
     )
-    run = simulate(scenario, compensate=False, observers=[])
+    run = simulate(scenario, compensate=False, observers=[], controller=hold)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LogCleaningWarning)  # the repeats, dropped on purpose
         log = record(

@@ -23,10 +23,14 @@ before, 1 false alarm; 159 found after, none, none beyond, delay median 12 ms, a
 68 ms; two samples' filter found 160 but was 118 ms late on one touch), then run once here.
 
 Measured on seeds 201–204 (test_touches_found_with_the_recipes_defaults prints it): all 33
-touches found, no false alarm, no isolation beyond the touched link, onset delay median
-13 ms, at most 64 ms. The code before issue 17 (RMS thresholds about zero, hysteresis about
-zero, no re-taring) on the same logs: 22 of 33 found (66.7 %), 1.1 false alarms a minute, 6
-isolated beyond their link, delay median 26 ms.
+touches found, no false alarm, no isolation beyond the touched link, onset delay median 10 ms,
+at most 64 ms; on fresh seeds 205–208, run once: 31 of 31, none, none beyond. All the tuning
+above was on logs held by computed torque, the recorder's hold until issue 17's last round,
+which it left for a joint impedance hold (tests/_touches.py). On those logs: 33 of 33 (13 ms
+median), and on 205–208 one touch isolated beyond its link (docs/identification.md §6).
+The code before issue 17 (RMS thresholds about zero, hysteresis about zero, no re-taring) on
+the computed-torque logs: 22 of 33 found (66.7 %), 1.1 false alarms a minute, 6 isolated
+beyond their link, delay median 26 ms.
 """
 
 from __future__ import annotations
@@ -89,7 +93,7 @@ def test_touches_found_with_the_recipes_defaults(held_out):
     assert hits / touches >= 0.97  # issue 17's target; 33/33 measured (32/33 before the filter)
     assert false_alarms / minutes <= 1.0  # 0 measured
     assert beyond == 0
-    assert np.median(delays) <= 0.020 and max(delays) <= 0.080  # 13 and 64 ms measured
+    assert np.median(delays) <= 0.020 and max(delays) <= 0.080  # 10 and 64 ms measured
 
 
 def test_streamed_events_are_the_offline_ones_on_a_recorded_log(held_out):

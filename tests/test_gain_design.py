@@ -168,7 +168,7 @@ def test_the_conic_form_is_the_sdp_cvxpy_solves(shape, given):
     x = cp.Variable(len(basis))
     Y = sum(x[i] * basis[i] for i in range(len(basis)))
     b = cp.Variable() if rate is None else rate
-    lmis = [(Y + Y.T - mdot - 2 * b * mass) >> 0 for mdot, mass in zip(mdots, masses)]
+    lmis = [(Y + Y.T - mdot - 2 * b * mass) >> 0 for mdot, mass in zip(mdots, masses, strict=True)]
     noise = cp.norm(Y @ np.diag(sigma), "fro")
     if rate is None:
         problem = cp.Problem(cp.Maximize(b), [*lmis, noise <= budget])
@@ -186,6 +186,6 @@ def test_the_conic_form_is_the_sdp_cvxpy_solves(shape, given):
     else:
         np.testing.assert_allclose(np.linalg.norm(gain * sigma), problem.value, rtol=1e-6)
     # every LMI holds at the answer (up to the solver's tolerance)
-    for mdot, mass in zip(mdots, masses):
+    for mdot, mass in zip(mdots, masses, strict=True):
         lowest = np.linalg.eigvalsh(gain + gain.T - mdot - 2 * beta * mass).min()
         assert lowest > -1e-6 * np.abs(mdot).max()

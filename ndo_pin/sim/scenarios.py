@@ -98,7 +98,8 @@ class Scenario:
         ripples: torque ripples (may be empty).
         contacts: external wrenches on the plant, J_fᵀ w each (may be empty).
         gain: observer gain c of Y = c·X [N·m·s/rad] (for observers given as a class).
-        kp: computed-torque K_p [1/s²], a scalar or one per joint.
+        kp: computed-torque K_p [1/s²], a scalar or one per joint (``simulate`` without
+            ``controller=``; another law has its own gains).
         kd: computed-torque K_d [1/s], a scalar or one per joint.
         dt: control (and observer sampling) period [s].
         duration: simulated time [s].

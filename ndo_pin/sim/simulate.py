@@ -21,7 +21,7 @@ from ndo_pin.models.frames import tip_frame
 from ndo_pin.models.loading import load_model
 from ndo_pin.observers.base import DisturbanceObserver, ObserverFactory
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
-from ndo_pin.sim.controller import ComputedTorqueController
+from ndo_pin.sim.controller import ComputedTorqueController, TrackingController
 from ndo_pin.sim.engine import run_loop, sample_count
 from ndo_pin.sim.results import SimulationResult
 from ndo_pin.sim.scenarios import Scenario, build_plant
@@ -107,6 +107,7 @@ def simulate(
     duration: float | None = None,
     model: pin.Model | None = None,
     observers: Sequence[ObserverSpec] | Mapping[str, ObserverSpec] | None = None,
+    controller: TrackingController | None = None,
 ) -> SimulationResult:
     """Simulate ``scenario`` in closed loop.
 
@@ -120,13 +121,18 @@ def simulate(
         model: the nominal model; ``None`` for ``scenario.robot``.
         observers: several specs (a sequence, or a label -> spec mapping) instead of
             ``observer``; an empty sequence runs none.
+        controller: the control law on the nominal model, anything with
+            ``tracking(q_des, dq_des, ddq_des)`` (``ndo_pin.sim.controller``: e.g. a
+            ``JointImpedanceController`` to hold a pose as a Franka does); ``None`` for the
+            paper's computed torque with ``scenario.kp`` and ``scenario.kd``.
 
     Returns:
         The run's samples (see ``SimulationResult``).
 
     Raises:
         InvalidInputError: an observer that does not follow the protocol or fits another
-            model, an unknown ``compensate`` label, a reference for other joints.
+            model, an unknown ``compensate`` label, a reference for other joints, a
+            controller without ``tracking`` or for another model.
     """
     model = scenario_model(scenario) if model is None else model
     if observers is not None and observer is not None:
@@ -154,9 +160,18 @@ def simulate(
     q_des, dq_des, ddq_des = scenario.reference_for(model).sample(time)
     plant = build_plant(scenario, model)
     plant.reset(q_des[0], dq_des[0])
-    control = ComputedTorqueController(model, scenario.kp, scenario.kd).tracking(
-        q_des, dq_des, ddq_des
-    )
+    if controller is None:
+        controller = ComputedTorqueController(model, scenario.kp, scenario.kd)
+    elif not callable(getattr(controller, "tracking", None)):
+        raise InvalidInputError(
+            f"expected a controller with tracking(q_des, dq_des, ddq_des), got"
+            f" {type(controller).__name__}"
+        )
+    elif getattr(controller, "model", model).nv != model.nv:
+        raise InvalidInputError(
+            f"expected a controller for {model.nv} joints, got one for {controller.model.nv}"
+        )
+    control = controller.tracking(q_des, dq_des, ddq_des)
     record = run_loop(
         plant,
         control,
