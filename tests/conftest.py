@@ -105,13 +105,24 @@ def identified():
     return identified_panda()
 
 
-# Tests that start a robot (franky-sim), a meshcat server or a browser run in one xdist group,
-# on one worker, one at a time: franky-sim in lockstep keeps about one core busy, and two of
-# them, or a server and a browser beside one, would share the two cores a CI machine has.
+# xdist groups (``--dist loadgroup`` in pyproject.toml). Tests that start a robot
+# (franky-sim), a meshcat server or a browser form one group, run on one worker one at a time:
+# franky-sim in lockstep keeps about one core busy, and two of them, or a server and a browser
+# beside one, would share the two cores a CI machine has. It goes first, as the longest unit
+# (about 5 minutes), so the other worker fills in around it. Every other module is a group of
+# its own: split between workers, a module-scoped fixture (a recorded log, an identification)
+# would be computed on each of them.
 _ONE_AT_A_TIME = ("test_live_", "test_readme_live", "test_viz_", "07_live_franka")
 
 
 def pytest_collection_modifyitems(config, items):
+    robot = []
     for item in items:
-        if item.path.name.startswith(_ONE_AT_A_TIME):
+        name = item.path.name
+        if name.startswith(_ONE_AT_A_TIME):
             item.add_marker(pytest.mark.xdist_group("robot"))
+            robot.append(item)
+        else:
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
+    chosen = set(map(id, robot))
+    items[:] = robot + [item for item in items if id(item) not in chosen]
