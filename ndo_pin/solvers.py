@@ -8,6 +8,8 @@ problem data as ``ValueError``. :func:`solve` turns all three into the caller's 
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -36,6 +38,17 @@ def is_panic(exc: BaseException) -> bool:
     return kind.__name__ == "PanicException" or kind.__module__ == "pyo3_runtime"
 
 
+@contextmanager
+def _panics_as(what: str, error: type[NdoError]) -> Iterator[None]:
+    """A Rust panic inside the block as ``error``; everything else passes unchanged."""
+    try:
+        yield
+    except BaseException as exc:  # a Rust panic is a BaseException: nothing else is caught
+        if not is_panic(exc):
+            raise
+        raise error(f"{what} failed: Clarabel panicked ({exc})") from exc
+
+
 def solve(problem: cp.Problem, what: str, error: type[NdoError]) -> str:
     """``problem.solve(solver=CLARABEL)``; returns cvxpy's status.
 
@@ -51,14 +64,11 @@ def solve(problem: cp.Problem, what: str, error: type[NdoError]) -> str:
     """
     import cvxpy as cp  # here: the CLI imports is_panic without paying for cvxpy
 
-    try:
-        problem.solve(solver=cp.CLARABEL)
-    except (cp.SolverError, ValueError, ArithmeticError) as exc:
-        raise error(f"{what} failed in Clarabel ({type(exc).__name__}: {exc})") from exc
-    except BaseException as exc:  # a Rust panic is a BaseException: nothing else is caught
-        if not is_panic(exc):
-            raise
-        raise error(f"{what} failed: Clarabel panicked ({exc})") from exc
+    with _panics_as(what, error):
+        try:
+            problem.solve(solver=cp.CLARABEL)
+        except (cp.SolverError, ValueError, ArithmeticError) as exc:
+            raise error(f"{what} failed in Clarabel ({type(exc).__name__}: {exc})") from exc
     return str(problem.status)
 
 
@@ -96,7 +106,7 @@ def solve_conic(
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     n = len(cost)
-    try:
+    with _panics_as(what, error):
         solver = clarabel.DefaultSolver(
             sparse.csc_matrix((n, n)),
             np.ascontiguousarray(cost, dtype=float),
@@ -106,10 +116,6 @@ def solve_conic(
             settings,
         )
         solution = solver.solve()
-    except BaseException as exc:  # a Rust panic is a BaseException: nothing else is caught
-        if not is_panic(exc):
-            raise
-        raise error(f"{what} failed: Clarabel panicked ({exc})") from exc
     name = str(solution.status).rsplit(".", 1)[-1]
     if name not in _STATUS:
         raise error(f"{what} failed in Clarabel ({name}: it stopped without an answer)")

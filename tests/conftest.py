@@ -116,13 +116,10 @@ _ONE_AT_A_TIME = ("test_live_", "test_readme_live", "test_viz_", "07_live_franka
 
 
 def pytest_collection_modifyitems(config, items):
-    robot = []
+    def robot(item) -> bool:
+        return item.path.name.startswith(_ONE_AT_A_TIME)
+
     for item in items:
-        name = item.path.name
-        if name.startswith(_ONE_AT_A_TIME):
-            item.add_marker(pytest.mark.xdist_group("robot"))
-            robot.append(item)
-        else:
-            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
-    chosen = set(map(id, robot))
-    items[:] = robot + [item for item in items if id(item) not in chosen]
+        group = "robot" if robot(item) else item.nodeid.split("::")[0]
+        item.add_marker(pytest.mark.xdist_group(group))
+    items.sort(key=lambda item: not robot(item))  # stable: the robot group first

@@ -54,7 +54,8 @@ def test_a_computed_torque_hold_asks_other_joints_for_m_j1_and_an_impedance_for_
     q_des, zero = POSE + delta, np.zeros(model.nv)
     computed = _law(ComputedTorqueController(model, 100.0, 20.0), q_des, zero)(0, POSE, zero)
     np.testing.assert_allclose(computed - gravity, 100.0 * 1e-3 * M[:, 0], rtol=1e-10)
-    assert abs(M[2, 0] / M[0, 0]) > 1.0  # joint 3 is asked for more than joint 1 here
+    # joint 3 is asked for more than joint 1 here: docs/identification.md §6 quotes 1.15
+    np.testing.assert_allclose(M[2, 0] / M[0, 0], 1.15, atol=0.005)
     impedance = _law(JointImpedanceController(model, 100.0, 20.0), q_des, zero)(0, POSE, zero)
     np.testing.assert_allclose(impedance - gravity, 100.0 * delta, rtol=0, atol=1e-12)
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numbers
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import pinocchio as pin
@@ -76,14 +77,6 @@ class GainDesign:
     solve_time: float
     n_constraints: int
     rounds: int
-
-
-def _solve(mdots, masses, sigma, shape, budget, rate):
-    """One SDP (``ndo_pin.gain.sdp``); returns (Y, β, status, seconds)."""
-    seconds, (gain, beta, status) = timing.wall(
-        lambda: solve_gain_sdp(mdots, masses, sigma, shape, budget, rate)
-    )
-    return gain, beta, status, seconds
 
 
 def _screen(box, terms, masses, offset, exact):
@@ -194,8 +187,8 @@ def design_gain(
         for _ in range(12):  # cutting-plane rounds in velocity
             mdots = [np.einsum("v,vij->ij", v, terms[k]) for k, v in active]
             mass_of = [masses[k] for k, _ in active]
-            gain, beta, status, seconds = _solve(
-                mdots, np.array(mass_of), sigma, shape, noise, goal
+            seconds, (gain, beta, status) = timing.wall(
+                partial(solve_gain_sdp, mdots, mass_of, sigma, shape, noise, goal)
             )
             solve_time, rounds = solve_time + seconds, rounds + 1
             if gain is None:

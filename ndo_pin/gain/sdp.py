@@ -27,12 +27,7 @@ __all__ = ["gain_basis", "solve_gain_sdp"]
 
 def _packing(nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Rows, columns and weights (√2 off the diagonal) of the packed upper triangle."""
-    rows, cols = [], []
-    for j in range(nv):
-        for i in range(j + 1):
-            rows.append(i)
-            cols.append(j)
-    rows, cols = np.array(rows), np.array(cols)
+    cols, rows = np.tril_indices(nv)  # (0,0), (0,1), (1,1), (0,2), …: column by column
     return rows, cols, np.where(rows == cols, 1.0, math.sqrt(2.0))
 
 
@@ -55,7 +50,7 @@ def gain_basis(nv: int, shape: str) -> np.ndarray:
 
 def solve_gain_sdp(
     mdots: Sequence[np.ndarray],
-    masses: np.ndarray,
+    masses: Sequence[np.ndarray] | np.ndarray,
     sigma: np.ndarray,
     shape: str,
     budget: float | None,

@@ -19,14 +19,16 @@ the difference where friction holds a joint still (docs/identification.md §6).
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ndo_pin.errors import GainError
+
+if TYPE_CHECKING:
+    from ndo_pin.sim.engine import Controller  # (k, q, q̇) -> τ_k
 
 __all__ = [
     "ComputedTorqueController",
@@ -41,7 +43,7 @@ class TrackingController(Protocol):
 
     def tracking(
         self, q_des: np.ndarray, dq_des: np.ndarray, ddq_des: np.ndarray
-    ) -> Callable[[int, np.ndarray, np.ndarray], np.ndarray]: ...
+    ) -> Controller: ...
 
 
 def joint_gains(name: str, value: float | ArrayLike, nv: int) -> float | np.ndarray:
@@ -104,9 +106,7 @@ class ComputedTorqueController:
         tau = pin.rnea(self._model, self._data, q, dq, command)
         return tau if f_hat is None else tau - f_hat
 
-    def tracking(
-        self, q_des: np.ndarray, dq_des: np.ndarray, ddq_des: np.ndarray
-    ) -> Callable[[int, np.ndarray, np.ndarray], np.ndarray]:
+    def tracking(self, q_des: np.ndarray, dq_des: np.ndarray, ddq_des: np.ndarray) -> Controller:
         """The engine's control law for a sampled reference: ``(k, q, q̇) -> τ_k``.
 
         Args:
@@ -157,9 +157,7 @@ class JointImpedanceController:
         """The nominal model."""
         return self._model
 
-    def tracking(
-        self, q_des: np.ndarray, dq_des: np.ndarray, ddq_des: np.ndarray
-    ) -> Callable[[int, np.ndarray, np.ndarray], np.ndarray]:
+    def tracking(self, q_des: np.ndarray, dq_des: np.ndarray, ddq_des: np.ndarray) -> Controller:
         """The engine's control law for a sampled reference: ``(k, q, q̇) -> τ_k`` [N·m], (nv,).
 
         Args:
