@@ -29,8 +29,11 @@ def _table(robot: str):
 
 
 def _same(a: object, b: object) -> bool:
-    both_nan = isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)
-    return a == b or both_nan
+    """Equal, floats to 1e-9 relative: NumPy, SciPy and Pinocchio releases round differently
+    in the last bits (pin 4.1, NumPy 2.4 and SciPy 1.17 move these rows by up to 5e-15)."""
+    if isinstance(a, float) and isinstance(b, float):
+        return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12) or (math.isnan(a) and math.isnan(b))
+    return a == b
 
 
 @pytest.mark.parametrize(("robot", "sample"), [("arm3r", 0), ("arm3r", 137), ("panda", 0)])
