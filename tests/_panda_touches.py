@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import gzip
 import warnings
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 from typing import NamedTuple
 
@@ -39,7 +39,7 @@ def _spans(t: np.ndarray, label: np.ndarray) -> np.ndarray:
     return np.column_stack([t[starts], t[ends]])
 
 
-@lru_cache(maxsize=None)
+@cache
 def trial(name: str) -> Trial:
     """The trial ``name`` (one of TRIALS), read once per process."""
     with gzip.open(DATA / f"{name}.csv.gz", "rt") as stream:
@@ -54,7 +54,9 @@ def trial(name: str) -> Trial:
     touches = _spans(t, table[:, col["label"]])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the repeats and stamps a real driver leaves
-        log = JointLog.from_arrays(t, block("q"), block("tau_J"), dq=block("dq"), joint_names=JOINTS)
+        log = JointLog.from_arrays(
+            t, block("q"), block("tau_J"), dq=block("dq"), joint_names=JOINTS
+        )
     first = {}
     for row, stamp in enumerate(t):
         first.setdefault(stamp, row)  # the row each kept stamp came from (stamps repeat)
