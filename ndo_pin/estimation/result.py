@@ -17,7 +17,7 @@ class Estimate:
 
     Attributes:
         t: the log's time stamps [s], (N,).
-        f_hat: the estimate of f_dis at t[k] [N·m], (N, nv), from samples ≤ k and the
+        f_hat: the estimate of f_dis at t[k], [N·m], (N, nv), from samples ≤ k and the
             torque tau[k−1] held over [t[k−1], t[k]] (``update``'s convention); f_hat[0] is
             the initial estimate (zeros) unless the run continues an earlier chunk.
         joint_names: the nv joint names, in the model's order.

@@ -32,7 +32,7 @@ from ndo_pin.live.estimator import LiveEstimator
 from ndo_pin.live.torque import SAMPLE_PERIOD, TorqueLaw
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
 from ndo_pin.sim.payload import Payload, with_payload
-from ndo_pin.sim.reference import SinusoidalReference
+from ndo_pin.sim.reference import Reference, SinusoidalReference
 
 __all__ = [
     "FR3_ARMATURE",
@@ -230,7 +230,10 @@ def _tracking_run(law: TorqueLaw, result: Any, setup: PaperSetup) -> TrackingRun
 
 
 def run_paper(
-    arm: Any, model: pin.Model, setup: PaperSetup = PaperSetup(), reference=None
+    arm: Any,
+    model: pin.Model,
+    setup: PaperSetup = PaperSetup(),
+    reference: Reference | None = None,
 ) -> PaperResult:
     """Track the reference twice on ``arm``: without, then with the NDO's compensation.
 

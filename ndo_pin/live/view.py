@@ -22,6 +22,7 @@ import sys
 import threading
 import time
 import weakref
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -206,7 +207,7 @@ class Watched:
         publish: ``(t, q, f_hat) -> None`` (:attr:`LiveView.publisher`).
     """
 
-    def __init__(self, estimator: Any, publish) -> None:
+    def __init__(self, estimator: Any, publish: Callable[..., None]) -> None:
         self.estimator = estimator
         self._step, self._publish = estimator.step, publish
 

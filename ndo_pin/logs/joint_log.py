@@ -134,7 +134,9 @@ class JointLog(LogFiles, LogTransforms):
             tau: torques [N·m], (N, n).
             dq: velocities [rad/s], (N, n), or ``None``.
             joint_names: n names; ``joint_1`` … ``joint_n`` if omitted.
-            f_ext, f_dis, labels: optional ground truth (see the class attributes).
+            f_ext: optional ground truth (see the class attributes).
+            f_dis: optional ground truth (see the class attributes).
+            labels: optional ground truth (see the class attributes).
             start_ns: the absolute time of t = 0 [ns].
             clean: drop rows with NaN, absurd or non-increasing stamps and repeats, counted
                 in ``cleaning`` and announced by a ``LogCleaningWarning``
@@ -153,7 +155,9 @@ class JointLog(LogFiles, LogTransforms):
         return cls(**fields)
 
     @classmethod
-    def from_stamps(cls, stamps_ns: ArrayLike, q: ArrayLike, tau: ArrayLike, **kwargs) -> JointLog:
+    def from_stamps(
+        cls, stamps_ns: ArrayLike, q: ArrayLike, tau: ArrayLike, **kwargs: object
+    ) -> JointLog:
         """As :meth:`from_arrays`, from integer time stamps [ns] (ROS, bags).
 
         The stamps stay integers until the first kept one is subtracted: t = (t_ns − t0_ns)/1e9
@@ -162,7 +166,9 @@ class JointLog(LogFiles, LogTransforms):
 
         Args:
             stamps_ns: integer stamps [ns], (N,).
-            q, tau, **kwargs: as :meth:`from_arrays` (not ``t`` nor ``start_ns``).
+            q: as :meth:`from_arrays`.
+            tau: as :meth:`from_arrays`.
+            **kwargs: as :meth:`from_arrays` (not ``t`` nor ``start_ns``).
         """
         return cls(**fields_from_stamps(stamps_ns, q, tau, **kwargs))
 
@@ -182,12 +188,12 @@ class JointLog(LogFiles, LogTransforms):
 
     @property
     def dt(self) -> np.ndarray:
-        """Per-sample intervals t[k] − t[k−1] [s], (N − 1,)."""
+        """Per-sample intervals t[k] − t[k−1], [s], (N − 1,)."""
         return np.diff(self.t)
 
     @property
     def duration(self) -> float:
-        """t[−1] − t[0] [s]."""
+        """t[−1] − t[0], [s]."""
         return float(self.t[-1] - self.t[0])
 
     def rows(self, start: int | None = None, stop: int | None = None) -> JointLog:

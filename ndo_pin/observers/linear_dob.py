@@ -118,11 +118,19 @@ class LinearDisturbanceObserver(SampledObserver):
         """The decoupled plant's inertia per joint [kg·m²], (nv,); ``None`` for rigid_body."""
         return None if self._nominal == "rigid_body" else self._inertia.copy()
 
-    def reset(self, q=None, dq=None, estimate=None, stages: ArrayLike | None = None) -> None:
+    def reset(
+        self,
+        q: ArrayLike | None = None,
+        dq: ArrayLike | None = None,
+        estimate: ArrayLike | None = None,
+        stages: ArrayLike | None = None,
+    ) -> None:
         """Forget the past; every Q stage starts at ``estimate`` (zeros if omitted).
 
         Args:
-            q, dq, estimate: as :meth:`SampledObserver.reset`.
+            q: as :meth:`SampledObserver.reset`.
+            dq: as :meth:`SampledObserver.reset`.
+            estimate: as :meth:`SampledObserver.reset`.
             stages: the Q filter's state (order, nv) [N·m] to resume from (a run carried
                 over from another observer); its last row is then the estimate.
         """

@@ -164,16 +164,20 @@ def detect_contacts(
         floor: least threshold [N·m].
         relative_floor: least threshold as a fraction of the joint's |tare|.
         hysteresis: h in (0, 1]: an event lasts while some |f̂_j − μ_j| > h·T_j.
-        settle, release, hold: an event also ends when the residual holds one level for
-            ``settle`` [s] below ``release`` × its largest peak (any level once the event
-            is ``hold`` [s] old); that level is the new tare.
+        settle: an event also ends when the residual holds one level for ``settle`` [s]
+            below ``release`` × its largest peak (any level once the event is ``hold`` [s]
+            old); that level is the new tare.
+        release: see ``settle``: the fraction of the event's largest peak.
+        hold: see ``settle``: the age [s] after which any level ends the event.
         track: time constant [s] of the tare's drift tracking between events (None: off).
         min_duration: shorter events are dropped [s].
         significance: for isolation a joint's |f̂_j − μ_j|/T_j at the event's strongest
             sample must exceed 2 and this fraction of the largest ratio there.
-        model, log, frame: to estimate the wrench at ``frame`` at each event's peak (q from
-            the log sample nearest the peak); all three or none. ``model`` is a
+        model: to estimate the wrench at ``frame`` at each event's peak (q from the log
+            sample nearest the peak), with ``log`` and ``frame``: all three or none; a
             ``pinocchio.Model``, a robot name or a URDF path.
+        log: the log the estimate was computed from (see ``model``).
+        frame: the frame of the wrench (see ``model``).
         joint_names: names for ``joint_name``; else the estimate's, the model's or joint_j.
 
     Returns:

@@ -77,7 +77,7 @@ class LoopRecord:
         q: configuration q_k [rad], (N, nq).
         dq: true velocity q̇_k [rad/s], (N, nv).
         dq_measured: q̇_k + n_k as the controller and observers read it [rad/s], (N, nv).
-        tau: motor torque held over [t_k, t_k+1] [N·m], (N, nv).
+        tau: motor torque held over [t_k, t_k+1], [N·m], (N, nv).
         f_dis: true disturbance at t_k as the nominal model sees it [N·m], (N, nv).
         f_ext: the contacts' part of it, Σ J_fᵀ w_f at (q_k, t_k) [N·m], (N, nv).
         estimates: per observer, in the order given, f̂_k [N·m], each (N, nv).

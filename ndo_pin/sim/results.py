@@ -25,7 +25,7 @@ class SimulationResult:
         dq: true velocity [rad/s], (N, nv).
         q_desired: desired configuration [rad], (N, nq).
         dq_desired: desired velocity [rad/s], (N, nv).
-        tau: motor torque held over [t_k, t_k+1] [N·m], (N, nv).
+        tau: motor torque held over [t_k, t_k+1], [N·m], (N, nv).
         f_dis: true total disturbance at t_k as the nominal model sees it,
             τ + f_dis = M q̈ + C q̇ + G (nominal M, C, G; the plant's q̈ just after t_k under
             tau[k]) [N·m], (N, nv).

@@ -211,6 +211,7 @@ RIPPLE = Scenario(
         CoggingRipple(amplitude=(2.0, 3.0, 1.0), harmonic=(3.0, 3.0, 3.0), phase=(0.0, 0.0, 0.0)),
     ),
 )
+"""The paper's case 1: torque ripple on the bundled 3R arm."""
 
 FRICTION_PAYLOAD = Scenario(
     name="friction_payload",
@@ -220,5 +221,7 @@ FRICTION_PAYLOAD = Scenario(
     payload=Payload(mass=2.0, frame="tip", inertia=(0.002, 0.002, 0.002)),
     friction=JointFriction(coulomb=(5.0, 5.0, 3.0), viscous=(3.0, 3.0, 2.0), form="tanh"),
 )
+"""The paper's case 2: friction in every joint and an unknown 2 kg payload at the tip."""
 
 SCENARIOS = {scenario.name: scenario for scenario in (RIPPLE, FRICTION_PAYLOAD)}
+"""The paper's two cases by name: ``"ripple"`` (case 1) and ``"friction_payload"`` (case 2)."""

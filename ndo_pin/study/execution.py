@@ -38,6 +38,8 @@ from ndo_pin.errors import InvalidInputError, MissingDependencyError
 __all__ = ["DASK_HINT", "SCHEDULERS", "check_scheduler", "run_tasks"]
 
 SCHEDULERS = ("serial", "processes", "local")
+"""The named schedulers ``run_study`` takes; it also takes a Dask address (tcp://host:8786)
+or an Executor."""
 PROBE_TIMEOUT = 2.0
 """Seconds to wait for a TCP connection to a Dask scheduler's address before refusing it."""
 DASK_HINT = (

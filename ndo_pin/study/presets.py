@@ -24,6 +24,7 @@ from ndo_pin.study.spec import ObserverChoice, Range, StudySpec
 __all__ = ["PRESETS", "preset"]
 
 PRESETS = ("arm3r", "panda")
+"""The names ``preset`` takes: a study of the bundled arm and of the Panda."""
 
 
 def _observers(ndo_gain: float) -> tuple[ObserverChoice, ...]:

@@ -48,8 +48,10 @@ def perturbed_model(
 
     Args:
         nominal: the model (not modified).
-        mass, com, inertia: factors per moving body (njoints − 1,), each > 0 (a scalar
-            applies to every body).
+        mass: factors per moving body (njoints − 1,), each > 0 (a scalar applies to
+            every body).
+        com: as ``mass``, for the lever.
+        inertia: as ``mass``, for the rotational inertia about the mass centre.
 
     Returns:
         The true robot: rotational inertia scaled about the mass centre keeps it positive

@@ -13,6 +13,7 @@ PALETTE = {
     "true": "#222222",
     "estimated": "#17becf",
 }
+"""Colours (hex) of the named series: a path or arrow whose name contains a key gets its colour."""
 _CYCLE = ("#00a651", "#e6007e", "#d62728", "#17becf", "#8c564b", "#bcbd22", "#ff7f0e")
 # Longest key first: "without NDO" contains "with NDO".
 _KEYS = ("without NDO", "with NDO", "desired", "estimated", "true")
