@@ -41,14 +41,28 @@ plugins:
             heading_level: 2
 nav:
   - Home: index.md
-  - Observer mathematics: math.md
+  - The observer:
+      - The observer: observer.md
+      - The mathematics: math.md
+      - The observers compared: comparison.md
+  - Simulation: simulation.md
   - Logs: logs.md
-  - Identification, payload, contacts: identification.md
+  - Identification, payload and contacts: identification.md
   - Live robot: live.md
-  - Gain design: gain.md
+  - Gain design and the certificate:
+      - Certificate and gain design: certificate.md
+      - Derivations: gain.md
+  - Robustness studies: studies.md
+  - Reliability: reliability.md
+  - Benchmarks: benchmarks.md
+  - Development: development.md
   - API reference:
       - ndo_pin: api/index.md
       - ndo_pin.live: api/live.md
       - ndo_pin.sim: api/sim.md
       - ndo_pin.viz: api/viz.md
       - ndo_pin.study: api/study.md
+# merged later: contact.md, current.md, observers.md
+#  - Contact localization: contact.md              (under "Identification, payload and contacts")
+#  - Current-driven arms: current.md               (after "Logs")
+#  - More observers: observers.md                  (under "The observer")

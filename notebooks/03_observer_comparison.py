@@ -129,8 +129,8 @@ for case in result.paper_rms:
 assert found.momentum_dob1_gap < 0.005  # momentum K=45 and DOB Q¹ ω=45: "within 0.5 %"
 
 # %% [markdown]
-# The README's comparison table quotes the settling times and noise above (its cost row is
-# one run of the timing harness); this cell checks its copy against these numbers.
+# The docs' comparison table (docs/comparison.md) quotes the settling times and noise above (its
+# cost row is one run of the timing harness); this cell checks its copy against these numbers.
 
 # %%
 labels = ("NDO c·X", "momentum K=45", "DOB Q¹ ω=45", "DOB Q² ω=45")
@@ -140,12 +140,13 @@ rows = {
     "σ(f̂) from velocity noise [N·m]": result.noise,
 }
 folders = (Path.cwd(), *Path.cwd().parents)
-readme = next(p / "README.md" for p in folders if (p / "README.md").is_file()).read_text()
+pages = (p / "docs" / "comparison.md" for p in folders)
+readme = next(page for page in pages if page.is_file()).read_text()
 for title, measured in rows.items():
     cells = [" / ".join(f"{measured[arm][label]:.3f}" for arm in arms) for label in labels]
     row = f"| {title} | " + " | ".join(cells) + " |"
     print(row)
-    assert row in readme, "the README's comparison table differs from this run"
+    assert row in readme, "the comparison table of docs/comparison.md differs from this run"
 
 # %% [markdown]
 # ## The paper's claim, in closed loop

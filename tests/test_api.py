@@ -123,12 +123,15 @@ def test_documented_arguments_and_fields_are_the_real_ones():
 
 
 def test_readme_calls_match_the_signatures():
-    """Every ``name(a, b, ...)`` the README shows for an exported callable (or ``update``)
-    uses its parameters: a bare name at position i is parameter i, ``key=...`` a parameter."""
+    """Every ``name(a, b, ...)`` the README and the docs pages show for an exported callable
+    (or ``update``) uses its parameters: a bare name at position i is parameter i,
+    ``key=...`` a parameter."""
     import inspect
-    from pathlib import Path
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    from _pages import ROOT, docs_pages
+
+    pages = [ROOT / "README.md", *docs_pages()]
+    readme = "\n".join(p.read_text(encoding="utf-8") for p in pages)
     callables = {name: obj for name, obj in _exported() if callable(obj)}
     callables["update"] = ndo_pin.NonlinearDisturbanceObserver.update
     checked = set()

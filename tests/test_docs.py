@@ -18,6 +18,7 @@ def _sources():
     for folder in ("ndo_pin", "tests", "notebooks", "tools"):
         yield from (ROOT / folder).rglob("*.py")
     yield ROOT / "README.md"
+    yield from (ROOT / "docs").rglob("*.md")
 
 
 def test_every_cited_doc_exists():

@@ -337,7 +337,8 @@ def test_a_reused_out_holds_only_this_runs_files(box, tmp_path, capsys):
 
 
 def test_the_readme_states_this_files_counts():
-    text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    # the counts are stated on docs/reliability.md
+    text = " ".join((ROOT / "docs" / "reliability.md").read_text(encoding="utf-8").split())
     cases = sum(len(v) for v in BAD_OPTIONS.values())
     assert f"every command with {cases} bad arguments and files" in text
     assert "NDO_FUZZ_CLI=long NDO_FUZZ_CLI_EXAMPLES=400" in text

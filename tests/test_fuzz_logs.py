@@ -18,7 +18,7 @@ from pathlib import Path
 from _fuzz_logs import BAD_OUTCOMES, CATEGORIES, run_cases, table, tally, write_cases
 
 EXAMPLES = int(os.environ.get("NDO_FUZZ_LOG_EXAMPLES", "12"))
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+README = (Path(__file__).resolve().parents[1] / "docs" / "reliability.md").read_text()
 
 
 def _controls(folder: Path, original: Path) -> list[tuple[str, Path, Path]]:
@@ -57,6 +57,6 @@ def test_no_damaged_log_crashes_hangs_escapes_or_reads_wrong(tmp_path):
     assert len(results) == EXAMPLES * len(CATEGORIES)
     for category in CATEGORIES:
         assert counts[category]["refused"] > 0, f"no {category} case was refused"
-    if EXAMPLES == 12:  # the CI run is the one the README counts
+    if EXAMPLES == 12:  # the CI run is the one docs/reliability.md counts
         stated = re.search(r"test_fuzz_logs.py` reads (\d+) damaged copies", README)
         assert stated and len(results) == int(stated[1])

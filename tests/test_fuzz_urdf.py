@@ -16,7 +16,7 @@ from pathlib import Path
 from _fuzz_urdf import BAD_OUTCOMES, CATEGORIES, fuzz, run_cases, table, write_cases
 
 EXAMPLES = int(os.environ.get("NDO_FUZZ_EXAMPLES", "120"))
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+README = (Path(__file__).resolve().parents[1] / "docs" / "reliability.md").read_text()
 
 
 def test_no_mutated_urdf_crashes_hangs_escapes_or_loads_wrong():
@@ -27,7 +27,7 @@ def test_no_mutated_urdf_crashes_hangs_escapes_or_loads_wrong():
     for category in CATEGORIES:
         assert counts[category]["refused"] > 0, f"no {category} mutation was refused"
     assert sum(counts[c]["loaded"] for c in CATEGORIES) > 0  # not everything is refused
-    if EXAMPLES == 120:  # the CI run is the one the README counts
+    if EXAMPLES == 120:  # the CI run is the one docs/reliability.md counts
         stated = re.search(r"test_fuzz_urdf.py` loads (\d+) seeded URDF mutations", README)
         assert len(results) == int(stated[1])
 

@@ -1,8 +1,8 @@
-"""The README's study numbers come from the committed 200-sample tables, and those tables
+"""The study numbers of docs/studies.md come from the committed 200-sample tables, and those tables
 from today's code: each sample is seeded by its index, so any row can be recomputed alone.
 
 ``docs/data/study_<robot>.parquet`` are the tables of ``python -m ndo_pin study --samples
-200 [--robot panda]`` (the README's runs); recomputing all 200 samples takes ten minutes, a
+200 [--robot panda]`` (the page's runs); recomputing all 200 samples takes ten minutes, a
 few of them a few seconds.
 """
 
@@ -14,14 +14,14 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+from _pages import page
 
 from ndo_pin.study import preset
 from ndo_pin.study.run import summarize
 from ndo_pin.study.runs import run_sample
 
 ROOT = Path(__file__).resolve().parents[1]
-README = (ROOT / "README.md").read_text()
-SECTION = README[README.index("## Robustness studies") : README.index("## The paper's arm")]
+SECTION = page("studies")
 
 
 def _table(robot: str):

@@ -425,7 +425,8 @@ def test_readme_states_the_bounds_the_code_has():
 
     from ndo_pin.models.validation import check_model
 
-    readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    page = Path(__file__).resolve().parents[1] / "docs" / "reliability.md"
+    readme = " ".join(page.read_text(encoding="utf-8").split())
     assert f"at most {MAX_URDF_BYTES // 1_000_000} MB (`MAX_URDF_BYTES`)" in readme
     assert f"at most {MAX_LINKS:,} links (`MAX_LINKS`) and {MAX_DEPTH} levels" in readme
     assert f"Models above {MAX_DOF} DOF (`MAX_DOF`)" in readme
