@@ -41,6 +41,20 @@ def test_the_readme_says_how_to_build_the_site_and_ci_builds_it():
     assert "mkdocs build --strict" in (ROOT / ".ci" / "run").read_text(encoding="utf-8")
 
 
+def test_the_readme_is_a_tour_of_at_most_400_lines():
+    lines = page("README").splitlines()
+    assert len(lines) <= 400, f"README.md has {len(lines)} lines; move reference text to docs/"
+    headings = [line for line in lines if line.startswith("## ")]
+    tour = ["## Install", "## Tests", "## Main job", "## A five-minute tour", "## Your robot's log",
+            "## On a live robot", "## Where to read more"]  # fmt: skip
+    assert [h for h in headings if h in tour] == tour, headings
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert (
+        'pip install ".[test]"' in section("README", "## Install") and 'pip install ".[test]"' in ci
+    )
+    assert "```bash\npytest\n```" in section("README", "## Tests") and "\npytest " in ci
+
+
 def test_api_pages_cover_every_public_name():
     for module, name in API.items():
         text = page(f"api/{name}")

@@ -1,21 +1,16 @@
-"""The README's "Identification, payload and contacts" commands print what it shows."""
+"""The README's "Your robot's log" commands (identify, payload, contacts) print what it shows."""
 
 from __future__ import annotations
 
 import re
 import shlex
-from pathlib import Path
 
 import numpy as np
-
-README = Path(__file__).resolve().parents[1] / "README.md"
+from _pages import section
 
 
 def section_blocks() -> list[tuple[str, str]]:
-    text = README.read_text()
-    start = text.index("### Identification, payload and contacts")
-    section = text[start : text.index("\n## ", start)]  # up to the next section
-    return re.findall(r"```(\w+)\n(.*?)```", section, re.S)
+    return re.findall(r"```(\w+)\n(.*?)```", section("README", "## Your robot's log"), re.S)
 
 
 def test_identification_section_prints_what_readme_shows(tmp_path, monkeypatch, capsys):

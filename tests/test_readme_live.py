@@ -11,17 +11,13 @@ from __future__ import annotations
 
 import re
 import shlex
-from pathlib import Path
 
 import pytest
-
-README = Path(__file__).resolve().parents[1] / "README.md"
+from _pages import section
 
 
 def _section() -> str:
-    text = README.read_text(encoding="utf-8")
-    start = text.index("## On a live robot")
-    return text[start : text.index("\n## ", start + 1)]
+    return section("README", "## On a live robot")
 
 
 def _shape(line: str) -> str:
