@@ -3,6 +3,8 @@ site_description: Nonlinear disturbance observers for robot manipulators, built 
 docs_dir: docs
 site_dir: site
 strict: true
+hooks:
+  - tools/mkdocs_hooks.py
 theme:
   name: material
   features:
@@ -39,6 +41,7 @@ plugins:
             filters: ["!^_"]
             show_if_no_docstring: false
             heading_level: 2
+            inherited_members: true
 nav:
   - Home: index.md
   - The observer:

@@ -79,6 +79,7 @@ def site(tmp_path_factory):
 def test_the_site_builds_strict_and_documents_every_exported_name(site):
     for module, name in API.items():
         html = (site / "api" / ("" if name == "index" else name) / "index.html").read_text()
+        assert not re.search(r":(func|meth|class|data|attr):<code>", html)  # the hook drops roles
         anchors = set(re.findall(r'id="([\w.]+)"', html))
         documented = {anchor.rsplit(".", 1)[-1] for anchor in anchors if "." in anchor}
         exported = importlib.import_module(module).__all__

@@ -192,7 +192,7 @@ class SampledObserver:
         Args:
             q: configuration at the new sample t_k+1 [rad or m], (nq,).
             dq: velocity at the new sample [rad/s or m/s], (nv,).
-            tau: torque held over [t_k, t_k+1] [N·m], (nv,).
+            tau: torque held over [t_k, t_k+1], [N·m], (nv,).
             dt: t_k+1 − t_k [s], > 0.
 
         Returns:
