@@ -1,7 +1,8 @@
 """identify() on seeded logs of a true Panda that differs from its URDF (tests/_robots.py).
 
-Measured here (the README quotes these): friction within 5 % per joint, held-out torque error
-reduced at least 5× against the nominal URDF, every identified body physically consistent.
+Measured here (docs/identification.md quotes it): friction within 5 % per joint, held-out
+torque error reduced at least 5× against the nominal URDF, every identified body physically
+consistent.
 """
 
 from __future__ import annotations
@@ -95,9 +96,9 @@ def test_bad_inputs_say_what_was_expected(truth, tmp_path):
 
 
 def test_the_readme_table_numbers(identified, truth):
-    """README "Measured in the tests": Coulomb within 0.7 %, viscous within 2.7 %, held-out
-    error 37–126× lower (1.0–2.0 → 0.008–0.055 N·m); checked with a margin, not to the digit
-    (the SDP's last digits depend on the BLAS)."""
+    """docs/identification.md "What was measured": Coulomb within 0.7 %, viscous within
+    2.7 %, held-out error 37–126× lower (1.0–2.0 → 0.008–0.055 N·m); checked with a margin,
+    not to the digit (the SDP's last digits depend on the BLAS)."""
     _, friction = truth
     found, report = identified.friction, identified.report
     np.testing.assert_array_less(np.abs(np.divide(found.coulomb, friction.coulomb) - 1), 0.01)

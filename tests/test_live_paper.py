@@ -112,7 +112,7 @@ def test_the_ndo_cuts_the_tracking_error_five_fold_or_more(paper):
     # 0.013 rad with the NDO, 8.8x (8.6x before lockstep on a loaded machine, 9.4x before
     # tau_J was aligned by torque_delay).
     assert result.ratio >= 5.0, (result.without.rmse, result.with_ndo.rmse)
-    assert 8.0 < result.ratio < 9.6  # the README's 8.8x
+    assert 8.0 < result.ratio < 9.6  # docs/live.md's 8.8x
     assert result.without.rmse_norm > 0.05  # the payload and friction are felt without it
     # The compensated run's f̂ holds the payload's weight on the joints that carry it
     # (joints 2 and 4: several N·m, sign as gravity pulls).

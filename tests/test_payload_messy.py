@@ -2,8 +2,8 @@
 
 The UR10 runs are logged as the issue's UR10e run was (100 Hz with jitter, torque = K·i with
 offsets, friction with v_s = 0.05 rad/s, a true robot that is not the URDF, a last wrist
-joint the excitation barely moves). Measured here (README "Identification, payload and
-contacts"; docs/identification.md §5): the 2.805 kg load from the held-out loaded run with
+joint the excitation barely moves). Measured here (docs/identification.md, "What
+was measured" and §5): the 2.805 kg load from the held-out loaded run with
 the identified model, and from loaded minus an unloaded run of the same trajectory started
 1.37 s later; the no-payload run reports a mass that is not significant.
 """
@@ -46,7 +46,7 @@ def test_one_log_payload_within_five_percent(runs, identified):
         f" error {100 * np.linalg.norm(found.com - COM):.2f} cm"
     )
     assert abs(error) < 0.05 and found.significant
-    assert abs(error) < 0.01  # the README's number (−0.04 %), with a margin
+    assert abs(error) < 0.01  # docs/identification.md's number (−0.04 %), with a margin
     assert np.linalg.norm(found.com - COM) < 0.01
     assert abs(error) < 3.5 * found.mass_std / ur.MASS  # the stated σ covers the error
 
@@ -71,7 +71,7 @@ def test_baseline_aligned_in_time_within_five_percent(runs):
     # the unloaded run started 1.37 s later on the trajectory: its t − 1.37 s is the loaded t
     np.testing.assert_allclose(found.lag, -ur.SHIFT, atol=5e-3)  # half a 100 Hz period
     assert abs(error) < 0.05 and found.significant
-    assert abs(error) < 0.01  # the README's number (+0.2 %), with a margin
+    assert abs(error) < 0.01  # docs/identification.md's number (+0.2 %), with a margin
     # unaligned (the code before the fix), the COM came out 8.7 cm off
     assert np.linalg.norm(found.com - COM) < 0.01
 
@@ -84,7 +84,7 @@ def test_no_payload_is_not_significant_and_warns(runs, identified):
         )
     print(f"no payload: {found.mass:.4f} ± {found.mass_std:.4f} kg")
     assert not found.significant and abs(found.mass) < 3.0 * found.mass_std
-    assert abs(found.mass) < 0.02  # the README: −0.0096 ± 0.0065 kg
+    assert abs(found.mass) < 0.02  # docs/identification.md: −0.0096 ± 0.0065 kg
 
 
 def _exact_residual(log, mass, com, cutoff=10.0):

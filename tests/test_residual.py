@@ -1,7 +1,7 @@
 """Payload and contacts from the residual, on seeded logs of the true Panda (tests/_robots.py).
 
-Measured here (the README quotes these): payloads of 0.5 and 5 kg within 3 % in mass and 1 cm
-in COM at 1 kHz, from one loaded log with an identified model and from loaded minus
+Measured here (docs/identification.md quotes it): payloads of 0.5 and 5 kg within 3 % in mass
+and 1 cm in COM at 1 kHz, from one loaded log with an identified model and from loaded minus
 unloaded runs; no false alarm over 60 s of quiet motion; pushes on each of the 7 links
 detected within 20 ms and isolated to their link.
 """
@@ -42,7 +42,7 @@ def test_payload_from_one_log_with_the_identified_model(truth, identified, mass)
     )
     assert abs(found.mass / mass - 1.0) < 0.03
     assert np.linalg.norm(found.com - COM) < 0.01
-    # the README table (−0.02 % / −0.10 %, 4.0 / 1.0 mm), with a margin
+    # the table of docs/identification.md (−0.02 % / −0.10 %, 4.0 / 1.0 mm), with a margin
     assert abs(found.mass / mass - 1.0) < 0.005 and np.linalg.norm(found.com - COM) < 0.005
     assert found.samples > 2000 and found.unexcited == ()
     assert 0 < found.mass_std < 0.03 * mass
@@ -67,7 +67,7 @@ def test_payload_from_loaded_minus_unloaded_runs(truth, mass):
     )
     assert abs(found.mass / mass - 1.0) < 0.03
     assert np.linalg.norm(found.com - COM) < 0.01
-    # the README table (−0.18 % / −0.18 %, 2.4 / 1.7 mm), with a margin
+    # the table of docs/identification.md (−0.18 % / −0.18 %, 2.4 / 1.7 mm), with a margin
     assert abs(found.mass / mass - 1.0) < 0.005 and np.linalg.norm(found.com - COM) < 0.005
 
 
@@ -149,7 +149,7 @@ def test_no_false_alarm_over_60_s_of_quiet_motion(truth, identified):
     worst = np.max(np.abs(x[log.t > 5.0]) / thresholds)
     print(f"60 s quiet: {len(late)} events, largest |f̂|/T = {worst:.2f}")
     assert late == []
-    assert worst < 1.0  # the README's 0.86: not even a sample too short to count as an event
+    assert worst < 1.0  # the page's 0.86: not even a sample too short to count as an event
 
 
 def test_detect_contacts_on_a_synthetic_residual():
@@ -183,7 +183,8 @@ def test_contact_thresholds_need_a_real_quiet_segment():
 
 
 def test_pushes_detected_within_the_readme_delay(pushed):
-    """README: the seven 60 N pushes are detected 1–5 ms after their onset (margin: 8 ms)."""
+    """docs/identification.md: the seven 60 N pushes are detected 1–5 ms after their onset
+    (margin: 8 ms)."""
     _, estimate, starts = pushed
     events = detect_contacts(estimate, quiet=(0.5, 5.5))
     delays = np.array([e.start for e in events]) - np.array(list(starts.values()))
