@@ -23,6 +23,7 @@ from ndo_pin.checks import integer
 from ndo_pin.errors import InvalidInputError, LogError
 from ndo_pin.estimation.result import Estimate, observer_settings
 from ndo_pin.friction import friction_torque
+from ndo_pin.logs.drive_gains import require_torques
 from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.model_order import configuration
 from ndo_pin.observers.base import DisturbanceObserver
@@ -197,6 +198,7 @@ def _joint_log(log: object, observer: object) -> JointLog:
 
 
 def _arrays(log: JointLog, model: pin.Model):
+    require_torques(log, "estimate")
     log = log.for_model(model)
     if log.dq is None:
         raise LogError(

@@ -46,6 +46,7 @@ from ndo_pin.identification.regressor import (
 from ndo_pin.identification.result import Identification, IdentificationReport, apply_parameters
 from ndo_pin.identification.velocity_scale import search_velocity_scale
 from ndo_pin.logs import JointLog, configuration
+from ndo_pin.logs.drive_gains import require_torques
 from ndo_pin.logs.plausibility import warn_torque_units
 from ndo_pin.models.source import as_model
 from ndo_pin.models.validation import check_model
@@ -66,6 +67,7 @@ def log_arrays(log: JointLog, model: pin.Model) -> tuple[np.ndarray, ...]:
     """
     if not isinstance(log, JointLog):
         raise InvalidInputError(f"expected a JointLog, got {type(log).__name__}")
+    require_torques(log, "identify")
     log = log.for_model(model)
     return log.t, log.q, log.dq, log.tau
 

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ndo_pin.errors import LogError, NdoError
+from ndo_pin.logs.drive_gains import require_torques
 from ndo_pin.logs.digest import DIGEST_TOPIC, MessageDigest, check_digest
 from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.paths import as_path, atomic_output, bag_files
@@ -59,6 +60,8 @@ def write_bag(
     if not isinstance(topic, str) or not topic.startswith("/"):
         raise LogError(f"expected topic as a ROS name starting with '/', got {topic!r:.80}")
     path = as_path(path, "bag")
+    if log.tau is None:  # JointState's effort holds torques: a bag keeps no currents
+        require_torques(log, "a bag (JointState effort)")
     if os.path.lexists(path):
         raise LogError(f"{path}: exists already; a bag is written to a new path")
     ros1 = format == "ros1"

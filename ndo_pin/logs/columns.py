@@ -11,11 +11,12 @@ column                  meaning                                     unit
 ``tau_<j>``             torque                                      N·m
 ``f_ext_<j>``           true external torque (optional, simulated)  N·m
 ``f_dis_<j>``           true disturbance (optional, simulated)      N·m
+``current_<j>``         motor current (beside or instead of tau)    A
 ``label``               per-sample label (optional)                 text
 ======================  ==========================================  =========
 
-The joints are the names ``<j>`` that have both a ``q_<j>`` and a ``tau_<j>`` column, in
-file order: a Franka log's desired positions ``q_d1`` … ``q_d7`` beside ``q_1`` … ``q_7``
+The joints are the names ``<j>`` that have both a ``q_<j>`` and a ``tau_<j>`` (or a
+``current_<j>``) column, in file order: a Franka log's desired positions ``q_d1`` … ``q_d7`` beside ``q_1`` … ``q_7``
 are not joints (there is no ``tau_d1``), nor is any other ``q_`` column without a torque;
 ``joint_names=`` chooses the joints explicitly (then only their columns are read, so extra
 joints with partial columns, a gripper without velocities, do not matter). Other layouts
@@ -42,7 +43,7 @@ __all__ = [
     "resolve",
 ]
 
-PREFIXES = ("q", "dq", "tau", "f_ext", "f_dis")
+PREFIXES = ("q", "dq", "tau", "f_ext", "f_dis", "current")
 _HINT = "; pass joint_names=[...] to choose the joints, or columns={...} to map the file's names"
 
 
@@ -125,6 +126,7 @@ def resolve(
         raise LogError(f"{path}: expected a time column 't' (or a column map), got {list(names)}")
     if joint_names is None:
         torques = {name[4:] for name in names if name and name.startswith("tau_")}
+        torques |= {name[8:] for name in names if name and name.startswith("current_")}
         joint_names = [
             name[2:] for name in names if name and name.startswith("q_") and name[2:] in torques
         ]
@@ -146,11 +148,13 @@ def resolve(
     if len(set(joints)) != len(joints):
         raise LogError(f"{path}: expected unique joint_names, got {list(joints)}")
     fields: dict[str, list[int] | int | None] = {"t": position["t"]}
+    currents = all(f"current_{joint}" in position for joint in joints)
     for prefix in PREFIXES:
         wanted = [f"{prefix}_{joint}" for joint in joints]
         found = [position.get(name) for name in wanted]
         missing = [name for name, i in zip(wanted, found, strict=True) if i is None]
-        if prefix in ("q", "tau") and missing:
+        required = prefix == "q" or (prefix == "tau" and not currents)
+        if required and missing:
             raise LogError(f"{path}: missing columns {missing}{_HINT}")
         if missing and len(missing) < len(wanted):
             raise LogError(

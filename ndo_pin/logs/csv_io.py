@@ -32,6 +32,7 @@ from ndo_pin.logs.columns import (
 from ndo_pin.logs.digest import check_digest, content_digest
 from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.paths import atomic_output, open_text
+from ndo_pin.logs.rtde import is_rtde_header, rtde_columns
 from ndo_pin.logs.tabular import log_from_blocks
 
 __all__ = ["read_csv", "write_csv"]
@@ -121,8 +122,10 @@ def read_csv(
     time_unit: str = "s",
     delimiter: str = ",",
     clean: bool = True,
+    rtde: bool | None = None,
 ) -> JointLog:
-    """A log from a CSV file.
+    """A log from a CSV file (ndo_pin's own, another layout through ``columns``, or a UR
+    recording of ur_rtde).
 
     Args:
         path: the file (a path, or an open file in text or binary mode, read from where it
@@ -136,6 +139,9 @@ def read_csv(
         delimiter: the field separator, one character.
         clean: drop malformed and bad rows with a count (``log.cleaning``) and a warning;
             ``False`` refuses the first one instead.
+        rtde: read the file as ur_rtde's recording (``ndo_pin.logs.rtde``: q, dq and motor
+            currents of joints 0…5, named ``joint_names`` or UR's); ``None``: when its header
+            is one (``timestamp``, ``actual_q_0``, no ``t``) and no ``columns`` are given.
 
     Raises:
         LogNotFoundError: no such file.
@@ -151,6 +157,8 @@ def read_csv(
             if header is None:
                 if isinstance(fields, str):
                     raise LogError(f"{path}: line {number}: the header is {fields}")
+                if rtde or (rtde is None and columns is None and is_rtde_header(fields)):
+                    columns = rtde_columns(fields, joint_names, str(path))
                 header = canonical_header(fields, columns, path)
                 joints, index = resolve(header, path, joint_names)
                 numeric = [index["t"]] + [i for p in PREFIXES if index[p] for i in index[p]]

@@ -36,7 +36,8 @@ def content_digest(
 
     Args:
         time: t [s] as float64, or stamps [ns] as int64, (N,).
-        blocks: prefix (``q``, ``dq``, ``tau``, ``f_ext``, ``f_dis``) -> (N, n) or None.
+        blocks: prefix (``q``, ``dq``, ``tau``, ``f_ext``, ``f_dis``, ``current``) -> (N, n)
+            or None.
         joint_names: the n names, in column order.
         start_ns: the absolute time of t = 0 [ns] (0 for stamps).
         labels: per-row labels (N,) or None.
@@ -46,7 +47,7 @@ def content_digest(
     sha.update(f"{int(start_ns)}\0".encode())
     kind = "i8" if np.asarray(time).dtype.kind in "iu" else "f8"
     sha.update(kind.encode() + np.ascontiguousarray(time, dtype=kind).tobytes())
-    for prefix in ("q", "dq", "tau", "f_ext", "f_dis"):
+    for prefix in ("q", "dq", "tau", "f_ext", "f_dis", "current"):
         values = blocks.get(prefix)
         if values is not None:
             sha.update(prefix.encode() + np.ascontiguousarray(values, dtype="f8").tobytes())

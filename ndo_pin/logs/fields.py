@@ -28,7 +28,7 @@ __all__ = [
     "cleaned_fields",
 ]
 
-PER_JOINT = ("q", "dq", "tau", "f_ext", "f_dis")  # the (N, n) fields, one column per joint
+PER_JOINT = ("q", "dq", "tau", "f_ext", "f_dis", "current")  # the (N, n) fields, one per joint
 
 
 def checked_stamps(value: ArrayLike, source: str) -> np.ndarray:
@@ -102,7 +102,7 @@ def checked_labels(value: object, n: int, source: str) -> np.ndarray:
 def cleaned_fields(
     t: ArrayLike,
     q: ArrayLike,
-    tau: ArrayLike,
+    tau: ArrayLike | None,
     dq: ArrayLike | None,
     joint_names: Sequence[str] | None,
     *,
@@ -113,12 +113,22 @@ def cleaned_fields(
     clean: bool,
     source: str,
     malformed: int,
+    current: ArrayLike | None = None,
 ) -> tuple[dict[str, Any], np.ndarray]:
     """The fields of ``JointLog.from_arrays``' log, and the mask of the rows it kept (N,).
 
     The arguments are those of ``JointLog.from_arrays`` (shapes and units there).
+
+    Raises:
+        LogError: neither ``tau`` nor ``current`` (a log needs one of them), or what the
+            checks raise.
     """
     source = str(source)
+    if tau is None and current is None:
+        raise LogError(
+            f"{source}: expected joint torques tau [N·m] or motor currents current [A], got"
+            " neither"
+        )
     t = checked_stamps(t, source)
     n = len(t)
     try:
@@ -132,13 +142,14 @@ def cleaned_fields(
     names = joint_names or tuple(f"joint_{i + 1}" for i in range(width))
     per_joint = {
         "q": q,
-        "tau": checked_matrix("tau", tau, n, width),
+        "tau": None if tau is None else checked_matrix("tau", tau, n, width),
         "dq": None if dq is None else checked_matrix("dq", dq, n, width),
         "f_ext": None if f_ext is None else checked_matrix("f_ext", f_ext, n, width),
         "f_dis": None if f_dis is None else checked_matrix("f_dis", f_dis, n, width),
+        "current": None if current is None else checked_matrix("current", current, n, width),
     }
     label_array = None if labels is None else checked_labels(labels, n, source)
-    measured = [per_joint[k] for k in ("q", "dq", "tau") if per_joint[k] is not None]
+    measured = [per_joint[k] for k in ("q", "dq", "tau", "current") if per_joint[k] is not None]
     truth = [per_joint[k] for k in ("f_ext", "f_dis") if per_joint[k] is not None]
     keep, report = clean_rows(
         t,

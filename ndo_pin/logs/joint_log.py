@@ -1,4 +1,5 @@
-"""A robot's joint log: time stamps, positions, velocities, torques, optional ground truth."""
+"""A robot's joint log: time stamps, positions, velocities, torques or motor currents, optional
+ground truth."""
 
 from __future__ import annotations
 
@@ -46,7 +47,8 @@ class JointLog(LogFiles, LogTransforms):
             ``ndo_pin.logs.configuration`` converts for continuous joints).
         dq: joint velocities [rad/s], (N, n), or ``None`` when the log has none
             (:meth:`with_velocity_from_positions` makes them).
-        tau: joint torques [N·m], (N, n).
+        tau: joint torques [N·m], (N, n), or ``None`` for a log of motor currents only
+            (:meth:`with_drive_gains` makes them; the estimators refuse a log without).
         joint_names: the n joint names, unique.
         f_ext: optional true external joint torque J_fᵀ w [N·m], (N, n) (simulated logs).
         f_dis: optional true disturbance of eq. (3) as the nominal model sees it [N·m], (N, n).
@@ -54,6 +56,8 @@ class JointLog(LogFiles, LogTransforms):
         start_ns: the absolute time of t = 0 [ns] (a bag's first stamp; 0 if unknown).
         source: where the log came from (a file name or ``"arrays"``), for messages.
         cleaning: what was dropped on the way in (``CleaningReport``).
+        current: optional motor currents [A], (N, n), as an arm that measures current (UR,
+            xArm) logs them: τ = k ∘ (i − i₀) with its drive gains (``DriveGains``).
     """
 
     t: np.ndarray
@@ -67,6 +71,7 @@ class JointLog(LogFiles, LogTransforms):
     start_ns: int = 0
     source: str = "arrays"
     cleaning: CleaningReport = field(default_factory=CleaningReport)
+    current: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         names = checked_names(self.joint_names, None, self.source)
@@ -80,7 +85,7 @@ class JointLog(LogFiles, LogTransforms):
         for name in PER_JOINT:
             value = getattr(self, name)
             if value is None:
-                if name in ("q", "tau"):
+                if name == "q" or (name == "tau" and self.current is None):
                     raise LogError(f"{self.source}: expected {name}, got None")
                 continue
             array = checked_matrix(name, value, len(t), n)
@@ -114,10 +119,11 @@ class JointLog(LogFiles, LogTransforms):
         cls,
         t: ArrayLike,
         q: ArrayLike,
-        tau: ArrayLike,
+        tau: ArrayLike | None = None,
         dq: ArrayLike | None = None,
         joint_names: Sequence[str] | None = None,
         *,
+        current: ArrayLike | None = None,
         f_ext: ArrayLike | None = None,
         f_dis: ArrayLike | None = None,
         labels: ArrayLike | None = None,
@@ -131,9 +137,10 @@ class JointLog(LogFiles, LogTransforms):
         Args:
             t: time stamps [s], (N,).
             q: positions, (N, n) (or (N,) for one joint).
-            tau: torques [N·m], (N, n).
+            tau: torques [N·m], (N, n); may be omitted when ``current`` is given.
             dq: velocities [rad/s], (N, n), or ``None``.
             joint_names: n names; ``joint_1`` … ``joint_n`` if omitted.
+            current: motor currents [A], (N, n), beside or instead of ``tau``.
             f_ext, f_dis, labels: optional ground truth (see the class attributes).
             start_ns: the absolute time of t = 0 [ns].
             clean: drop rows with NaN, absurd or non-increasing stamps and repeats, counted
@@ -144,16 +151,18 @@ class JointLog(LogFiles, LogTransforms):
 
         Raises:
             LogError: inconsistent shapes, names that do not match the columns, no usable row,
-                or (``clean=False``) a row that breaks a rule.
+                neither tau nor current, or (``clean=False``) a row that breaks a rule.
         """
         fields, _ = cleaned_fields(
             t, q, tau, dq, joint_names, f_ext=f_ext, f_dis=f_dis, labels=labels,
-            start_ns=start_ns, clean=clean, source=source, malformed=malformed,
+            start_ns=start_ns, clean=clean, source=source, malformed=malformed, current=current,
         )  # fmt: skip
         return cls(**fields)
 
     @classmethod
-    def from_stamps(cls, stamps_ns: ArrayLike, q: ArrayLike, tau: ArrayLike, **kwargs) -> JointLog:
+    def from_stamps(
+        cls, stamps_ns: ArrayLike, q: ArrayLike, tau: ArrayLike | None = None, **kwargs
+    ) -> JointLog:
         """As :meth:`from_arrays`, from integer time stamps [ns] (ROS, bags).
 
         The stamps stay integers until the first kept one is subtracted: t = (t_ns − t0_ns)/1e9

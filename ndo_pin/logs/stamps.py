@@ -20,7 +20,7 @@ __all__ = ["fields_from_stamps", "offsets"]
 
 
 def fields_from_stamps(
-    stamps_ns: ArrayLike, q: ArrayLike, tau: ArrayLike, **kwargs
+    stamps_ns: ArrayLike, q: ArrayLike, tau: ArrayLike | None, **kwargs
 ) -> dict[str, Any]:
     """The fields of ``JointLog.from_stamps``' log: t [s] (N,) from ``stamps_ns`` [ns] (N,),
     ``start_ns`` the first kept stamp, the rest as ``cleaned_fields`` makes them."""
@@ -35,7 +35,7 @@ def fields_from_stamps(
         raise LogError(f"{source}: expected stamps_ns of shape (N,), N >= 1, got {ns.shape}")
     middle = np.int64(np.sort(ns)[len(ns) // 2])
     t = offsets(ns, middle) / 1e9
-    defaults = dict(dq=None, joint_names=None, f_ext=None, f_dis=None, labels=None)
+    defaults = dict(dq=None, joint_names=None, f_ext=None, f_dis=None, labels=None, current=None)
     options = {"clean": True, "source": source, "malformed": 0, **defaults, **kwargs}
     fields, keep = cleaned_fields(t, q, tau, start_ns=0, **options)
     kept = ns[keep]

@@ -34,7 +34,7 @@ def log_from_blocks(
 
     Args:
         time: the time column (N,): seconds, or integer nanoseconds if ``time_unit == "ns"``.
-        blocks: prefix -> (N, nv) columns; ``"q"`` and ``"tau"`` are required.
+        blocks: prefix -> (N, nv) columns; ``"q"`` and ``"tau"`` or ``"current"`` are required.
         time_unit: ``"s"`` or ``"ns"``.
         start_ns: the wall-clock start [ns] of a log in seconds (ignored for ``"ns"``).
         joints: joint names, in column order.
@@ -58,12 +58,13 @@ def log_from_blocks(
         joint_names=joints,
         f_ext=blocks.get("f_ext"),
         f_dis=blocks.get("f_dis"),
+        current=blocks.get("current"),
         labels=labels,
         clean=clean,
         source=source,
         malformed=malformed,
     )
     if time_unit == "ns":
-        return JointLog.from_stamps(time, blocks["q"], blocks["tau"], **kwargs)
+        return JointLog.from_stamps(time, blocks["q"], blocks.get("tau"), **kwargs)
     t = np.array(time, dtype=float)
-    return JointLog.from_arrays(t, blocks["q"], blocks["tau"], start_ns=start_ns, **kwargs)
+    return JointLog.from_arrays(t, blocks["q"], blocks.get("tau"), start_ns=start_ns, **kwargs)

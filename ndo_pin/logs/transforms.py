@@ -16,13 +16,15 @@ from ndo_pin.errors import LogError
 from ndo_pin.logs.fields import checked_matrix  # the log's own shape check
 
 if TYPE_CHECKING:
+    from ndo_pin.logs.drive_gains import DriveGains
     from ndo_pin.logs.joint_log import JointLog
 
 __all__ = ["LogTransforms"]
 
 
 class LogTransforms:
-    """``cleaned``, ``with_velocity_from_positions``, ``with_torque_from_current``."""
+    """``cleaned``, ``with_velocity_from_positions``, ``with_torque_from_current``,
+    ``with_drive_gains``."""
 
     def cleaned(self) -> JointLog:
         """The log with repeated samples dropped (and counted, with a warning), as a reader
@@ -38,6 +40,7 @@ class LogTransforms:
             labels=self.labels,
             start_ns=self.start_ns,
             source=self.source,
+            current=self.current,
         )
         return replace(log, cleaning=log.cleaning.after(self.cleaning))
 
@@ -75,3 +78,30 @@ class LogTransforms:
         if not (np.all(np.isfinite(current)) and all(math.isfinite(g) for g in gains)):
             raise LogError("expected finite currents and gains")
         return replace(self, tau=current * gains)
+
+    def with_drive_gains(self, gains: DriveGains) -> JointLog:
+        """The log with τ = k ∘ (i − i₀) from its motor currents, per joint by name.
+
+        The currents stay in the log (``current``); torques it had are replaced.
+
+        Args:
+            gains: a ``DriveGains`` with a gain for every joint of the log (any order).
+
+        Raises:
+            LogError: a log without currents, or gains that lack one of its joints.
+            InvalidInputError: not a ``DriveGains``.
+        """
+        from ndo_pin.errors import InvalidInputError
+        from ndo_pin.logs.drive_gains import DriveGains
+
+        if not isinstance(gains, DriveGains):
+            raise InvalidInputError(
+                f"expected gains as a DriveGains (DriveGains.load(path)), got {type(gains).__name__}"
+            )
+        if self.current is None:
+            raise LogError(
+                f"{self.source}: expected motor currents [A] to apply drive gains to, the log has"
+                " none (columns current_<joint>)"
+            )
+        ordered = gains.for_joints(self.joint_names, self.source)
+        return replace(self, tau=ordered.torque(self.current))
