@@ -24,6 +24,7 @@ from ndo_pin.friction import JointFriction
 from ndo_pin.gain import Bandwidth, GainDesign, bandwidth, design_gain
 from ndo_pin.identification import Identification, IdentificationReport, identify
 from ndo_pin.logs import JointLog
+from ndo_pin.logs.drive_gains import DriveGains
 from ndo_pin.models.arm3r import Arm3RParameters, arm3r_urdf
 from ndo_pin.models.loading import load_model
 from ndo_pin.observers.base import DisturbanceObserver
@@ -34,6 +35,7 @@ from ndo_pin.residual import (
     Contact,
     PayloadEstimate,
     PoorExcitationWarning,
+    calibrate_drive_gains,
     detect_contacts,
     estimate_payload,
 )
@@ -47,6 +49,7 @@ __all__ = [
     "Certificate",
     "Contact",
     "DisturbanceObserver",
+    "DriveGains",
     "Estimate",
     "GainDesign",
     "GainError",
@@ -72,6 +75,7 @@ __all__ = [
     "WrenchEstimate",
     "arm3r_urdf",
     "bandwidth",
+    "calibrate_drive_gains",
     "certify",
     "design_gain",
     "detect_contacts",

@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from ndo_pin.errors import LogError, NdoError
-from ndo_pin.logs.drive_gains import require_torques
 from ndo_pin.logs.digest import DIGEST_TOPIC, MessageDigest, check_digest
+from ndo_pin.logs.drive_gains import require_torques
 from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.paths import as_path, atomic_output, bag_files
 

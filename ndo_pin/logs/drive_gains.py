@@ -101,7 +101,9 @@ class DriveGains:
         )  # fmt: skip
         for name in ("k_std", "offset_std"):
             given = getattr(self, name)
-            values[name] = np.full(n, np.nan) if given is None else _vector(name, given, n, nan=True)
+            values[name] = (
+                np.full(n, np.nan) if given is None else _vector(name, given, n, nan=True)
+            )
         calibrated = (False,) * n if self.calibrated is None else tuple(self.calibrated)
         if len(calibrated) != n or not all(isinstance(c, bool | np.bool_) for c in calibrated):
             raise InvalidInputError(f"expected calibrated as {n} booleans, got {calibrated!r:.80}")
@@ -209,10 +211,14 @@ class DriveGains:
                 or not finite; the message names ``source`` and the key.
         """
         if not isinstance(data, Mapping) or data.get("format") != FORMAT:
-            raise InvalidInputError(f"{source}: expected drive gains ({FORMAT!r}), got no such format")
+            raise InvalidInputError(
+                f"{source}: expected drive gains ({FORMAT!r}), got no such format"
+            )
         missing = [key for key in ("joints", "k") if key not in data]
         if missing:
-            raise InvalidInputError(f"{source}: expected the keys 'joints' and 'k', missing {missing}")
+            raise InvalidInputError(
+                f"{source}: expected the keys 'joints' and 'k', missing {missing}"
+            )
         keys = ("offset", "k_std", "offset_std", "calibrated", "nominal", "load_mass")
         keys += ("load_com", "load_com_std", "frame")
         try:
@@ -245,7 +251,9 @@ def read_drive_gains(path: str | os.PathLike) -> DriveGains:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise InvalidInputError(f"expected a drive gains JSON file, {path} does not exist") from None
+        raise InvalidInputError(
+            f"expected a drive gains JSON file, {path} does not exist"
+        ) from None
     except IsADirectoryError:
         raise InvalidInputError(f"expected a drive gains JSON file, {path} is a folder") from None
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:

@@ -126,8 +126,7 @@ def cleaned_fields(
     source = str(source)
     if tau is None and current is None:
         raise LogError(
-            f"{source}: expected joint torques tau [N·m] or motor currents current [A], got"
-            " neither"
+            f"{source}: expected joint torques tau [N·m] or motor currents current [A], got neither"
         )
     t = checked_stamps(t, source)
     n = len(t)

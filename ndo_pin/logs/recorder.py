@@ -76,6 +76,7 @@ def record(
     current_resolution: float = 0.0,
     start_ns: int = START_NS,
     seed: int = 0,
+    currents: bool = False,
 ) -> JointLog:
     """A driver's log of a simulated run (module docstring), with the run's truth attached.
 
@@ -96,6 +97,8 @@ def record(
         current_resolution: quantum of the measured current [A]; 0 for none.
         start_ns: the absolute stamp of the first sample [ns].
         seed: seed of every random choice.
+        currents: log the measured currents [A] (``current``) instead of K times them: a
+            current-driven arm's log (UR, xArm), with no torques (``tau`` None).
 
     Returns:
         The log: t from integer ns stamps, (t_ns − t0_ns)/1e9; f_dis and f_ext the run's
@@ -147,7 +150,8 @@ def record(
         t=ns / 1e9,
         q=q[source],
         dq=dq[source],
-        tau=tau[source],
+        tau=None if currents else tau[source],
+        current=current[source] if currents else None,
         joint_names=model_joint_names(model),
         f_dis=None if truth["f_dis"] is None else np.asarray(truth["f_dis"])[index],
         f_ext=None if truth["f_ext"] is None else np.asarray(truth["f_ext"])[index],

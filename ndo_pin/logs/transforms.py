@@ -96,7 +96,8 @@ class LogTransforms:
 
         if not isinstance(gains, DriveGains):
             raise InvalidInputError(
-                f"expected gains as a DriveGains (DriveGains.load(path)), got {type(gains).__name__}"
+                "expected gains as a DriveGains (DriveGains.load(path)), got"
+                f" {type(gains).__name__}"
             )
         if self.current is None:
             raise LogError(
