@@ -17,7 +17,8 @@ column                  meaning                                     unit
 
 The joints are the names ``<j>`` that have both a ``q_<j>`` and a ``tau_<j>`` (or a
 ``current_<j>``) column, in file order: a Franka log's desired positions ``q_d1`` …
-``q_d7`` beside ``q_1`` … ``q_7`` are not joints (there is no ``tau_d1``), nor is any other ``q_`` column without a torque;
+``q_d7`` beside ``q_1`` … ``q_7`` are not joints (there is no ``tau_d1``), nor is any other
+``q_`` column without a torque;
 ``joint_names=`` chooses the joints explicitly (then only their columns are read, so extra
 joints with partial columns, a gripper without velocities, do not matter). Other layouts
 take a map from these names to the file's:
