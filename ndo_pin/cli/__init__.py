@@ -40,6 +40,7 @@ DESCRIPTION = (
 
 COMMANDS: dict[str, str] = {  # command -> module; keep sorted
     "bench": "ndo_pin.cli.bench",
+    "calibrate": "ndo_pin.cli.calibrate",
     "demo": "ndo_pin.cli.demo",
     "estimate": "ndo_pin.cli.estimate",
     "identify": "ndo_pin.cli.identify",

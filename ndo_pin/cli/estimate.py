@@ -136,6 +136,7 @@ def run(args: argparse.Namespace) -> int:
     nominal = log_options.load_robot(args)
     friction = _friction(args.friction, nominal.nv)
     model, friction = residual_options.apply_identified(args, nominal, friction)
+    gains = log_options.drive_gains(args, residual_options.identified_gains(args, nominal))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LogCleaningWarning)  # printed below instead
         # Ignored joints are not read at all: a gripper's columns may lack dq or truth.
@@ -145,6 +146,7 @@ def run(args: argparse.Namespace) -> int:
     log = log.for_model(model, drop_extra=args.ignore_extra_joints)
     if len(log) < 2:
         fail(f"{args.log}: expected at least two samples, got {len(log)}")
+    log = log_options.with_gains(log, gains, args.log)
     if friction is not None:  # a friction law in N·m meets the log's torques: currents?
         warn_torque_units(model, configuration(model, log.q), log.tau, args.log)
     notes = []
@@ -154,12 +156,24 @@ def run(args: argparse.Namespace) -> int:
         log = log.with_velocity_from_positions()
         notes.append("no velocities in the log: made from the positions (Savitzky-Golay 11/2)")
     gain = OBSERVERS[args.observer] if args.gain is None else args.gain
-    if args.observer == "momentum":
-        observer = ndo_pin.MomentumObserver(model, gain, friction=friction)
-    else:
-        observer = ndo_pin.NonlinearDisturbanceObserver(model, gain, friction=friction)
-    estimate = ndo_pin.estimate(observer, log)
-    found = residual_options.interpret(args, model, log, estimate)
+    kind = (
+        ndo_pin.MomentumObserver
+        if args.observer == "momentum"
+        else ndo_pin.NonlinearDisturbanceObserver
+    )
+    estimate = ndo_pin.estimate(kind(model, gain, friction=friction), log)
+    baseline = None
+    if args.payload_baseline is not None:  # the same observer on the unloaded run
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", LogCleaningWarning)
+            base = read_log(args.payload_baseline, args.topic, joint_names=joints, **options)
+        base = log_options.with_gains(
+            base.for_model(model, drop_extra=args.ignore_extra_joints), gains, args.payload_baseline
+        )
+        if base.dq is None:
+            base = base.with_velocity_from_positions()
+        baseline = (base, ndo_pin.estimate(kind(model, gain, friction=friction), base))
+    found = residual_options.interpret(args, model, log, estimate, baseline)
     known = None
     if log.f_dis is not None and (friction is not None or model is not nominal):
         from ndo_pin.estimation.truth import told_disturbance
@@ -172,6 +186,9 @@ def run(args: argparse.Namespace) -> int:
     print(f"  dt [ms]: median {np.median(dt):.3f}, min {dt.min():.3f}, max {dt.max():.3f}")
     for note in notes:
         print(f"  {note}")
+    if gains is not None:
+        kept = f"; nominal on {', '.join(gains.nominal_joints)}" if gains.nominal_joints else ""
+        print(f"  torques from motor currents with drive gains ({gains.source}{kept})")
     label = "momentum observer, K" if args.observer == "momentum" else "NDO, c"
     told = "with the given friction" if friction is not None else "no friction model"
     if args.identified is not None:

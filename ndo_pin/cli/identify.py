@@ -83,8 +83,11 @@ def run(args: argparse.Namespace) -> int:
     out = output_file(args.out, "--out")
     friction = None if args.friction == "none" else args.friction
     options = log_options.reader_options(args)
+    gains = log_options.drive_gains(args)
     logs = [read_log(p, args.topic, **options) for p in args.logs]
     validate = [read_log(p, args.topic, **options) for p in args.validate]
+    for path, log in zip([*args.logs, *args.validate], [*logs, *validate], strict=True):
+        log_options.with_gains(log, gains, path)  # stops on currents without gains
     found = identify(
         args.robot,
         logs,
@@ -94,10 +97,16 @@ def run(args: argparse.Namespace) -> int:
         validate=validate,
         velocity_scale=args.velocity_scale,
         cutoff=args.cutoff,
+        drive_gains=gains,
     )
     found.save(out)
     report = found.report
     print(f"identified {args.robot} from {len(logs)} log(s), {report.samples} samples")
+    if gains is not None:
+        print(
+            f"  torques from motor currents with the drive gains of {args.drive_gains}"
+            " (kept in --out)"
+        )
     short, width = column_names(report.joint_names)
     print(f"  {'RMS torque error [N·m]':<22}" + "".join(f"{n:>{width}}" for n in short))
     print(_row("fit, URDF", report.rms_fit_nominal, width))

@@ -4,9 +4,10 @@
 given) friction by those of an ``identify`` JSON; ``--payload-frame FRAME`` prints the mass
 and centre of mass of a load at FRAME (``estimate_payload``, from ``--payload-start`` on,
 the estimate's lag ``--payload-delay``: by default, as the function's, 1/K of a momentum
-observer); ``--contacts`` prints the contact events (``detect_contacts`` with its defaults:
-tare and thresholds from the ``--quiet`` segment, default the estimate's first second as in
-the API) and draws them into contacts.png.
+observer; ``--payload-baseline LOG``, an unloaded run of the same trajectory, subtracted
+after aligning it in time); ``--contacts`` prints the contact events (``detect_contacts``
+with its defaults: tare and thresholds from the ``--quiet`` segment, default the
+estimate's first second as in the API) and draws them into contacts.png.
 """
 
 from __future__ import annotations
@@ -16,7 +17,14 @@ import math
 
 from ndo_pin.cli.args import fail, non_negative_float
 
-__all__ = ["add_arguments", "apply_identified", "interpret", "report", "write_figures"]
+__all__ = [
+    "add_arguments",
+    "apply_identified",
+    "identified_gains",
+    "interpret",
+    "report",
+    "write_figures",
+]
 
 from ndo_pin.residual.thresholds import QUIET  # [s]: the API's default quiet window
 
@@ -33,6 +41,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=non_negative_float,
         metavar="T",
         help="use the log from T [s] on for the payload (when it was picked up)",
+    )
+    parser.add_argument(
+        "--payload-baseline",
+        metavar="LOG",
+        help="an unloaded run of the same trajectory: estimated alike, aligned in time and"
+        " subtracted before the payload fit (removes what both runs share)",
     )
     parser.add_argument(
         "--payload-delay",
@@ -63,8 +77,18 @@ def apply_identified(args: argparse.Namespace, model, friction):
     return found.model, friction if friction is not None else found.friction
 
 
-def interpret(args: argparse.Namespace, model, log, estimate) -> dict:
-    """Payload and contacts from the estimate (before anything is written: errors stop)."""
+def identified_gains(args: argparse.Namespace, model):
+    """The drive gains an ``--identified`` file holds, or None (``model``: the nominal)."""
+    if args.identified is None:
+        return None
+    from ndo_pin.identification import Identification
+
+    return Identification.load(args.identified, model).drive_gains
+
+
+def interpret(args: argparse.Namespace, model, log, estimate, baseline=None) -> dict:
+    """Payload and contacts from the estimate (before anything is written: errors stop);
+    ``baseline``: (unloaded log, its estimate) for the payload."""
     from ndo_pin.residual import contact_thresholds, detect_contacts, estimate_payload
 
     found = {}
@@ -78,6 +102,7 @@ def interpret(args: argparse.Namespace, model, log, estimate) -> dict:
             args.payload_frame,
             start=args.payload_start,
             delay=args.payload_delay,
+            baseline=baseline,
         )
     if args.contacts:
         quiet = tuple(args.quiet) if args.quiet is not None else QUIET

@@ -46,7 +46,7 @@ from ndo_pin.identification.regressor import (
 from ndo_pin.identification.result import Identification, IdentificationReport, apply_parameters
 from ndo_pin.identification.velocity_scale import search_velocity_scale
 from ndo_pin.logs import JointLog, configuration
-from ndo_pin.logs.drive_gains import require_torques
+from ndo_pin.logs.drive_gains import DriveGains, require_torques
 from ndo_pin.logs.plausibility import warn_torque_units
 from ndo_pin.models.source import as_model
 from ndo_pin.models.validation import check_model
@@ -119,6 +119,7 @@ def identify(
     cutoff: float = 10.0,
     regularization: float = 1e-6,
     stride: int | None = None,
+    drive_gains: DriveGains | None = None,
 ) -> Identification:
     """Identify a robot's dynamics from logs of free motion.
 
@@ -135,6 +136,9 @@ def identify(
         cutoff: the zero-phase Butterworth cut-off of W and τ [Hz] (``parallel``).
         regularization: ρ [N·m²] toward the nominal parameters (``consistency``).
         stride: keep every stride-th filtered sample; None for ≥ 10 per cut-off period.
+        drive_gains: for logs of motor currents (a UR's, an xArm's): τ = k ∘ (i − i₀) on
+            every log that has currents (``JointLog.with_drive_gains``); kept in the result
+            (and its file) so that the identified model's torques stay in the same units.
 
     Returns:
         An :class:`Identification`.
@@ -160,6 +164,10 @@ def identify(
     if terms.size(model) == 0:
         raise InvalidInputError("expected something to identify: inertia, armature or friction")
     validate = [validate] if isinstance(validate, JointLog) else list(validate)
+    if drive_gains is not None:
+        logs, validate = (
+            [_with_gains(log, drive_gains) for log in group] for group in (logs, validate)
+        )
     data = model.createData()
     scale, prior = _scales(model, terms), _prior(model, terms)
     arrays = [log_arrays(log, model) for log in logs]
@@ -235,4 +243,14 @@ def identify(
         velocity_scale_source=source,
         warnings=problems,
     )
-    return Identification(identified, friction_model, report, names, theta, robot)
+    return Identification(
+        identified, friction_model, report, names, theta, robot, drive_gains=drive_gains
+    )
+
+
+def _with_gains(log: object, gains: DriveGains) -> object:
+    """The log with torques from its currents (logs without currents, or not logs, as they
+    are: ``log_arrays`` checks them)."""
+    if isinstance(log, JointLog) and log.current is not None:
+        return log.with_drive_gains(gains)
+    return log

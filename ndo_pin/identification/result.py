@@ -22,6 +22,7 @@ import pinocchio as pin
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.friction import JointFriction
 from ndo_pin.identification.stored import read_contents
+from ndo_pin.logs.drive_gains import DriveGains
 from ndo_pin.models.source import as_model
 
 __all__ = ["FORMAT", "Identification", "IdentificationReport", "apply_parameters"]
@@ -105,6 +106,8 @@ class Identification:
         parameter_names: names of the identified parameters, (p,).
         parameters: their values θ (units per name: kg, kg·m, kg·m², N·m·s/rad, N·m), (p,).
         robot: the model's source when it was given by name or path, else None.
+        drive_gains: the drive gains the logs' currents were turned into torques with
+            (``DriveGains``), or None for logs of torques; saved with the file.
     """
 
     model: pin.Model
@@ -113,6 +116,7 @@ class Identification:
     parameter_names: tuple[str, ...]
     parameters: np.ndarray
     robot: str | None = None
+    drive_gains: DriveGains | None = None
 
     def __post_init__(self) -> None:
         self.parameters.flags.writeable = False
@@ -140,6 +144,7 @@ class Identification:
             "friction": None if self.friction is None else self.friction.to_dict(),
             "parameters": dict(zip(self.parameter_names, self.parameters.tolist(), strict=True)),
             "report": asdict(self.report),
+            **({} if self.drive_gains is None else {"drive_gains": self.drive_gains.to_dict()}),
         }
 
     def save(self, path: str | os.PathLike) -> None:
@@ -179,6 +184,15 @@ class Identification:
         except TypeError as exc:
             raise InvalidInputError(f"{path}: 'report': {exc}") from None
         identified = apply_parameters(nominal, stored.theta, stored.armature)
+        gains = None
+        if data.get("drive_gains") is not None:
+            gains = DriveGains.from_dict(data["drive_gains"], f"{path}: 'drive_gains'")
         return cls(
-            identified, stored.friction, report, stored.names, stored.values, data.get("robot")
+            identified,
+            stored.friction,
+            report,
+            stored.names,
+            stored.values,
+            data.get("robot"),
+            drive_gains=gains,
         )
