@@ -227,8 +227,14 @@ def calibrate_drive_gains(
                 " loads them"
             )
         joints = np.flatnonzero(calibrated)
-        fit = _fit(pair, Y, lag, m, com, scale, joints)
-        std = _std(fit, len(joints))
+        while True:  # fewer joints fix the COM less well: their σ grows, recheck it
+            fit = _fit(pair, Y, lag, m, com, scale, joints)
+            std = _std(fit, len(joints))
+            precise = std[: len(joints)] * scale[joints] <= PRECISION * np.abs(fit.k)
+            if np.all(precise) or not np.any(precise):
+                break
+            joints = joints[precise]
+        calibrated = np.isin(np.arange(nv), joints)
         k, k_std = np.array(k_nominal, dtype=float), np.full(nv, np.nan)
         k[joints], k_std[joints] = fit.k, std[: len(joints)] * scale[joints]
     com_found = fit.h / m if com is None else com
