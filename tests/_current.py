@@ -3,13 +3,15 @@
 The TRUE robot differs from example-robot-data's UR5 per body (mass ±15 %, COM ±2 cm,
 inertia ±20 %), has rotor inertias U(0.05, 0.3) kg·m², Coulomb friction U(1, 4) N·m (velocity
 scale 0.05 rad/s), viscous U(0.5, 2) N·m·s/rad and offsets U(−0.5, 0.5) N·m. Its drives make
-τ = k_true ∘ i with k_true 5–20 % off the nominal gains per joint (``GAIN_ERROR``). The
-RTDE stream runs at 125 Hz with 0.5 ms jitter and 1 % repeated messages, currents with
-10 mA noise, 2 mA quantum and a constant offset, encoders of 1e-5 rad, velocity noise.
+τ = k_true ∘ (i − i₀) with k_true 6–18 % off the nominal gains per joint (``GAIN_ERROR``).
+The RTDE stream runs at 500 Hz on the controller's clock (regular stamps), with 1 %
+repeated messages, currents with 10 mA noise, a 2 mA quantum and a constant offset i₀,
+encoders of 1e-5 rad and velocity noise of 3e-3 rad/s.
 
-Runs (computed torque on the URDF, multi-sines up to 0.8 Hz, 10 s): trajectory A unloaded
-and carrying 2.8 kg (the calibration); trajectory B unloaded, carrying 1.5 kg and 4 kg, and
-unloaded again started 0.83 s later with other noise (held out). Every file is written as
+Runs (computed torque on the URDF at 500 Hz, multi-sines up to 0.8 Hz): trajectory A, 20 s,
+with the wrists turning widely about a pose that tilts wrist_2's axis (the calibration),
+unloaded and carrying 2.8 kg; trajectory B, 10 s, unloaded, carrying 1.5 kg and 4 kg, and
+unloaded again started 0.83 s later with other noise (held out). Every run is written as
 RTDE CSV into one folder and read back with ``read_log``.
 """
 
@@ -35,6 +37,7 @@ GAIN_ERROR = np.array([0.08, 0.14, 0.11, 0.18, 0.06, -0.12])  # k_true / nominal
 K_TRUE = NOMINAL * (1.0 + GAIN_ERROR)
 CURRENT_OFFSET = np.array([0.03, -0.05, 0.02, 0.01, -0.02, 0.015])  # [A]
 MID = (0.0, -1.4, 1.4, -1.6, -1.57, 0.0)
+MID_A = (0.0, -1.4, 1.4, -0.9, -1.57, 0.0)  # wrist_2's axis tilted: gravity loads it
 LOADS = {  # name -> (mass [kg], COM in tool0's axes [m])
     "calibration": (2.8, (0.01, -0.02, 0.06)),
     "light": (1.5, (0.0, 0.03, 0.05)),
@@ -77,7 +80,7 @@ CALIBRATION = (0.6, 0.35, 0.4, 1.2, 1.2, 1.2)  # [rad]: trajectory A turns the w
 HELD_OUT = (0.6, 0.35, 0.4, 0.8, 0.8, 0.8)  # [rad]: trajectory B
 
 
-def reference(seed: int, shift: float = 0.0, amplitudes=HELD_OUT) -> MultiSineReference:
+def reference(seed: int, shift=0.0, amplitudes=HELD_OUT, mid=MID) -> MultiSineReference:
     """Four sines per joint (0.2–0.8 Hz) around MID; ``shift`` [s] starts it later."""
     rng = np.random.default_rng(seed)
     h = np.arange(1, 5)
@@ -86,7 +89,7 @@ def reference(seed: int, shift: float = 0.0, amplitudes=HELD_OUT) -> MultiSineRe
     amplitude = amplitude * rng.uniform(0.6, 1.0, (6, 4)) / 1.6
     phase = rng.uniform(0, 2 * np.pi, (6, 4)) + 2 * np.pi * frequency * shift
     return MultiSineReference(
-        MID,
+        mid,
         tuple(map(tuple, amplitude)),
         tuple(map(tuple, frequency)),
         tuple(map(tuple, phase)),
@@ -103,6 +106,7 @@ def run(path: Path, seed: int, trajectory: int, *, load: str | None = None, shif
     """One closed-loop run of the true UR5, written as RTDE CSV at ``path``, read back."""
     model = nominal()
     true, friction = true_ur5()
+    a = trajectory == 1  # the calibration's
     M = np.diag(pin.crba(model, model.createData(), np.array(MID)))
     scale = (M + 0.3) / M
     scenario = Scenario(
@@ -110,11 +114,11 @@ def run(path: Path, seed: int, trajectory: int, *, load: str | None = None, shif
         plant_model=true,
         friction=friction,
         payload=None if load is None else payload(load),
-        reference=reference(trajectory, shift, CALIBRATION if trajectory == 1 else HELD_OUT),
+        reference=reference(trajectory, shift, *((CALIBRATION, MID_A) if a else (HELD_OUT, MID))),
         kp=tuple(400.0 * scale),
         kd=tuple(40.0 * scale),
-        dt=1e-3,
-        duration=2 * DURATION if trajectory == 1 else DURATION,
+        dt=2e-3,
+        duration=2 * DURATION if a else DURATION,
         transient=0.0,
         velocity_noise=5e-4,
         seed=seed,
