@@ -5,6 +5,8 @@
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.8
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -28,6 +30,7 @@
 # %%
 import dataclasses
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -36,9 +39,10 @@ from IPython.display import Image, display
 
 import ndo_pin
 import ndo_pin.sim as sim
-from ndo_pin.logs import record
+from ndo_pin.logs import LogCleaningWarning, read_log, record
 from ndo_pin.residual import contact_thresholds
 from ndo_pin.residual.figure import contacts_figure
+from ndo_pin.sim.current_recording import record_currents
 
 nominal = ndo_pin.load_model("panda_arm")  # the URDF, fingers locked: 7 joints
 rng = np.random.default_rng(7)
@@ -239,3 +243,133 @@ assert all(0 <= e.start - c.start <= 0.02 for e, c in zip(events, contacts, stri
 # so isolation gives a bound ("this link or beyond"), not the link itself; and the wrench
 # at a frame is only as observable as the Jacobian's rank there (`estimate_wrench` says
 # which directions the joints cannot see).
+
+# %% [markdown]
+# ## An arm that measures current: calibrating its drive gains
+#
+# A UR (or an xArm) logs motor currents, not torques: τ = k ∘ (i − i₀), with k the torque
+# constant through the gear, which the maker states nominally and which differs per arm
+# and joint (docs/current.md). Below, a UR5 whose bodies differ from the URDF as the Panda's
+# did, with rotor inertia and friction, and whose drives are 6–18 % stronger than nominal
+# on five joints and 12 % weaker on the last. Its runs are written as the CSV that ur_rtde's
+# `startFileRecording` writes (500 Hz, `actual_q_*`, `actual_qd_*`, `actual_current_*`,
+# `target_moment_*`, …) and read back as they are.
+
+# %%
+ur5 = ndo_pin.load_model("ur5")
+rng = np.random.default_rng(7)
+true_ur5 = pin.Model(ur5)
+for i in range(1, true_ur5.njoints):
+    body = ur5.inertias[i]
+    true_ur5.inertias[i] = pin.Inertia(
+        body.mass * (1 + rng.uniform(-0.15, 0.15)),
+        body.lever + rng.uniform(-0.02, 0.02, 3),
+        body.inertia * (1 + rng.uniform(-0.2, 0.2)),
+    )
+true_ur5.armature = rng.uniform(0.05, 0.3, 6)
+ur5_friction = ndo_pin.JointFriction(
+    rng.uniform(1.0, 4.0, 6),
+    rng.uniform(0.5, 2.0, 6),
+    rng.uniform(-0.5, 0.5, 6),
+    velocity_scale=0.05,
+)
+k_nominal = np.array([10.0, 10.0, 8.0, 4.0, 4.0, 4.0])  # [N·m/A], the maker's
+k_true = k_nominal * (1 + np.array([0.08, 0.14, 0.11, 0.18, 0.06, -0.12]))
+folder = Path(tempfile.mkdtemp(prefix="ndo_ur5_"))
+harmonics = np.arange(1, 5)
+ur_mid = np.array([0.0, -1.4, 1.4, -1.6, -1.57, 0.0])
+M = np.diag(pin.crba(ur5, ur5.createData(), ur_mid))
+runs = {}
+# name: (seed, trajectory, load [kg] and COM [m] at tool0, or None)
+plan = {
+    "a_unloaded": (41, 1, None),
+    "a_loaded": (42, 1, (2.8, (0.01, -0.02, 0.06))),
+    "b_unloaded": (43, 2, None),
+    "b_heavy": (45, 2, (4.0, (-0.02, 0.01, 0.08))),
+}
+for name, (seed, trajectory, load) in plan.items():
+    calibration = trajectory == 1  # A: 20 s, wide wrist motion, wrist_2's axis tilted
+    spans = (0.6, 0.35, 0.4, 1.2, 1.2, 1.2) if calibration else (0.6, 0.35, 0.4, 0.8, 0.8, 0.8)
+    center = ur_mid + np.array([0, 0, 0, 0.7, 0, 0]) if calibration else ur_mid
+    draw = np.random.default_rng(trajectory)
+    amplitude = np.outer(spans, 1.0 / harmonics) * draw.uniform(0.6, 1.0, (6, 4)) / 1.6
+    frequency = np.tile(0.2 * harmonics, (6, 1))
+    reference = sim.MultiSineReference(
+        tuple(center),
+        tuple(map(tuple, amplitude)),
+        tuple(map(tuple, frequency)),
+        tuple(map(tuple, draw.uniform(0, 2 * np.pi, (6, 4)))),
+    )
+    payload = None
+    if load is not None:
+        payload = sim.Payload(load[0], "tool0", load[1], (load[0] * 0.08**2 / 6,) * 3)
+    scenario = sim.Scenario(
+        robot=ur5, plant_model=true_ur5, friction=ur5_friction, payload=payload,
+        reference=reference, kp=tuple(400 * (M + 0.3) / M), kd=tuple(40 * (M + 0.3) / M),
+        dt=2e-3, duration=20.0 if calibration else 10.0, transient=0.0,
+        velocity_noise=5e-4, seed=seed,
+    )  # fmt: skip
+    run = sim.simulate(scenario, compensate=False, observers=[])
+    record_currents(
+        run, ur5, folder / f"{name}.csv", torque_constant=k_true, nominal_constant=k_nominal,
+        current_offset=(0.03, -0.05, 0.02, 0.01, -0.02, 0.015), current_noise=0.01,
+        current_resolution=2e-3, rate=500.0, repeat_probability=0.01, encoder_resolution=1e-5,
+        velocity_noise=3e-3, start=1000.0 + 37.0 * seed, seed=seed,
+    )  # fmt: skip
+    with warnings.catch_warnings():  # the repeated messages: counted in .cleaning
+        warnings.simplefilter("ignore", LogCleaningWarning)
+        runs[name] = read_log(folder / f"{name}.csv")
+print(runs["a_loaded"].cleaning.summary())
+print((folder / "a_loaded.csv").read_text().splitlines()[0][:160], "…")
+print(runs["a_loaded"].joint_names, runs["a_loaded"].tau is None)
+
+# %% [markdown]
+# With the maker's gains, the held-out 4 kg load (trajectory B, the unloaded run of B as the
+# baseline) comes out light by about as much as the drives are strong:
+
+# %%
+nominal_gains = ndo_pin.DriveGains.from_nominal(runs["a_loaded"].joint_names, k_nominal)
+
+
+def weigh(gains):
+    """The held-out 4 kg load with these gains, the unloaded run of B as the baseline."""
+    loaded, unloaded = (runs[n].with_drive_gains(gains) for n in ("b_heavy", "b_unloaded"))
+    f_loaded, f_unloaded = (
+        ndo_pin.estimate(ndo_pin.MomentumObserver(ur5, gain=20.0), log)
+        for log in (loaded, unloaded)
+    )
+    return ndo_pin.estimate_payload(ur5, loaded, f_loaded, "tool0", baseline=(unloaded, f_unloaded))
+
+
+light = weigh(nominal_gains)
+print(f"nominal gains: {light.mass:.3f} kg for 4 kg ({100 * (light.mass / 4 - 1):+.1f} %)")
+assert -0.13 < light.mass / 4 - 1 < -0.09  # "about −11 %"
+
+# %% [markdown]
+# `calibrate_drive_gains` compares the loaded and the unloaded run of trajectory A (aligned
+# in time: they were recorded 37 s apart on the controller's clock): the difference of the
+# currents is the 2.8 kg load's torque divided by k, the known mass fixes the scale, and the
+# load's COM (and inertia) are estimated with the gains. Joints the load does not torque
+# enough keep the nominal gain, and the result says which.
+
+# %%
+gains = ndo_pin.calibrate_drive_gains(
+    ur5, runs["a_unloaded"], runs["a_loaded"], mass=2.8, frame="tool0", nominal=nominal_gains
+)
+error = gains.k / k_true - 1
+calibrated = np.array(gains.calibrated)
+print("k error [%]   :", np.round(100 * error, 2))
+print("stated σ [%]  :", np.round(100 * gains.k_std / gains.k, 2))
+print("kept nominal  :", gains.nominal_joints)
+print("load COM [cm] :", np.round(100 * gains.load_com, 2), "(true 1, −2, 6)")
+heavy = weigh(gains)
+com_cm = np.round(100 * heavy.com, 2)
+print(f"calibrated: {heavy.mass:.4f} ± {heavy.mass_std:.4f} kg for 4 kg, COM {com_cm} cm")
+assert np.all(np.abs(error[calibrated]) < 0.01) and calibrated[1:4].all()
+assert abs(heavy.mass / 4 - 1) < 0.02 and np.linalg.norm(heavy.com - (-0.02, 0.01, 0.08)) < 0.01
+
+# %% [markdown]
+# The same from the command line, on the files as written: `python -m ndo_pin calibrate
+# a_unloaded.csv a_loaded.csv --robot ur5 --mass 2.8 --frame tool0 --nominal-k 10 10 8 4 4 4
+# --out gains.json`, then `estimate b_heavy.csv --robot ur5 --drive-gains gains.json
+# --payload-frame tool0 --payload-baseline b_unloaded.csv` (docs/current.md).
