@@ -270,6 +270,7 @@ def test_module_entry_point_prints_demo():
 
 
 REQUIRED_ARGUMENTS = {
+    "calibrate": ["U", "L", "--robot", "R", "--mass", "1", "--frame", "F", "--out", "O"],
     "estimate": ["LOG", "--robot", "NAME", "--out", "DIR"],
     "live": ["--sim", "--out", "DIR"],
 }

@@ -35,7 +35,8 @@ PROG = "python -m ndo_pin"
 DESCRIPTION = (
     "Disturbance observers for robot manipulators: reproduce the paper, demo, bench, estimate"
     " from a robot's log, identify from free motion, robustness study, live: the observer in"
-    " a robot's 1 kHz loop (a Franka through franky, or franky-sim)."
+    " a robot's 1 kHz loop (a Franka through franky, or franky-sim); calibrate the drive gains"
+    " of an arm that measures current."
 )
 
 COMMANDS: dict[str, str] = {  # command -> module; keep sorted
