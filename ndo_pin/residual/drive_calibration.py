@@ -8,10 +8,12 @@ difference of the motor currents isolates the load (docs/current.md):
 with Y_F the load regressor at frame F (``load_regressor``), ΔRNEA the arm's own torque
 difference from the two runs' tracking, and the current offsets i₀ cancelled. The known mass
 m fixes the scale (m and k are otherwise confounded: a load twice as heavy on gains twice as
-strong gives the same currents); the unknowns are k (n) and, unless given, h = m c (3), the
-load's inertia taken as a point mass's, m(cᵀc·1 − ccᵀ), moved to the known side and the fit
-repeated. Linear least squares over the samples, with Newey–West (HAC) standard errors as
-the payload's (``hac``); the lag λ is refined within ±2 periods by the fit itself.
+strong gives the same currents); the unknowns are k (n), unless given h = m c (3), and the
+load's rotational inertia about F's origin (6), fitted as a correction to a point mass's,
+m(cᵀc·1 − ccᵀ) (a first pass with the point mass gives h; directions the motion does not
+excite keep the point mass). Linear least squares over the samples, with Newey–West (HAC)
+standard errors as the payload's (``hac``); the lag λ is refined within ±2 periods by the
+fit itself.
 
 A joint is calibrated when the load torques it (the RMS of its load torque at least
 ``SHARE`` of the largest joint's), the model explains its current difference (R² ≥
