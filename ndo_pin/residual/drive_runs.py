@@ -12,8 +12,8 @@ from the loaded run's filtered motion carry the same delay (none) and bandwidth.
 The loaded arm also tracks its trajectory slightly differently (a computed-torque or PD
 controller yields under the load): the arm's own torque then differs between the runs by
 ΔRNEA = RNEA(q_L, q̇_L, q̈_L) − RNEA(q_U, q̇_U, q̈_U)(t + λ), which the model computes; on the
-tests' UR5, 8 mrad of shoulder tracking difference moves the arm's own gravity torque by
-about 3 % of the load's.
+tests' UR5 the loaded run tracks up to 33 mrad (RMS, elbow) off the unloaded one, and ΔRNEA
+is 1–2 % of the load's torque on the loaded joints (7 % on the base joint).
 """
 
 from __future__ import annotations
@@ -33,7 +33,8 @@ __all__ = ["MISMATCH", "PairedRuns", "paired_runs"]
 
 MISMATCH = 0.1
 """Largest RMS difference of the aligned positions, as a share of the motion's RMS spread,
-for two runs to count as one trajectory (tracking differences under a load: ~3 %)."""
+for two runs to count as one trajectory (tracking differences under the tests' 2.8 kg load:
+4.4 %)."""
 
 
 class PairedRuns(NamedTuple):
