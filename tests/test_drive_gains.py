@@ -146,3 +146,26 @@ def test_drive_gains_json_and_in_an_identification_file(tmp_path):
         DriveGains.load(tmp_path / "bad.json")
     with pytest.raises(Exception, match="frozen|cannot assign"):
         gains.k = K
+
+
+def test_the_cli_column_map_takes_currents(tmp_path, arm3r, capsys):
+    from ndo_pin.cli import main
+    from ndo_pin.logs import model_joint_names
+
+    names = model_joint_names(arm3r)
+    t = np.arange(300) * 1e-3
+    q = 0.1 * np.sin(np.outer(t, [1.0, 2.0, 3.0]))
+    rows = np.column_stack([t, q, 0.1 * np.cos(np.outer(t, [1.0, 2.0, 3.0])), 0.2 + q])
+    header = "stamp,p0,p1,p2,v0,v1,v2,a0,a1,a2"
+    np.savetxt(tmp_path / "driver.csv", rows, delimiter=",", header=header, comments="")
+    ndo_pin.DriveGains.from_nominal(names, 2.0).save(tmp_path / "gains.json")
+    columns = ["t=stamp"] + [
+        f"{field}_{name}={prefix}{i}"
+        for field, prefix in (("q", "p"), ("dq", "v"), ("current", "a"))
+        for i, name in enumerate(names)
+    ]
+    gains = str(tmp_path / "gains.json")
+    argv = ["estimate", str(tmp_path / "driver.csv"), "--robot", "arm3r", "--no-page",
+            "--out", str(tmp_path / "out"), "--drive-gains", gains]  # fmt: skip
+    assert main(argv + [x for c in columns for x in ("--column", c)]) == 0
+    assert "torques from motor currents with drive gains" in capsys.readouterr().out
