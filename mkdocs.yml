@@ -50,6 +50,7 @@ nav:
       - The observers compared: comparison.md
   - Simulation: simulation.md
   - Logs: logs.md
+  - Current-driven arms: current.md
   - Identification, payload and contacts: identification.md
   - Live robot: live.md
   - Gain design and the certificate:
@@ -65,7 +66,6 @@ nav:
       - ndo_pin.sim: api/sim.md
       - ndo_pin.viz: api/viz.md
       - ndo_pin.study: api/study.md
-# merged later: contact.md, current.md, observers.md
+# merged later: contact.md, observers.md
 #  - Contact localization: contact.md              (under "Identification, payload and contacts")
-#  - Current-driven arms: current.md               (after "Logs")
 #  - More observers: observers.md                  (under "The observer")
