@@ -4,6 +4,15 @@ from today's code: each sample is seeded by its index, so any row can be recompu
 ``docs/data/study_<robot>.parquet`` are the tables of ``python -m ndo_pin study --samples
 200 [--robot panda]`` (the README's runs); recomputing all 200 samples takes ten minutes, a
 few of them a few seconds.
+
+Most columns are reproducible to the last bits: the estimation columns come from a run the
+observers only watch. A compensated run's tracking is not always: on some samples the closed
+loop amplifies a last-bit difference (a Panda joint chattering through its steep tanh friction
+near zero velocity): the gap between two runs whose gains differ by 1e-15 grows ~100× every
+5 ms and settles at ~1e-4 rad. On Panda sample 0 gains 1e-15 to 1e-14 apart give a momentum
+observer's ``tracking_rmse_with`` from 0.17877 to 0.18052 (NDO: 3e-14 apart), and pin 4.1 /
+NumPy 2.4 / SciPy 1.17 move it from 0.17912 to 0.17909. Such a column is compared with the
+spread those gain perturbations make, measured on the sample itself, not with a fixed number.
 """
 
 from __future__ import annotations
@@ -14,10 +23,14 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+from numpy.testing import assert_allclose
 
+from ndo_pin.sim.metrics import run_metrics
+from ndo_pin.sim.simulate import scenario_model, simulate
 from ndo_pin.study import preset
 from ndo_pin.study.run import summarize
 from ndo_pin.study.runs import run_sample
+from ndo_pin.study.sampling import draw
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
@@ -36,6 +49,33 @@ def _same(a: object, b: object) -> bool:
     return a == b
 
 
+# Columns of the compensated run, which a chaotic closed loop may move past 1e-9.
+COMPENSATED = {"tracking_rmse_with", "improvement", "kept"}
+NUDGES = tuple(k * 1e-15 for k in range(1, 9))  # relative changes of the observer's gain
+
+
+def _tracking_under_nudges(robot: str, sample: int, label: str) -> np.ndarray:
+    """The compensated run's tracking RMSE [rad] with the gain nudged by each of NUDGES."""
+    spec = preset(robot)
+    nominal = scenario_model(spec.base)
+    drawn = draw(spec, sample, nominal)
+    choice = next(o for o in spec.observers if o.label == label)
+    return np.array(
+        [
+            run_metrics(
+                simulate(
+                    drawn.scenario,
+                    True,
+                    observer=choice.build(nominal, drawn.gain_scale * (1.0 + nudge)),
+                    model=nominal,
+                ),
+                spec.base.transient,
+            ).tracking_rmse_norm
+            for nudge in NUDGES
+        ]
+    )
+
+
 @pytest.mark.parametrize(("robot", "sample"), [("arm3r", 0), ("arm3r", 137), ("panda", 0)])
 def test_committed_rows_are_what_the_code_computes(robot, sample):
     stored = [row for row in _table(robot).to_pylist() if row["sample"] == sample]
@@ -43,7 +83,22 @@ def test_committed_rows_are_what_the_code_computes(robot, sample):
     assert [row["observer"] for row in fresh] == [row["observer"] for row in stored]
     for new, old in zip(fresh, stored, strict=True):
         assert set(new) == set(old)
-        assert [key for key in new if not _same(new[key], old[key])] == [], new["observer"]
+        differ = {key for key in new if not _same(new[key], old[key])}
+        assert differ <= COMPENSATED, (new["observer"], sorted(differ))
+        if not differ:
+            continue
+        # The tracking differs beyond 1e-9: it must be within what last-bit changes of the
+        # gain do to this sample's run, and the stored row must be self-consistent.
+        nudged = np.append(
+            _tracking_under_nudges(robot, sample, new["observer"]), new["tracking_rmse_with"]
+        )
+        spread = nudged.max() - nudged.min()
+        assert spread > 1e-9 * nudged.max(), (new["observer"], "differs but is not sensitive")
+        assert nudged.min() - spread <= old["tracking_rmse_with"] <= nudged.max() + spread
+        assert_allclose(
+            old["improvement"], old["tracking_rmse_without"] / old["tracking_rmse_with"], rtol=1e-12
+        )
+        assert old["kept"] == (old["improvement"] >= preset(robot).improvement_target)
 
 
 def test_arm_table_is_the_summary_of_its_study():
