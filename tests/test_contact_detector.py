@@ -162,9 +162,13 @@ def test_codes_and_finish():
     assert codes.index(STARTED) == 302 and set(codes) == {NOTHING, STARTED}
     # filtered (one sample), the step of 3 crosses 1 at once: 3·(1 − e⁻¹) = 1.9 > 1; a step of
     # 1.2 one sample later (1.2·(1 − e⁻²) = 1.04)
-    assert detect_contacts(SimpleNamespace(t=t, f_hat=f), threshold=1.0)[0].start == t[300]
-    low = detect_contacts(SimpleNamespace(t=t, f_hat=f * 0.4), threshold=1.0)
-    assert low[0].start == t[301]
+    step = SimpleNamespace(t=t, f_hat=f)
+    assert detect_contacts(step, threshold=1.0, smooth=SMOOTH)[0].start == t[300]
+    low = SimpleNamespace(t=t, f_hat=f * 0.4)
+    assert detect_contacts(low, threshold=1.0, smooth=SMOOTH)[0].start == t[301]
+    # a threshold given alone is the textbook rule: no filter unless asked, the step of 1.2
+    # crosses at once
+    assert detect_contacts(low, threshold=1.0)[0].start == t[300]
     assert detector.active and detector.events == ()
     assert detector.finish(t[-1]) == ENDED and not detector.active
     (event,) = detector.events

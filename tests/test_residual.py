@@ -160,8 +160,11 @@ def test_detect_contacts_on_a_synthetic_residual():
     events = detect_contacts(SimpleNamespace(t=t, f_hat=f_hat), threshold=1.0)
     assert len(events) == 1
     event = events[0]
+    # a given threshold alone: f̂ as it is (no filter), the event's last sample is the push's
+    assert (event.start, event.end, event.joint, event.joint_name) == (1.0, 1.199, 1, "joint_2")
     # filtered (one sample), joint 2 is still −3/e after the drop, above h·T = 0.5: 1 ms more
-    assert (event.start, event.end, event.joint, event.joint_name) == (1.0, 1.2, 1, "joint_2")
+    (filtered,) = detect_contacts(SimpleNamespace(t=t, f_hat=f_hat), threshold=1.0, smooth=1.0)
+    assert (filtered.start, filtered.end, filtered.joint) == (1.0, 1.2, 1)
     np.testing.assert_allclose(event.peak, [2.0, -3.0, 0.0])
     # tared on a quiet first 0.9 s: the same event (the floor 0.3 N·m under a zero spread)
     (tared,) = detect_contacts(SimpleNamespace(t=t, f_hat=f_hat), quiet=(0.0, 0.9))

@@ -131,7 +131,7 @@ def detect_contacts(
     *,
     threshold: float | ArrayLike | None = None,
     quiet: float | tuple[float, float] | None = None,
-    smooth: float | None = SMOOTH,
+    smooth: float | str | None = _detector.AUTO,
     k: float = K,
     floor: float = FLOOR,
     relative_floor: float = RELATIVE_FLOOR,
@@ -139,7 +139,7 @@ def detect_contacts(
     settle: float = _detector.SETTLE,
     release: float = _detector.RELEASE,
     hold: float = _detector.HOLD,
-    track: float | None = _detector.TRACK,
+    track: float | str | None = _detector.AUTO,
     min_duration: float = _detector.MIN_DURATION,
     significance: float = _detector.SIGNIFICANCE,
     model: pin.Model | str | os.PathLike | None = None,
@@ -148,6 +148,32 @@ def detect_contacts(
     joint_names: Sequence[str] | None = None,
 ) -> list[Contact]:
     """Find contact events in a residual: ``ContactDetector`` run over the estimate.
+
+    The textbook rule is the core: an event starts where some |f̂_j − μ_j| > T_j and lasts
+    while some |f̂_j − μ_j| > h·T_j. What the other steps add, and when to turn them off:
+
+    * ``smooth`` (one sample): takes a momentum observer's per-sample velocity noise to 0.68
+      of its spread, so learned thresholds (k·σ) are lower; it also lowers a short spike's
+      peak. On with a quiet window; off by default with a given threshold alone (then it
+      only costs weak touches).
+    * ``settle``/``release``/``hold``: friction at standstill keeps an offset after a touch
+      (up to ~0.8 N·m on a real Panda) that never falls under h·T; the event ends where the
+      residual holds a level, which becomes the tare. Without it such an event lasts into
+      the next touch, which is then not found. Raise ``hold`` for touches held still longer
+      than 1 s (a longer one is taken as a new offset).
+    * ``track``: between events the tare follows slow drifts (settling, temperature). It
+      follows every sample under T, touches too: a train of weak touches of one sign lifts
+      the tare (a real Panda's 16 link-2 touches at T = 3 N·m: joint 2's tare 0 → 0.87 N·m
+      and none found). On with a quiet window, where thresholds are a few tenths of a N·m
+      under the touches; off by default with a given threshold alone; turn it off when
+      touches come close to T and often.
+    * ``min_duration`` and three samples at least: one noisy sample above T is no event.
+
+    With ``threshold`` alone (no ``quiet``) and those defaults it is the textbook rule plus
+    settling on a residual taken as tared: subtract the tare first (e.g. the mean over a
+    quiet window) or give ``quiet`` too. On a real Panda's 77 touches it finds what the
+    textbook rule finds at T = 1, 2, 3 N·m, with no more false alarms
+    (``tests/test_panda_touches.py``, docs/identification.md §6).
 
     Args:
         estimate: an ``Estimate`` (or anything with ``t`` (N,) [s] increasing and ``f_hat``
@@ -159,7 +185,7 @@ def detect_contacts(
             and thresholds come from it; events are looked for after it.
         smooth: time constant [samples] of the first-order filter on f̂ before the window
             and every test (``ndo_pin.residual.detector``; ``peak`` is of the filtered f̂);
-            ``None`` to use f̂ as it is.
+            ``None`` to use f̂ as it is; ``"auto"``: 1 with a quiet window, else None.
         k: the multiple of the window's standard deviation about its trend line.
         floor: least threshold [N·m].
         relative_floor: least threshold as a fraction of the joint's |tare|.
@@ -167,7 +193,8 @@ def detect_contacts(
         settle, release, hold: an event also ends when the residual holds one level for
             ``settle`` [s] below ``release`` × its largest peak (any level once the event
             is ``hold`` [s] old); that level is the new tare.
-        track: time constant [s] of the tare's drift tracking between events (None: off).
+        track: time constant [s] of the tare's drift tracking between events (None: off;
+            ``"auto"``: 0.25 s with a quiet window, else off).
         min_duration: shorter events are dropped [s].
         significance: for isolation a joint's |f̂_j − μ_j|/T_j at the event's strongest
             sample must exceed 2 and this fraction of the largest ratio there.

@@ -6,7 +6,8 @@ is smoothed (``smooth`` samples); tare μ and thresholds T are learned over the 
 μ follow slow drifts (``ndo_pin.residual.detector_step``); an event starts where some
 |d_j| = |x_j − μ_j| > T_j and lasts while some |d_j| > h·T_j, or until the residual settles
 on a new level, which becomes the tare (``ndo_pin.residual.open_event``). It is confirmed
-(``STARTED``, ``on_start``) ``min_duration`` after its start; shorter ones are dropped.
+(``STARTED``, ``on_start``) ``min_duration`` after its start, at its third sample at least
+(``MIN_SAMPLES``); shorter ones are dropped. ``detect_contacts`` says what each step adds.
 Isolation: the most distal joint whose |d_j|/T_j at the event's strongest sample exceeds 2
 (``LEAST_RATIO``) and ``significance`` (half) of the largest ratio there. Each rule and
 number, and the recorded logs behind them: docs/identification.md §6.
@@ -27,6 +28,7 @@ from numpy.typing import ArrayLike
 from ndo_pin.checks import finite_number, finite_vector, integer
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.residual.detector_settings import (
+    AUTO,
     HOLD,
     HYSTERESIS,
     LEAST_RATIO,
@@ -34,7 +36,6 @@ from ndo_pin.residual.detector_settings import (
     RELEASE,
     SETTLE,
     SIGNIFICANCE,
-    TRACK,
     detector_settings,
 )
 from ndo_pin.residual.detector_step import (
@@ -51,7 +52,7 @@ from ndo_pin.residual.detector_step import (
 )
 from ndo_pin.residual.event import Contact
 from ndo_pin.residual.open_event import OpenEvent, within
-from ndo_pin.residual.thresholds import FLOOR, QUIET, RELATIVE_FLOOR, SMOOTH, K, QuietSpan
+from ndo_pin.residual.thresholds import FLOOR, QUIET, RELATIVE_FLOOR, K, QuietSpan
 
 __all__ = ["ENDED", "NOTHING", "STARTED", "ContactDetector"]
 
@@ -74,8 +75,8 @@ class ContactDetector:
         threshold: T per joint [N·m], a number or (nv,): the thresholds if ``quiet`` is
             None, else a floor under the learned ones.
         tare: μ per joint [N·m] when ``quiet`` is None (zeros if omitted).
-        smooth: time constant of the filter on f̂ [samples] (module docstring); ``None``
-            for none.
+        smooth: the filter's time constant [samples]; ``None``: none; ``"auto"``: ``SMOOTH``
+            with a window, none without.
         k: multiple of the quiet window's standard deviation (about its trend line).
         floor: least threshold [N·m]; relative_floor: least threshold per |tare|.
         hysteresis: h in (0, 1]: an event lasts while some |d_j| > h·T_j.
@@ -83,7 +84,8 @@ class ContactDetector:
         release: the settled level must be below this fraction of the event's largest peak
             on every joint, in the first ``hold`` [s] of the event (after it, any settled
             level ends it: a touch held still longer is taken as a new offset).
-        track: time constant [s] of the idle tare's drift tracking; ``None`` for none.
+        track: the idle tare's drift tracking's time constant [s]; ``None``: none;
+            ``"auto"``: ``TRACK`` with a window, none without.
         min_duration: shorter events are dropped [s].
         significance: a joint counts for isolation if its |d_j|/T_j at the event's
             strongest sample exceeds 2 (``LEAST_RATIO``) and this fraction of the largest
@@ -104,7 +106,7 @@ class ContactDetector:
         quiet_samples: int | None = None,
         threshold: float | ArrayLike | None = None,
         tare: ArrayLike | None = None,
-        smooth: float | None = SMOOTH,
+        smooth: float | str | None = AUTO,
         k: float = K,
         floor: float = FLOOR,
         relative_floor: float = RELATIVE_FLOOR,
@@ -112,7 +114,7 @@ class ContactDetector:
         settle: float = SETTLE,
         release: float = RELEASE,
         hold: float = HOLD,
-        track: float | None = TRACK,
+        track: float | str | None = AUTO,
         min_duration: float = MIN_DURATION,
         significance: float = SIGNIFICANCE,
         joint_names: Sequence[str] | None = None,
@@ -239,8 +241,8 @@ class ContactDetector:
         if event.settled(t, f_hat, a, self._limit, self._low, self._settle, self._release,
                          self._hold, self._tare):  # fmt: skip
             return self._stop(event.last, True)
-        event.last = t
-        if self._state == _CANDIDATE and t - event.start >= self._min:
+        event.last, event.samples = t, event.samples + 1
+        if self._state == _CANDIDATE and event.lasts(t, self._min):
             self._state = _EVENT
             if self._on_start is not None:
                 self._on_start(event.start, event.joint(self._least()))
@@ -263,7 +265,7 @@ class ContactDetector:
         if self._state not in (_CANDIDATE, _EVENT):
             return NOTHING
         event = self._event
-        if event.last - event.start < self._min:
+        if not event.lasts(event.last, self._min):
             self._state = _IDLE
             return NOTHING
         if self._state == _CANDIDATE and self._on_start is not None:  # confirmed only now
@@ -286,9 +288,7 @@ class ContactDetector:
         return max(LEAST_RATIO, self._share * self._event.best)
 
     def _stop(self, end: float, retared: bool) -> int:
-        confirmed = self._state == _EVENT or (
-            self._state == _CANDIDATE and end - self._event.start >= self._min
-        )
+        confirmed = self._state == _EVENT or self._event.lasts(end, self._min)
         self._state = _IDLE
         self._calm = self._t
         if not confirmed:

@@ -15,12 +15,15 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.checks import finite_number, integer, positive_vector
 from ndo_pin.errors import InvalidInputError
+from ndo_pin.residual.thresholds import SMOOTH
 
 __all__ = [
+    "AUTO",
     "HOLD",
     "HYSTERESIS",
     "LEAST_RATIO",
     "MIN_DURATION",
+    "MIN_SAMPLES",
     "RELEASE",
     "SETTLE",
     "SIGNIFICANCE",
@@ -34,6 +37,15 @@ HYSTERESIS, SETTLE, RELEASE, HOLD, TRACK = 0.5, 0.25, 0.25, 1.0, 0.25
 MIN_DURATION, SIGNIFICANCE, LEAST_RATIO = 0.005, 0.5, 2.0
 """Defaults: min_duration [s], significance (of the largest ratio); and the least |d|/T a
 joint needs to count for isolation."""
+
+MIN_SAMPLES = 3
+"""An event needs this many samples (its first and two more), whatever ``min_duration``: a
+log of a Panda's states at ~100 Hz holds one sample in 5 ms, and a single noisy sample above
+a threshold of 0.4 N·m was a false alarm there (tests/test_panda_touches.py)."""
+
+AUTO = "auto"
+"""``smooth`` and ``track``'s default: ``SMOOTH`` and ``TRACK`` when a quiet window sets the
+thresholds, none when thresholds are given without one (``ndo_pin.residual.detector``)."""
 
 
 class DetectorSettings(NamedTuple):
@@ -104,7 +116,7 @@ def detector_settings(
     quiet: object,
     quiet_samples: int | None,
     threshold: float | ArrayLike | None,
-    smooth: float | None,
+    smooth: float | str | None,
     k: float,
     floor: float,
     relative_floor: float,
@@ -112,7 +124,7 @@ def detector_settings(
     settle: float,
     release: float,
     hold: float,
-    track: float | None,
+    track: float | str | None,
     min_duration: float,
     significance: float,
     joint_names: Sequence[str] | None,
@@ -130,6 +142,11 @@ def detector_settings(
     if quiet is None and samples is None and threshold is None:
         raise InvalidInputError("expected quiet= or quiet_samples= or threshold=")
     window = None if quiet is None else _window(quiet)
+    learned = window is not None or samples is not None
+    if isinstance(smooth, str) and smooth == AUTO:
+        smooth = SMOOTH if learned else None
+    if isinstance(track, str) and track == AUTO:
+        track = TRACK if learned else None
     given = None if threshold is None else positive_vector("threshold", threshold, nv)
     k = _positive("k", k)
     smooth = None if smooth is None else _positive("smooth", smooth)

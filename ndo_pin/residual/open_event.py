@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from ndo_pin.residual.detector_settings import MIN_SAMPLES
 from ndo_pin.residual.event import Contact
 from ndo_pin.residual.thresholds import QuietWindow
 
@@ -32,6 +33,7 @@ class OpenEvent:
     Attributes:
         start: the first sample above a threshold [s]; last: the event's last sample [s].
         onset: the last calm sample before it [s]; best: the largest |d_j|/T_j so far.
+        samples: the samples taken into the event so far (the detector counts them).
     """
 
     def __init__(self, nv: int) -> None:
@@ -40,11 +42,12 @@ class OpenEvent:
         self._above = np.zeros(nv, bool)
         self._steady = QuietWindow(nv)
         self.start = self.last = self.onset = self.best = self._best_t = self._since = math.nan
+        self.samples = 0
 
     def begin(self, t: float, x, d, a, limit, tare, onset: float) -> None:
         """The event's first sample: x the smoothed f̂, μ the tare before it."""
         self.start = self.last = self._since = t
-        self.onset = onset
+        self.onset, self.samples = onset, 0
         self._tare[:] = tare
         self._peak[:] = d
         self._peak_abs[:] = a
@@ -94,6 +97,11 @@ class OpenEvent:
         self._steady.mean(tare)
         self.last = self._since
         return True
+
+    def lasts(self, end: float, min_duration: float) -> bool:
+        """Whether the event, ending at ``end`` [s], lasts ``min_duration`` [s] and holds
+        ``MIN_SAMPLES`` samples."""
+        return end - self.start >= min_duration and self.samples >= MIN_SAMPLES
 
     def significant(self, least: float) -> np.ndarray:
         """The joints whose ratio at the strongest sample exceeds ``least`` (bool, (nv,))."""
