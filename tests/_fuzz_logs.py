@@ -10,6 +10,8 @@ a hang into a count. Outcomes:
 ``refused``  an NdoError with a message;
 ``same``     read, equal to the read of the undamaged file (every array, name, start_ns);
 ``cleaned``  read, different, but with more rows counted as dropped than the undamaged read;
+``warned``   read, different, with a ``LogEditWarning`` (a CSV of ndo_pin's own whose rows
+             differ from its digests: edited or cut, said in the warning);
 ``crash``    the worker died on a signal;  ``hang``  no answer within the deadline;
 ``other``    any other exception;
 ``silent``   read, different from the undamaged file, with no more rows counted as dropped.
@@ -34,7 +36,7 @@ from _fuzz_workers import tally as tally_by
 FORMATS = ("csv", "parquet", "sqlite3", "mcap", "ros1")
 KINDS = ("truncate", "bitflip", "mutate")
 CATEGORIES = tuple(f"{fmt}/{kind}" for fmt in FORMATS for kind in KINDS)
-OUTCOMES = ("refused", "same", "cleaned", "crash", "hang", "other", "silent")
+OUTCOMES = ("refused", "same", "cleaned", "warned", "crash", "hang", "other", "silent")
 BAD_OUTCOMES = ("crash", "hang", "other", "silent")
 _DEADLINE = 60.0  # [s] per case (a read takes well under 1 s)
 BAD_FIELDS = ["nan", "inf", "", "abc", "1e999", "-2.7e154", "0x10", '"', "1,2", "\u0663", "\x00"]
@@ -172,11 +174,16 @@ for line in open(sys.argv[1], encoding="utf-8"):
     reference = references[original]
     print(json.dumps({"start": int(index)}), flush=True)
     try:
-        log = read_log(path)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            log = read_log(path)
+        edits = [str(w.message) for w in caught if w.category.__name__ == "LogEditWarning"]
         if same(log, reference):
             result = {"outcome": "same"}
         elif log.cleaning.dropped > reference.cleaning.dropped:
             result = {"outcome": "cleaned", "detail": log.cleaning.summary()}
+        elif edits:
+            result = {"outcome": "warned", "detail": edits[0][:300]}
         else:
             result = {"outcome": "silent", "detail": f"{len(log)} rows, {log.cleaning.summary()}"}
     except ndo_pin.NdoError as exc:

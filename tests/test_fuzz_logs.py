@@ -1,7 +1,7 @@
 """Log-file fuzzing: no damaged copy of a log the package wrote (CSV, Parquet, ROS 2 sqlite3
 and MCAP, ROS 1; truncated, bit-flipped, mutated) may crash, hang, raise anything but an
-NdoError, or read as other numbers without counting dropped rows (``tests/_fuzz_logs.py``
-has the damage, the worker subprocesses and the oracle).
+NdoError, or read as other numbers without counting dropped rows or warning that the file was
+edited (``tests/_fuzz_logs.py`` has the damage, the worker subprocesses and the oracle).
 
 CI runs 12 seeded cases per category (15 categories, about 30 s on an idle machine); a
 longer run: ``NDO_FUZZ_LOG_EXAMPLES=200 pytest -s tests/test_fuzz_logs.py`` (the tally is printed
@@ -55,8 +55,9 @@ def test_no_damaged_log_crashes_hangs_escapes_or_reads_wrong(tmp_path):
     bad = [r for r in results if r["outcome"] in BAD_OUTCOMES]
     assert not bad, f"expected only refused or faithful reads, got {len(bad)}: {bad[:5]}"
     assert len(results) == EXAMPLES * len(CATEGORIES)
-    for category in CATEGORIES:
-        assert counts[category]["refused"] > 0, f"no {category} case was refused"
+    for category in CATEGORIES:  # an edited CSV of ndo_pin's own is read with a warning
+        caught = counts[category]["refused"] + counts[category]["warned"]
+        assert caught > 0, f"no {category} case was refused or warned about"
     if EXAMPLES == 12:  # the CI run is the one the README counts
         stated = re.search(r"test_fuzz_logs.py` reads (\d+) damaged copies", README)
         assert stated and len(results) == int(stated[1])

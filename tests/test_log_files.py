@@ -17,7 +17,7 @@ import ndo_pin.logs.paths as paths
 import ndo_pin.sim as sim
 from ndo_pin.cli import main
 from ndo_pin.errors import LogError
-from ndo_pin.logs import JointLog, read_log, record
+from ndo_pin.logs import JointLog, LogEditWarning, read_log, record
 
 N = 20
 T = np.arange(N) * 1e-3
@@ -146,7 +146,7 @@ def test_a_tiny_mcap_and_a_binary_metadata_file_are_log_errors(tmp_path):
 
 def test_csv_fields_and_arguments_are_checked(tmp_path, log):
     path = tmp_path / "big.csv"
-    path.write_text("t,q_a,tau_a\n0,1,2\n0.001,\"" + "1" * 200_000 + "\",3\n0.002,1,3\n")
+    path.write_text('t,q_a,tau_a\n0,1,2\n0.001,"' + "1" * 200_000 + '",3\n0.002,1,3\n')
     with pytest.warns(match="1 malformed"):
         assert len(read_log(path)) == 2  # the row over csv's field limit is counted
     with pytest.raises(LogError, match=r"line 3: unreadable CSV \(field larger than field limit"):
@@ -277,18 +277,21 @@ def test_a_failed_write_leaves_nothing_behind(tmp_path, log, monkeypatch):
         assert sorted(os.listdir(tmp_path)) == ["old.csv"]
 
 
-def test_a_damaged_own_file_is_refused_and_an_edited_one_reads_without_its_digest(tmp_path):
+def test_an_edited_own_csv_warns_a_damaged_parquet_is_refused(tmp_path):
     log = JointLog.from_arrays(T, Q, TAU, start_ns=7)
     log.write_csv(tmp_path / "log.csv")
     lines = (tmp_path / "log.csv").read_text().split("\n")
     assert lines[4].startswith("0.002,")
     lines[4] = lines[4].replace("0.002", "0.0021", 1)  # one stamp, still increasing
     (tmp_path / "log.csv").write_text("\n".join(lines))
-    with pytest.raises(LogError, match=r"log.csv: the content differs from what ndo_pin wrote"):
-        read_log(tmp_path / "log.csv")
+    differs = r"log.csv: values differ from what ndo_pin wrote in t;"
+    with pytest.warns(LogEditWarning, match=differs):
+        assert read_log(tmp_path / "log.csv").t[2] == 0.0021
     lines[0] = lines[0].split(" sha256=")[0]  # edited on purpose: the digest removed
     (tmp_path / "log.csv").write_text("\n".join(lines))
-    assert read_log(tmp_path / "log.csv").t[2] == 0.0021
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert read_log(tmp_path / "log.csv").t[2] == 0.0021
     log.write_parquet(tmp_path / "log.parquet")
     table = pq.read_table(tmp_path / "log.parquet")
     metadata = {**table.schema.metadata, b"ndo_pin.start_ns": b"8"}

@@ -2,8 +2,10 @@
 
 Written values are the shortest decimal that reads back to the same float64 (Python's
 ``repr``), so ``read_csv(write_csv(log))`` returns the log bit for bit. The first line is a
-comment ``# ndo_pin JointLog start_ns=<int>`` holding the absolute time of t = 0; other
-files may have any ``#`` comments, or none.
+comment ``# ndo_pin JointLog start_ns=<int> sha256=<hex> rows=<N> columns=<hex,...>``: the
+absolute time of t = 0, the digest (``ndo_pin.logs.digest``) and what an edit is told by
+(``ndo_pin.logs.edits``: a file that differs reads with a warning saying how); other files
+may have any ``#`` comments, or none.
 
 Rows that cannot be parsed (a truncated last row, a field that is not a number) are
 ``malformed``: dropped and counted with the other cleaning rules (``ndo_pin.logs.cleaning``),
@@ -29,7 +31,14 @@ from ndo_pin.logs.columns import (
     log_columns,
     resolve,
 )
-from ndo_pin.logs.digest import check_digest, content_digest
+from ndo_pin.logs.digest import content_digest
+from ndo_pin.logs.edits import (
+    column_digests,
+    describe_edits,
+    edit_keys,
+    parse_edit_keys,
+    warn_edits,
+)
 from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.logs.paths import atomic_output, open_text
 from ndo_pin.logs.tabular import log_from_blocks
@@ -47,8 +56,13 @@ def write_csv(log: JointLog, path: str | os.PathLike) -> None:
     table = log_columns(log)
     names = list(table)
     with atomic_output(path) as target, open(target, "w", newline="", encoding="utf-8") as stream:
-        digest = content_digest(log.t, log_blocks(log), log.joint_names, log.start_ns, log.labels)
-        stream.write(f"# ndo_pin JointLog start_ns={int(log.start_ns)} sha256={digest}\n")
+        blocks = log_blocks(log)
+        digest = content_digest(log.t, blocks, log.joint_names, log.start_ns, log.labels)
+        columns = column_digests(log.t, blocks, log.joint_names, log.labels, log.start_ns)
+        stream.write(
+            f"# ndo_pin JointLog start_ns={int(log.start_ns)} sha256={digest}"
+            f" {edit_keys(len(log), columns)}\n"
+        )
         writer = csv.writer(stream)
         writer.writerow(names)
         numeric = np.column_stack([table[name] for name in names if name != "label"])
@@ -67,11 +81,13 @@ def _records(stream, path, delimiter: str, state: dict):
     the csv module cannot parse (a field beyond its 131,072-character limit) comes as its
     error message instead of fields.
     """
-    state.update(inside=False, line=0, first=0, start_ns=None, digest=None, header=False)
+    state.update(
+        inside=False, line=0, first=0, start_ns=None, digest=None, header=False, keys="", ends=True
+    )
 
     def lines():
         for number, line in enumerate(stream, start=1):
-            state["line"] = number
+            state["line"], state["ends"] = number, line.endswith("\n")
             line = line.removeprefix("\ufeff") if number == 1 else line  # a text stream's BOM
             if not state["inside"]:
                 stripped = line.strip()
@@ -83,6 +99,7 @@ def _records(stream, path, delimiter: str, state: dict):
                         match = pattern.search(stripped)
                         if match and state[key] is None and not state["header"]:
                             state[key] = match.group(1)
+                            state["keys"] = stripped  # the digest's line: its edit keys
                     continue
                 state["inside"], state["first"] = True, number
             yield line
@@ -105,7 +122,7 @@ def _records(stream, path, delimiter: str, state: dict):
 
 
 def _delimiter(value: object) -> str:
-    if not (isinstance(value, str) and len(value) == 1) or value in "\r\n\"#":
+    if not (isinstance(value, str) and len(value) == 1) or value in '\r\n"#':
         raise LogError(
             "expected delimiter as one character other than a quote, '#' or a line break,"
             f" got {value!r:.40}"
@@ -178,11 +195,27 @@ def read_csv(
     labels = None if label is None else [r[1] for r in rows]
     # The digest covers the whole file's columns: a read of chosen joints is not checked.
     digest = state["digest"] if joint_names is None and columns is None else None
-    if digest is not None and malformed:  # rows of ndo_pin's own file were lost
-        check_digest(digest, "", path)
-    return _assemble(
-        path, values, labels, joints, index, time_unit, start_ns, malformed, clean, digest
-    )
+    stamps, blocks = _blocks(values, joints, index)
+    if digest is not None:
+        cut = not state["ends"]  # ndo_pin ends every row with a line break
+        _check(path, digest, state["keys"], stamps, blocks, joints, start_ns, labels,
+               time_unit, first_bad, cut)  # fmt: skip
+    return log_from_blocks(
+        stamps, blocks, time_unit=time_unit, start_ns=start_ns, joints=joints, labels=labels,
+        clean=clean, source=str(path), malformed=malformed,
+    )  # fmt: skip
+
+
+def _check(path, digest, keys, stamps, blocks, joints, start_ns, labels, time_unit, bad, cut):
+    """Warn (``ndo_pin.logs.edits``) if the rows read are not those ndo_pin wrote."""
+    seconds = time_unit == "s" or np.asarray(stamps).dtype.kind not in "iuO"
+    stamps = np.asarray(stamps, dtype=float if seconds else np.int64)
+    start = start_ns if seconds else 0
+    if content_digest(stamps, blocks, joints, start, labels) == digest:
+        return
+    written_rows, written = parse_edit_keys(keys)
+    found = column_digests(stamps, blocks, joints, labels, start)
+    warn_edits(str(path), describe_edits(written_rows, written, found, len(stamps), bad, cut))
 
 
 def _parse(fields, header, numeric, time_unit, finite=False):
@@ -204,23 +237,12 @@ def _parse(fields, header, numeric, time_unit, finite=False):
     return out
 
 
-def _assemble(path, values, labels, joints, index, time_unit, start_ns, malformed, clean, digest):
-    stamps = values[:, 0]
+def _blocks(values, joints, index) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The time column and the per-joint blocks (N, nv) by prefix, from the parsed rows."""
     numeric = np.array(values[:, 1:], dtype=float)
     blocks, offset = {}, 0
     for prefix in PREFIXES:
         if index[prefix]:
             blocks[prefix] = numeric[:, offset : offset + len(joints)]
             offset += len(joints)
-    return log_from_blocks(
-        stamps,
-        blocks,
-        time_unit=time_unit,
-        start_ns=start_ns,
-        joints=joints,
-        labels=labels,
-        clean=clean,
-        source=str(path),
-        malformed=malformed,
-        digest=digest,
-    )
+    return values[:, 0], blocks

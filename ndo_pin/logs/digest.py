@@ -1,5 +1,7 @@
 """A digest of a log's content, written with every file the package writes and checked on
-reading: a damaged or cut file of ndo_pin's own is refused instead of read as other numbers.
+reading: a damaged or cut Parquet file or bag of ndo_pin's own is refused instead of read as
+other numbers; a CSV, the format people edit, is read with a warning saying what differs
+(``ndo_pin.logs.edits``).
 
 CSV and bags have no checksum of their own, and a Parquet file's page checksums do not
 cover its metadata (``start_ns``, the joint names). The digest is SHA-256 of the values as
