@@ -41,12 +41,22 @@ def saved(arm, tmp_path_factory):
     return path
 
 
-def test_a_solver_panic_is_an_identification_error(arm):
+def test_a_solver_panic_is_an_identification_error(arm, monkeypatch):
+    import cvxpy
+
     _, log, tau = arm
+    # torques x 1e200 made Clarabel panic; they are refused before the solve now
+    # (tests/test_bad_input_left.py), so the panic is raised where Clarabel would raise it
+    PanicException = type("PanicException", (BaseException,), {})
+
+    def panics(*args, **kwargs):
+        raise PanicException("Eigval error: Eigen(1)")
+
+    monkeypatch.setattr(cvxpy.Problem, "solve", panics)
     with pytest.raises(IdentificationError, match="the consistency SDP failed: Clarabel panicked"):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            identify("arm3r", log(tau * 1e200), velocity_scale=0.01)
+            identify("arm3r", log(tau), velocity_scale=0.01)
 
 
 def test_every_returned_model_passes_check_model(arm):

@@ -63,7 +63,7 @@ class _Stream:
         out = np.empty((len(t), self.model.nv))
         if self.last is None:
             self.observer.reset(q[0], dq[0])
-            out[0] = self.observer.estimate
+            out[0] = self._shaped(self.observer.estimate, "estimate", t[0])
             first = 1
         else:
             q0, dq0, tau0, t0 = self.last
@@ -72,9 +72,11 @@ class _Stream:
             first = 0
         held, dts = tau[:-1], np.diff(t)
         if self.kind is None:
-            update = self.observer.update
+            update, shaped = self.observer.update, self._shaped
             for k in range(len(dts)):
-                out[first + k] = update(q[k + 1], dq[k + 1], held[k], dts[k])
+                out[first + k] = shaped(
+                    update(q[k + 1], dq[k + 1], held[k], dts[k]), "update", t[k + 1]
+                )
             _finite(out[first:], t[1:], f"{type(self.observer).__name__}.update")
         elif len(dts):
             if self.friction is not None:  # as the observer does: τ − τ_f(q̇) at t_k
@@ -89,6 +91,20 @@ class _Stream:
             self._commit(q[-1], dq[-1], out[-1])
         self.last = (q[-1].copy(), dq[-1].copy(), tau[-1].copy(), float(t[-1]))
         return out
+
+    def _shaped(self, value: object, what: str, t: float) -> np.ndarray:
+        """``value`` as f̂ (nv,), or an error naming the observer's method that gave it."""
+        try:
+            value = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            value = np.asarray(value, dtype=object)
+        if value.shape != (self.model.nv,) or value.dtype == object:
+            raise InvalidInputError(
+                f"expected {type(self.observer).__name__}.{what} to give f̂ as {self.model.nv}"
+                f" real numbers, shape ({self.model.nv},) [N·m] (the model's nv), got"
+                f" {value.dtype} of shape {value.shape} at t = {float(t)!r} s"
+            )
+        return value
 
     def _commit(self, q: np.ndarray, dq: np.ndarray, f_hat: np.ndarray) -> None:
         stages = getattr(self, "stages", None)

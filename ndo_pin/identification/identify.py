@@ -21,7 +21,7 @@ the first moments, m·ℓ² for the inertias; 0.1 kg·m² for an armature; 1 N·
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import replace
 
 import numpy as np
@@ -46,7 +46,7 @@ from ndo_pin.identification.regressor import (
 from ndo_pin.identification.result import Identification, IdentificationReport, apply_parameters
 from ndo_pin.identification.velocity_scale import search_velocity_scale
 from ndo_pin.logs import JointLog, configuration
-from ndo_pin.logs.plausibility import warn_torque_units
+from ndo_pin.logs.plausibility import REFUSED_RATIO, warn_torque_units
 from ndo_pin.models.source import as_model
 from ndo_pin.models.validation import check_model
 
@@ -138,9 +138,12 @@ def identify(
         An :class:`Identification`.
 
     Raises:
-        InvalidInputError: no logs, not JointLogs, unknown friction terms.
+        InvalidInputError: no logs, not JointLogs, unknown friction terms, a
+            ``velocity_scale`` not > 0, a ``regularization`` < 0 (or 0 where the logs leave
+            parameters undetermined).
         LogError: a log whose joints do not match the model's.
-        IdentificationError: the convex program failed, or its model fails ``check_model``.
+        IdentificationError: torques over 1000× the model's gravity torque (not N·m of this
+            robot), the convex program failed, or its model fails ``check_model``.
 
     Warns:
         ExcitationWarning: logs that stand still, visit too few poses, or leave most
@@ -149,20 +152,58 @@ def identify(
     """
     robot = str(model) if isinstance(model, str) else None
     model = as_model(model)
-    logs = [logs] if isinstance(logs, JointLog) else list(logs)
+    logs = _log_list("logs", logs)
     if not logs:
         raise InvalidInputError("expected at least one free-motion log, got none")
     if finite_number("regularization", regularization, "[N·m²]") < 0.0:
         raise InvalidInputError(f"expected regularization >= 0 [N·m²], got {regularization!r}")
+    if velocity_scale is not None and finite_number("velocity_scale", velocity_scale) <= 0.0:
+        raise InvalidInputError(
+            "expected velocity_scale > 0 [rad/s] (v_s of the Coulomb term's tanh(q̇/v_s)), or"
+            f" None to choose it from the logs, got {velocity_scale!r}"
+        )
+    try:
+        return _identify(model, robot, logs, friction, armature, inertia, validate,
+                         velocity_scale, cutoff, regularization, stride)  # fmt: skip
+    except np.linalg.LinAlgError:
+        if regularization > 0.0:
+            raise
+        raise InvalidInputError(
+            "regularization = 0: the logs leave some parameters undetermined (a singular"
+            " normal matrix); expected regularization > 0 [N·m²], e.g. the default 1e-6, which"
+            " pulls what the logs cannot see toward the nominal model"
+        ) from None
+
+
+def _log_list(name: str, logs: object) -> list[JointLog]:
+    """``logs`` (one JointLog or an iterable of them) as a list, or an error naming ``name``."""
+    if isinstance(logs, JointLog):
+        return [logs]
+    if isinstance(logs, str | bytes) or not isinstance(logs, Iterable):
+        raise InvalidInputError(
+            f"expected {name} as a JointLog or a list of JointLogs (read_log(path) reads"
+            f" one), got {type(logs).__name__}"
+        )
+    return list(logs)
+
+
+def _identify(model, robot, logs, friction, armature, inertia, validate, velocity_scale,
+              cutoff, regularization, stride) -> Identification:  # fmt: skip
+    """``identify`` once its arguments are checked."""
     terms = Terms(inertia, armature, parse_friction(friction), velocity_scale or 0.01)
     if terms.size(model) == 0:
         raise InvalidInputError("expected something to identify: inertia, armature or friction")
-    validate = [validate] if isinstance(validate, JointLog) else list(validate)
+    validate = _log_list("validate", validate)
     data = model.createData()
     scale, prior = _scales(model, terms), _prior(model, terms)
     arrays = [log_arrays(log, model) for log in logs]
     for log, (_, positions, _, tau) in zip(logs, arrays, strict=True):
-        warn_torque_units(model, configuration(model, positions), tau, log.source)
+        units = warn_torque_units(model, configuration(model, positions), tau, log.source)
+        if units is not None and not abs(units[0]) <= REFUSED_RATIO:
+            raise IdentificationError(
+                f"{units[1]}: not torques in N·m of this robot (another unit, a scaled or"
+                " wrong column?); refused: a fit to them would be no model of it"
+            )
     source = "given"
     if velocity_scale is None and "coulomb" in terms.friction:
         search = search_velocity_scale(

@@ -13,7 +13,10 @@ the values and the likely cause:
   ``ndo_pin.logs.record`` 100 Hz – 1 kHz): "milliseconds?" above, "microseconds or
   nanoseconds?" below;
 * torques whose least-squares ratio to the model's gravity torque G(q), on the joints that
-  carry gravity, is below ``_CURRENT_RATIO``: "currents (A) rather than torques (N·m)?".
+  carry gravity, is below ``_CURRENT_RATIO``: "currents (A) rather than torques (N·m)?";
+  above ``_SCALED_RATIO``: "another unit (N·cm, mN·m) or a scaled column?". ``identify``
+  refuses a log above ``REFUSED_RATIO``: its fit would be no model of this robot, and the
+  solver breaks on such numbers (×1e6: "infeasible"; ×1e200: Clarabel panics).
 
 ``JointLog.for_model`` runs the first two wherever a log meets a model; the torque check
 needs the dynamics and is run by the stages that fit torques (``identify``, friction).
@@ -28,11 +31,14 @@ import pinocchio as pin
 
 from ndo_pin.errors import NdoWarning
 
-__all__ = ["UnitWarning", "warn_implausible", "warn_torque_units"]
+__all__ = ["REFUSED_RATIO", "UnitWarning", "warn_implausible", "warn_torque_units"]
 
 _MARGIN = 0.25  # of the joint range
 _PERIOD = (2e-5, 0.2)  # [s]
 _CURRENT_RATIO = 0.3
+_SCALED_RATIO = 10.0
+REFUSED_RATIO = 1e3
+"""|logged torque / model gravity torque| above which ``identify`` refuses a log."""
 _POSES = 50  # samples the torque check evaluates G(q) at
 
 
@@ -95,14 +101,21 @@ def warn_implausible(t: np.ndarray, q: np.ndarray, model: pin.Model, source: str
         )
 
 
-def warn_torque_units(model: pin.Model, q_model: np.ndarray, tau: np.ndarray, source: str) -> None:
-    """Warn when logged torques look like currents: far smaller than the model's gravity.
+def warn_torque_units(
+    model: pin.Model, q_model: np.ndarray, tau: np.ndarray, source: str
+) -> tuple[float, str] | None:
+    """Warn when logged torques look like currents (far smaller than the model's gravity) or
+    like another unit or a scaled column (far larger).
 
     Args:
         model: the model.
         q_model: Pinocchio configurations of some samples, (n, nq).
         tau: the logged torques at those samples [N·m], (n, nv).
         source: the log's name, for the message.
+
+    Returns:
+        (the least-squares ratio of the torques to G, a sentence saying so) on the joints
+        that carry gravity, or None if no joint carries more than 1 N·m of it.
     """
     data = model.createData()
     pick = np.linspace(0, len(q_model) - 1, min(_POSES, len(q_model))).astype(int)
@@ -110,16 +123,23 @@ def warn_torque_units(model: pin.Model, q_model: np.ndarray, tau: np.ndarray, so
     loaded = np.sqrt(np.mean(G**2, axis=0))
     carrying = loaded > 0.2 * loaded.max() if loaded.max() > 1.0 else np.zeros(model.nv, bool)
     if not np.any(carrying):
-        return
+        return None
     g, logged = G[:, carrying].ravel(), np.asarray(tau)[pick][:, carrying].ravel()
     ratio = float(g @ logged / (g @ g))
+    largest = float(np.abs(logged).max()) or 1.0
+    rms = largest * float(np.sqrt(np.mean((logged / largest) ** 2)))  # no overflow at 1e200
+    said = (
+        f"{source}: the logged torques are {ratio:.3g}× the model's gravity torque on the"
+        f" joints that carry it ({rms:.3g} against {np.sqrt(np.mean(g**2)):.3g} N·m RMS)"
+    )
     if 0.0 < ratio < _CURRENT_RATIO:
         _warn(
-            f"{source}: the logged torques are {ratio:.3g}× the model's gravity torque on the"
-            f" joints that carry it ({np.sqrt(np.mean(logged**2)):.3g} against"
-            f" {np.sqrt(np.mean(g**2)):.3g} N·m RMS): currents (A) rather than torques (N·m)?"
-            f" (multiply by the torque constant, about {1 / ratio:.3g} N·m/A here)"
+            f"{said}: currents (A) rather than torques (N·m)? (multiply by the torque"
+            f" constant, about {1 / ratio:.3g} N·m/A here)"
         )
+    elif _SCALED_RATIO < abs(ratio) <= REFUSED_RATIO:
+        _warn(f"{said}: another unit (N·cm, mN·m) or a scaled column?")
+    return ratio, said
 
 
 def _warn(message: str) -> None:
