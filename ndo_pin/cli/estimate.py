@@ -105,7 +105,9 @@ def _write(out: Path, estimate, log, args, model, known, found) -> list[str]:
             staging = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=out.parent))
         estimate.write_csv(staging / "estimate.csv")
         estimate.write_parquet(staging / "estimate.parquet")
-        estimate_figure(estimate, log, told=known).savefig(staging / "estimate.png", dpi=110)
+        contacts = found["contacts"][0] if "contacts" in found else ()
+        figure = estimate_figure(estimate, log, told=known, contacts=contacts)
+        figure.savefig(staging / "estimate.png", dpi=110)
         if not args.no_page:
             from ndo_pin.viz.log_page import log_page
 

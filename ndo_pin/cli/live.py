@@ -174,8 +174,9 @@ def _session(args, out: Path, staging: Path, server) -> int:
                                    on_end=queue.ended)  # fmt: skip
     capacity = int((args.duration + 5.0) * 1500)  # 1 kHz with room: nothing is dropped
     estimator = LiveEstimator(observer, capacity=capacity, detector=detector)
+    pushes = []  # the truth a simulation knows: what it was told to push
     if server is not None and args.sim_pushes:
-        _schedule(server, franka, args)
+        pushes = _schedule(server, franka, args)
 
     def show(event, _franka) -> None:
         print(describe(event, names), flush=True)
@@ -197,7 +198,7 @@ def _session(args, out: Path, staging: Path, server) -> int:
         interrupted = True
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the results are written whatever comes
     try:
-        return _finish(args, out, staging, model, estimator, interrupted)
+        return _finish(args, out, staging, model, estimator, interrupted, pushes)
     finally:
         signal.signal(signal.SIGINT, signal.default_int_handler)
 
@@ -206,7 +207,7 @@ def _threshold(args) -> float | None:
     return SIM_THRESHOLD if args.threshold is None and args.sim else args.threshold
 
 
-def _schedule(server, franka, args) -> None:
+def _schedule(server, franka, args) -> list:
     from ndo_pin.live.pushes import random_pushes
 
     now = franka.robot.state.time.to_msec() * 1e-3
@@ -219,14 +220,16 @@ def _schedule(server, franka, args) -> None:
         force = sum(v * v for v in push.force) ** 0.5
         print(f"  franky-sim will push {push.body} with {force:.1f} N at {push.start:.3f} s"
               f" for {push.duration:.2f} s", flush=True)  # fmt: skip
+    return pushes
 
 
-def _finish(args, out, staging, model, estimator, interrupted) -> int:
+def _finish(args, out, staging, model, estimator, interrupted, pushes=()) -> int:
     if estimator.count < 2:
         fail("the robot sent fewer than two samples: nothing to write")
     result = estimator.finish()  # closes an event still open at the last sample
     contacts = result.contacts
-    written = _write(args, staging, out, model, result, contacts)
+    truth = [(p.start, p.start + p.duration) for p in pushes]
+    written = _write(args, staging, out, model, result, contacts, truth)
     log = result.log
     state = "interrupted" if interrupted else "done"
     print(f"{state}: {len(log)} samples over {log.duration:.3f} s, {len(contacts)} contacts")
@@ -237,7 +240,7 @@ def _finish(args, out, staging, model, estimator, interrupted) -> int:
     return 130 if interrupted else 0
 
 
-def _write(args, staging: Path, out: Path, model, result, contacts) -> list[str]:
+def _write(args, staging: Path, out: Path, model, result, contacts, truth) -> list[str]:
     from ndo_pin.estimation.figure import estimate_figure
 
     log, estimate = result.log, result.estimate
@@ -248,7 +251,8 @@ def _write(args, staging: Path, out: Path, model, result, contacts) -> list[str]
         stream.write("start [s],end [s],joint,peak [N·m]\n")
         for c in contacts:
             stream.write(f"{c.start!r},{c.end!r},{c.joint_name},{float(c.peak[c.joint])!r}\n")
-    estimate_figure(estimate, log).savefig(staging / "estimate.png", dpi=110)
+    figure = estimate_figure(estimate, log, contacts=contacts, truth=truth or None)
+    figure.savefig(staging / "estimate.png", dpi=110)
     if not args.no_page:
         from ndo_pin.viz.log_page import log_page
 
