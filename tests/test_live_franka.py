@@ -30,6 +30,8 @@ from ndo_pin.live.franka import Franka  # noqa: E402
 from ndo_pin.live.pushes import SimSpec, random_pushes  # noqa: E402
 from ndo_pin.live.simserver import TORQUE_DELAY, SimServer  # noqa: E402
 from ndo_pin.residual.detector import MIN_DURATION, ContactDetector  # noqa: E402
+from ndo_pin.residual.detector_settings import TRACK  # noqa: E402
+from ndo_pin.residual.thresholds import SMOOTH  # noqa: E402
 
 K = 100.0  # momentum observer gain [1/s]: a 2 N·m step crosses 1 N·m in 7 ms
 # [N·m]: the floor under the learned thresholds. After a push, MuJoCo's soft dry friction lets
@@ -93,7 +95,8 @@ def watched(franka, sim, identified):
     now = franka.robot.state.time.to_msec() * 1e-3
     quiet = (now + SETTLE, now + SETTLE + QUIET)  # the arm settles after the excitation
     detector = ContactDetector(model.nv, quiet=quiet, threshold=THRESHOLD, joint_names=names,
-                               on_start=queue.started, on_end=queue.ended)  # fmt: skip
+                               smooth=SMOOTH, track=TRACK, on_start=queue.started,
+                               on_end=queue.ended)  # fmt: skip  # as live does (docs/live.md)
     observer = ndo_pin.MomentumObserver(model, K, friction=identified.friction)
     estimator = LiveEstimator(observer, capacity=60_000, detector=detector, timed=True)
     pushes = random_pushes(PUSHES, start=now + SETTLE + QUIET + 0.5, spacing=SPACING, seed=7)
@@ -199,8 +202,10 @@ def test_rows_aligned_with_franky_sims_late_torque_keep_joint_7_quiet(watched, i
     observer = ndo_pin.MomentumObserver(identified.model, K, friction=identified.friction)
     off = ndo_pin.estimate(observer, shifted).f_hat
     aligned, misaligned = result.estimate.f_hat[quiet, 6].std(), off[quiet, 6].std()
-    print(f"joint 7 f̂ std over the quiet second: aligned {aligned:.4f}, one row off"
-          f" {misaligned:.4f} N·m")
+    print(
+        f"joint 7 f̂ std over the quiet second: aligned {aligned:.4f}, one row off"
+        f" {misaligned:.4f} N·m"
+    )
     assert aligned < 0.05 < 0.2 < misaligned
 
 
@@ -211,8 +216,8 @@ def test_a_contact_can_stop_the_motion_or_make_the_arm_compliant(franka, sim, id
     queue = ContactQueue()
     now = franka.robot.state.time.to_msec() * 1e-3
     detector = ContactDetector(model.nv, quiet=(now + SETTLE, now + SETTLE + 0.4),
-                               threshold=THRESHOLD, on_start=queue.started,
-                               on_end=queue.ended)  # fmt: skip
+                               threshold=THRESHOLD, smooth=SMOOTH, track=TRACK,
+                               on_start=queue.started, on_end=queue.ended)  # fmt: skip
     observer = ndo_pin.MomentumObserver(model, K, friction=identified.friction)
     estimator = LiveEstimator(observer, capacity=10_000, detector=detector)
     sim.schedule(random_pushes(1, start=now + 1.5, force=(20.0, 20.0), bodies=("link7",),

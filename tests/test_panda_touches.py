@@ -14,11 +14,14 @@ rule                                  T = 1    T = 2    T = 3
 ====================================  =======  =======  =======
 textbook, tared residual              77 / 0   77 / 2   73 / 0
 detect_contacts(threshold=T, h=0.7)   77 / 0   77 / 0   73 / 0
+the same, raw residual, quiet=1.0     77 / 0   77 / 0   73 / 0
 the same before (smoothing and
 tare tracking on with a given T)      77 / 0   65 / 0   61 / 0
 ====================================  =======  =======  =======
 
-(found / false alarms). The default (quiet window, nothing set): 77 / 0, and still 0 false
+(found / false alarms; the first two rows on the tared residual). Given alone to the raw
+residual, T is applied untared, as documented: 77 / 1 at T = 1 (joint 1's static error,
+0.4 N·m, plus its noise). The default (quiet window, nothing set): 77 / 0, and still 0 false
 alarms with thresholds floored at 0.3 N·m instead of 0.4 (2 before events needed three
 samples). Franka's own estimate through the textbook rule: 68 / 0 as it comes, 77 / 0 tared.
 """
@@ -92,16 +95,20 @@ def test_a_given_threshold_finds_what_the_textbook_rule_finds(trials, threshold)
         residual = SimpleNamespace(t=estimate.t, f_hat=tared(estimate.t, estimate.f_hat))
         return detect_contacts(residual, threshold=threshold, hysteresis=H)
 
+    def windowed(estimate, _):  # the raw residual, tared by detect_contacts on the window
+        return detect_contacts(estimate, quiet=QUIET, threshold=threshold, hysteresis=H)
+
     touches, found, false_alarms, _ = _total(trials, reference)
-    _, ours_found, ours_false, beyond = _total(trials, ours)
-    print(
-        f"T = {threshold}: textbook {found}/{touches}, {false_alarms} false;"
-        f" detect_contacts {ours_found}/{touches}, {ours_false} false, {beyond} beyond"
-    )
     assert touches == 77
-    assert ours_found >= found and ours_false <= false_alarms
-    if threshold == 1.0:  # the issue's setting: every touch, no false alarm (both)
-        assert ours_found == 77 and ours_false == 0
+    for rule in (ours, windowed):
+        _, ours_found, ours_false, beyond = _total(trials, rule)
+        print(
+            f"T = {threshold}: textbook {found}/{touches}, {false_alarms} false;"
+            f" {rule.__name__} {ours_found}/{touches}, {ours_false} false, {beyond} beyond"
+        )
+        assert ours_found >= found and ours_false <= false_alarms
+        if threshold == 1.0:  # the issue's setting: every touch, no false alarm (both)
+            assert ours_found == 77 and ours_false == 0
 
 
 def test_the_default_finds_every_touch_without_a_false_alarm(trials):

@@ -147,7 +147,9 @@ def _session(args, out: Path, staging: Path, server) -> int:
     from ndo_pin.live.events import ContactQueue, describe
     from ndo_pin.live.franka import Franka
     from ndo_pin.residual.detector import ContactDetector
+    from ndo_pin.residual.detector_settings import TRACK
     from ndo_pin.residual.detector_step import compiled_quiet_step
+    from ndo_pin.residual.thresholds import SMOOTH
 
     if server is not None:
         from ndo_pin.live.simserver import TORQUE_DELAY
@@ -169,9 +171,11 @@ def _session(args, out: Path, staging: Path, server) -> int:
     detector = None
     if args.motion == "hold":
         start = franka.robot.state.time.to_msec() * 1e-3 + SETTLE  # on the robot's clock
+        # smoothing and tracking on even with a threshold: franky-sim's held arm creeps back
+        # for about a second after a push, which the tracking follows (docs/live.md)
         detector = ContactDetector(model.nv, quiet=(start, start + args.quiet), joint_names=names,
-                                   threshold=_threshold(args), on_start=queue.started,
-                                   on_end=queue.ended)  # fmt: skip
+                                   threshold=_threshold(args), smooth=SMOOTH, track=TRACK,
+                                   on_start=queue.started, on_end=queue.ended)  # fmt: skip
     capacity = int((args.duration + 5.0) * 1500)  # 1 kHz with room: nothing is dropped
     estimator = LiveEstimator(observer, capacity=capacity, detector=detector)
     pushes = []  # the truth a simulation knows: what it was told to push

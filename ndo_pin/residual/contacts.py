@@ -42,7 +42,6 @@ from ndo_pin.residual.thresholds import (
     MIN_QUIET_SAMPLES,
     QUIET,
     RELATIVE_FLOOR,
-    SMOOTH,
     K,
 )
 from ndo_pin.wrench import estimate_wrench
@@ -98,7 +97,7 @@ def contact_thresholds(
     floor: float = FLOOR,
     relative_floor: float = RELATIVE_FLOOR,
     threshold: float | ArrayLike | None = None,
-    smooth: float | None = SMOOTH,
+    smooth: float | str | None = _detector.AUTO,
 ) -> np.ndarray:
     """T per joint [N·m], (nv,), from the quiet window: max(k·std, floors, ``threshold``).
 
@@ -154,8 +153,8 @@ def detect_contacts(
 
     * ``smooth`` (one sample): takes a momentum observer's per-sample velocity noise to 0.68
       of its spread, so learned thresholds (k·σ) are lower; it also lowers a short spike's
-      peak. On with a quiet window; off by default with a given threshold alone (then it
-      only costs weak touches).
+      peak. On by default when the quiet window sets the thresholds; off with a given
+      ``threshold`` (then it only lowers weak touches' peaks).
     * ``settle``/``release``/``hold``: friction at standstill keeps an offset after a touch
       (up to ~0.8 N·m on a real Panda) that never falls under h·T; the event ends where the
       residual holds a level, which becomes the tare. Without it such an event lasts into
@@ -164,15 +163,15 @@ def detect_contacts(
     * ``track``: between events the tare follows slow drifts (settling, temperature). It
       follows every sample under T, touches too: a train of weak touches of one sign lifts
       the tare (a real Panda's 16 link-2 touches at T = 3 N·m: joint 2's tare 0 → 0.87 N·m
-      and none found). On with a quiet window, where thresholds are a few tenths of a N·m
-      under the touches; off by default with a given threshold alone; turn it off when
-      touches come close to T and often.
+      and none found). On by default when the quiet window sets the thresholds (a few
+      tenths of a N·m, far under the touches); off with a given ``threshold``; turn it off
+      when touches come close to T and often, on when the residual drifts.
     * ``min_duration`` and three samples at least: one noisy sample above T is no event.
 
-    With ``threshold`` alone (no ``quiet``) and those defaults it is the textbook rule plus
-    settling on a residual taken as tared: subtract the tare first (e.g. the mean over a
-    quiet window) or give ``quiet`` too. On a real Panda's 77 touches it finds what the
-    textbook rule finds at T = 1, 2, 3 N·m, with no more false alarms
+    With a ``threshold`` and those defaults it is the textbook rule plus settling: alone, on
+    the residual as it is (subtract a tare first); with ``quiet``, tared on the window, T
+    the larger of the given and the learned thresholds. On a real Panda's 77 touches it
+    finds what the textbook rule finds at T = 1, 2, 3 N·m, with no more false alarms
     (``tests/test_panda_touches.py``, docs/identification.md §6).
 
     Args:
@@ -185,7 +184,7 @@ def detect_contacts(
             and thresholds come from it; events are looked for after it.
         smooth: time constant [samples] of the first-order filter on f̂ before the window
             and every test (``ndo_pin.residual.detector``; ``peak`` is of the filtered f̂);
-            ``None`` to use f̂ as it is; ``"auto"``: 1 with a quiet window, else None.
+            ``None`` to use f̂ as it is; ``"auto"``: 1, or None with a ``threshold``.
         k: the multiple of the window's standard deviation about its trend line.
         floor: least threshold [N·m].
         relative_floor: least threshold as a fraction of the joint's |tare|.
@@ -194,7 +193,7 @@ def detect_contacts(
             ``settle`` [s] below ``release`` × its largest peak (any level once the event
             is ``hold`` [s] old); that level is the new tare.
         track: time constant [s] of the tare's drift tracking between events (None: off;
-            ``"auto"``: 0.25 s with a quiet window, else off).
+            ``"auto"``: 0.25 s, or off with a ``threshold``).
         min_duration: shorter events are dropped [s].
         significance: for isolation a joint's |f̂_j − μ_j|/T_j at the event's strongest
             sample must exceed 2 and this fraction of the largest ratio there.

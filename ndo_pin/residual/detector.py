@@ -76,7 +76,7 @@ class ContactDetector:
             None, else a floor under the learned ones.
         tare: μ per joint [N·m] when ``quiet`` is None (zeros if omitted).
         smooth: the filter's time constant [samples]; ``None``: none; ``"auto"``: ``SMOOTH``
-            with a window, none without.
+            when the window alone sets T, none with a ``threshold``.
         k: multiple of the quiet window's standard deviation (about its trend line).
         floor: least threshold [N·m]; relative_floor: least threshold per |tare|.
         hysteresis: h in (0, 1]: an event lasts while some |d_j| > h·T_j.
@@ -85,7 +85,7 @@ class ContactDetector:
             on every joint, in the first ``hold`` [s] of the event (after it, any settled
             level ends it: a touch held still longer is taken as a new offset).
         track: the idle tare's drift tracking's time constant [s]; ``None``: none;
-            ``"auto"``: ``TRACK`` with a window, none without.
+            ``"auto"``: ``TRACK`` when the window alone sets T, none with a ``threshold``.
         min_duration: shorter events are dropped [s].
         significance: a joint counts for isolation if its |d_j|/T_j at the event's
             strongest sample exceeds 2 (``LEAST_RATIO``) and this fraction of the largest

@@ -44,8 +44,8 @@ log of a Panda's states at ~100 Hz holds one sample in 5 ms, and a single noisy 
 a threshold of 0.4 N·m was a false alarm there (tests/test_panda_touches.py)."""
 
 AUTO = "auto"
-"""``smooth`` and ``track``'s default: ``SMOOTH`` and ``TRACK`` when a quiet window sets the
-thresholds, none when thresholds are given without one (``ndo_pin.residual.detector``)."""
+"""``smooth`` and ``track``'s default: ``SMOOTH`` and ``TRACK`` when the quiet window alone
+sets the thresholds, none when a ``threshold`` is given (``detect_contacts`` says why)."""
 
 
 class DetectorSettings(NamedTuple):
@@ -142,7 +142,7 @@ def detector_settings(
     if quiet is None and samples is None and threshold is None:
         raise InvalidInputError("expected quiet= or quiet_samples= or threshold=")
     window = None if quiet is None else _window(quiet)
-    learned = window is not None or samples is not None
+    learned = (window is not None or samples is not None) and threshold is None
     if isinstance(smooth, str) and smooth == AUTO:
         smooth = SMOOTH if learned else None
     if isinstance(track, str) and track == AUTO:
