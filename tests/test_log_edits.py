@@ -108,6 +108,19 @@ def test_a_file_cut_short_warns_naming_the_rows_missing(written, tmp_path):
     assert len(read) == 99
 
 
+def test_a_file_cut_at_a_line_break_names_the_rows_missing_from_its_end(written, tmp_path):
+    lines, log = written
+    path = _write(tmp_path, [*lines[:52], ""], "head.csv")  # `head -n 52`: 50 data rows
+    with pytest.warns(LogEditWarning) as caught:
+        assert len(read_log(path)) == 50
+    last, end = float(log.t[49]), float(log.t[-1])
+    assert (
+        f"head.csv: {len(log) - 50} of the {len(log)} rows ndo_pin wrote are missing: the file"
+        f" ends at t = {last!r} s, ndo_pin's last row was at t = {end!r} s (cut short? then"
+        f" rows 51–{len(log)} are missing)"
+    ) in str(caught[0].message)
+
+
 def test_estimate_clean_runs_on_an_edited_file(written, tmp_path, capsys):
     lines, log = written
     fields = lines[30].split(",")

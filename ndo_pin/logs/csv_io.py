@@ -61,7 +61,7 @@ def write_csv(log: JointLog, path: str | os.PathLike) -> None:
         columns = column_digests(log.t, blocks, log.joint_names, log.labels, log.start_ns)
         stream.write(
             f"# ndo_pin JointLog start_ns={int(log.start_ns)} sha256={digest}"
-            f" {edit_keys(len(log), columns)}\n"
+            f" {edit_keys(len(log), log.t[-1] if len(log) else 0.0, columns)}\n"
         )
         writer = csv.writer(stream)
         writer.writerow(names)
@@ -213,9 +213,9 @@ def _check(path, digest, keys, stamps, blocks, joints, start_ns, labels, time_un
     start = start_ns if seconds else 0
     if content_digest(stamps, blocks, joints, start, labels) == digest:
         return
-    written_rows, written = parse_edit_keys(keys)
     found = column_digests(stamps, blocks, joints, labels, start)
-    warn_edits(str(path), describe_edits(written_rows, written, found, len(stamps), bad, cut))
+    last = float(stamps[-1]) if seconds and len(stamps) else None
+    warn_edits(str(path), describe_edits(parse_edit_keys(keys), found, len(stamps), last, bad, cut))
 
 
 def _parse(fields, header, numeric, time_unit, finite=False):

@@ -4,7 +4,7 @@ A CSV is the log people edit: a spreadsheet reorders its columns, rows get delet
 fixed or blanked. Besides the whole-file digest (``ndo_pin.logs.digest``, which depends on
 the order of the joints), ``write_csv`` puts in its first comment the row count and a short
 digest of each column, named by the column's default name and its values:
-``rows=<N> columns=<12 hex digits per column, sorted>``. On reading:
+``rows=<N> end=<the last t> columns=<12 hex digits per column, sorted>``. On reading:
 
 * the same columns in another order, row for row, are the same log: read without a word
   (the joints come in the file's order, as always);
@@ -38,6 +38,7 @@ __all__ = [
 ]
 
 _ROWS = re.compile(r"\brows=(\d+)")
+_END = re.compile(r"\bend=(\S+)")
 _COLUMNS = re.compile(r"\bcolumns=([0-9a-f,]+)")
 SHORT = 12  # hex digits per column: a changed column passes unseen with probability 2^-48
 LISTED = 6  # columns named in a warning before "and k more"
@@ -79,32 +80,40 @@ def column_digests(
     return found
 
 
-def edit_keys(rows: int, digests: Mapping[str, str]) -> str:
-    """The comment's ``rows=N columns=...`` for a file of ``rows`` samples."""
-    return f"rows={int(rows)} columns={','.join(sorted(digests.values()))}"
+def edit_keys(rows: int, end: float, digests: Mapping[str, str]) -> str:
+    """The comment's ``rows=N end=t columns=...`` for a file of ``rows`` samples whose last
+    time stamp is ``end``."""
+    return f"rows={int(rows)} end={float(end)!r} columns={','.join(sorted(digests.values()))}"
 
 
-def parse_edit_keys(comment: str) -> tuple[int | None, frozenset[str] | None]:
-    """(rows, column digests) from a comment line, None for a key it does not hold."""
-    rows, columns = _ROWS.search(comment), _COLUMNS.search(comment)
+def parse_edit_keys(comment: str) -> tuple[int | None, float | None, frozenset[str] | None]:
+    """(rows, end, column digests) from a comment line, None for a key it does not hold."""
+    rows, end, columns = _ROWS.search(comment), _END.search(comment), _COLUMNS.search(comment)
+    try:
+        last = None if end is None else float(end.group(1))
+    except ValueError:
+        last = None
     return (
         None if rows is None else int(rows.group(1)),
+        last,
         None if columns is None else frozenset(c for c in columns.group(1).split(",") if c),
     )
 
 
 def describe_edits(
-    written_rows: int | None,
-    written: frozenset[str] | None,
+    keys: tuple[int | None, float | None, frozenset[str] | None],
     found: Mapping[str, str],
     rows: int,
+    last: float | None = None,
     unreadable: str | None = None,
     cut: bool = False,
 ) -> str | None:
     """What differs between the file as written and as read, or None if it is the same log
-    (the same columns, in any order). ``rows``: the rows read; ``unreadable``: the reader's
-    note on the first row it could not parse, if any; ``cut``: whether that was the last
-    line (a file cut short)."""
+    (the same columns, in any order). ``keys``: ``parse_edit_keys`` of the comment;
+    ``found``: ``column_digests`` of what was read; ``rows``: the rows read, the last at
+    ``last`` [s]; ``unreadable``: the reader's note on the first row it could not parse, if
+    any; ``cut``: whether the file's last line is incomplete (no line break)."""
+    written_rows, end, written = keys
     if written_rows is None or written is None:
         return "its content differs from what ndo_pin wrote (no details: an older file)"
     if rows < written_rows:
@@ -115,10 +124,13 @@ def describe_edits(
                 f" complete, {lost} missing ({unreadable})"
             )
         why = f"; {unreadable}" if unreadable else ""
-        return (
-            f"{written_rows - rows} of the {written_rows} rows ndo_pin wrote are missing"
-            f" (removed or unreadable{why})"
-        )
+        missing = f"{written_rows - rows} of the {written_rows} rows ndo_pin wrote are missing"
+        if end is not None and last is not None and last < end:
+            return (
+                f"{missing}: the file ends at t = {last!r} s, ndo_pin's last row was at"
+                f" t = {end!r} s (cut short? then {lost} are missing{why})"
+            )
+        return f"{missing} (removed or unreadable{why})"
     if cut and rows == written_rows:
         return f"the file is cut short inside its last row (row {rows}): its values are incomplete"
     if rows > written_rows:
