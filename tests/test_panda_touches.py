@@ -19,9 +19,10 @@ the same before (smoothing and
 tare tracking on with a given T)      77 / 0   65 / 0   61 / 0
 ====================================  =======  =======  =======
 
-(found / false alarms; the first two rows on the tared residual). Given alone to the raw
-residual, T is applied untared, as documented: 77 / 1 at T = 1 (joint 1's static error,
-0.4 N·m, plus its noise). The default (quiet window, nothing set): 77 / 0, and still 0 false
+(found / false alarms; the first two rows on the tared residual). On the raw residual, T
+given alone is applied untared, as documented, and so is the textbook rule's: 77 / 1 against
+the textbook's 77 / 10 at T = 1 (joint 1's static error, 0.4 N·m, plus its noise), 77 / 0
+both at T = 2. The default (quiet window, nothing set): 77 / 0, and still 0 false
 alarms with thresholds floored at 0.3 N·m instead of 0.4 (2 before events needed three
 samples). Franka's own estimate through the textbook rule: 68 / 0 as it comes, 77 / 0 tared.
 """
@@ -98,6 +99,17 @@ def test_a_given_threshold_finds_what_the_textbook_rule_finds(trials, threshold)
     def windowed(estimate, _):  # the raw residual, tared by detect_contacts on the window
         return detect_contacts(estimate, quiet=QUIET, threshold=threshold, hysteresis=H)
 
+    def raw_reference(estimate, _):
+        return textbook(estimate.t, estimate.f_hat, threshold)
+
+    def raw(estimate, _):
+        return detect_contacts(estimate, threshold=threshold, hysteresis=H)
+
+    _, raw_found, raw_false, _ = _total(trials, raw_reference)
+    _, ours_found, ours_false, _ = _total(trials, raw)
+    print(f"T = {threshold}, raw residual: textbook {raw_found}/77, {raw_false} false;"
+          f" detect_contacts {ours_found}/77, {ours_false} false")  # fmt: skip
+    assert ours_found >= raw_found and ours_false <= raw_false
     touches, found, false_alarms, _ = _total(trials, reference)
     assert touches == 77
     for rule in (ours, windowed):
