@@ -58,6 +58,7 @@ nav:
       - Derivations: gain.md
   - Robustness studies: studies.md
   - Reliability: reliability.md
+  - Tested versions: versions.md
   - Benchmarks: benchmarks.md
   - Development: development.md
   - API reference:
