@@ -170,7 +170,7 @@ def identify(
         )
     try:
         return _identify(model, robot, logs, friction, armature, inertia, validate,
-                         velocity_scale, cutoff, regularization, stride)  # fmt: skip
+                         velocity_scale, cutoff, regularization, stride, drive_gains)  # fmt: skip
     except np.linalg.LinAlgError:
         if regularization > 0.0:
             raise
@@ -194,7 +194,7 @@ def _log_list(name: str, logs: object) -> list[JointLog]:
 
 
 def _identify(model, robot, logs, friction, armature, inertia, validate, velocity_scale,
-              cutoff, regularization, stride) -> Identification:  # fmt: skip
+              cutoff, regularization, stride, drive_gains) -> Identification:  # fmt: skip
     """``identify`` once its arguments are checked."""
     terms = Terms(inertia, armature, parse_friction(friction), velocity_scale or 0.01)
     if terms.size(model) == 0:
