@@ -27,9 +27,12 @@ from ndo_pin.logs import JointLog
 from ndo_pin.models.arm3r import Arm3RParameters, arm3r_urdf
 from ndo_pin.models.loading import load_model
 from ndo_pin.observers.base import DisturbanceObserver
+from ndo_pin.observers.filtered import FilteredDynamicsObserver
+from ndo_pin.observers.kalman import KalmanDisturbanceObserver
 from ndo_pin.observers.linear_dob import LinearDisturbanceObserver
 from ndo_pin.observers.momentum import MomentumObserver
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
+from ndo_pin.observers.sliding_mode import SlidingModeObserver
 from ndo_pin.residual import (
     Contact,
     PayloadEstimate,
@@ -48,6 +51,7 @@ __all__ = [
     "Contact",
     "DisturbanceObserver",
     "Estimate",
+    "FilteredDynamicsObserver",
     "GainDesign",
     "GainError",
     "Identification",
@@ -56,6 +60,7 @@ __all__ = [
     "InvalidInputError",
     "JointFriction",
     "JointLog",
+    "KalmanDisturbanceObserver",
     "LinearDisturbanceObserver",
     "LogError",
     "LogNotFoundError",
@@ -67,6 +72,7 @@ __all__ = [
     "NonlinearDisturbanceObserver",
     "PayloadEstimate",
     "PoorExcitationWarning",
+    "SlidingModeObserver",
     "UnknownRobotError",
     "UrdfError",
     "WrenchEstimate",

@@ -32,6 +32,7 @@ from ndo_pin.cli.staging import publish, signals_held
 __all__ = ["OBSERVERS", "add_arguments", "run"]
 
 OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # observer -> default gain (K [1/s], c)
+OBSERVERS |= {"smo": 45.0, "kalman": 10.0, "fdo": 45.0}  # ω [rad/s], r [N·m/s], ω (registry)
 OUTPUTS = ("estimate.csv", "estimate.parquet", "estimate.png", "replay.html", "contacts.png")
 """Every name the command may write into --out: a rerun removes those it did not write."""
 
@@ -53,7 +54,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--gain",
         type=positive_float,
-        help="K [1/s] of the momentum observer (default 45) or c of the NDO (default 50)",
+        help="K [1/s] of the momentum observer (default 45), c of the NDO (50), ω [rad/s] of smo"
+        " and fdo (45), r [N·m/s] of kalman (10)",
     )
     parser.add_argument("--friction", metavar="FILE", help="known friction, JSON (JointFriction)")
     parser.add_argument(
@@ -131,6 +133,7 @@ def run(args: argparse.Namespace) -> int:
     import ndo_pin
     from ndo_pin.logs import LogCleaningWarning, configuration, model_joint_names, read_log
     from ndo_pin.logs.plausibility import warn_torque_units
+    from ndo_pin.observers.registry import FAMILY, family_observer
 
     out = planned_output_dir(args.out, "--out")
     nominal = log_options.load_robot(args)
@@ -156,6 +159,8 @@ def run(args: argparse.Namespace) -> int:
     gain = OBSERVERS[args.observer] if args.gain is None else args.gain
     if args.observer == "momentum":
         observer = ndo_pin.MomentumObserver(model, gain, friction=friction)
+    elif args.observer in FAMILY:
+        observer = family_observer(args.observer, model, gain, friction)
     else:
         observer = ndo_pin.NonlinearDisturbanceObserver(model, gain, friction=friction)
     estimate = ndo_pin.estimate(observer, log)
@@ -173,6 +178,8 @@ def run(args: argparse.Namespace) -> int:
     for note in notes:
         print(f"  {note}")
     label = "momentum observer, K" if args.observer == "momentum" else "NDO, c"
+    if args.observer in FAMILY:
+        label = f"{FAMILY[args.observer][0].__name__}, {FAMILY[args.observer][3].split()[0]}"
     told = "with the given friction" if friction is not None else "no friction model"
     if args.identified is not None:
         told = "identified model" + (

@@ -30,6 +30,7 @@ OUTPUTS = ("contacts.csv", "estimate.csv", "estimate.parquet", "estimate.png", "
            "replay.html", "robot.urdf")  # fmt: skip
 """The command's own names in ``--out``: one of them this run does not write is removed."""
 OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # as ``estimate``: observer -> default gain
+OBSERVERS |= {"smo": 45.0, "kalman": 10.0, "fdo": 45.0}  # ω [rad/s], r [N·m/s], ω (registry)
 EXCITE_PER_WAYPOINT = 1.5  # [s]: about what one waypoint takes at the excite speed
 SIM_THRESHOLD = 1.0  # [N·m]: franky-sim's held arm creeps back after a push (docs/live.md)
 SETTLE = 0.25  # [s] before the quiet window: the observer's start (5/K at K = 45), the arm's
@@ -46,7 +47,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--observer", choices=sorted(OBSERVERS), default="momentum", help="default momentum"
     )
     parser.add_argument(
-        "--gain", type=positive_float, help="K [1/s] (default 45) or the NDO's c (default 50)"
+        "--gain",
+        type=positive_float,
+        help="K [1/s] (default 45), the NDO's c (50), ω [rad/s] of smo and fdo (45), r [N·m/s]"
+        " of kalman (10)",
     )
     parser.add_argument("--motion", choices=("hold", "excite"), default="hold", help="default hold")
     parser.add_argument(
@@ -146,6 +150,7 @@ def _session(args, out: Path, staging: Path, server) -> int:
     from ndo_pin.live import LiveEstimator
     from ndo_pin.live.events import ContactQueue, describe
     from ndo_pin.live.franka import Franka
+    from ndo_pin.observers.registry import FAMILY, family_observer
     from ndo_pin.residual.detector import ContactDetector
     from ndo_pin.residual.detector_step import compiled_quiet_step
 
@@ -163,7 +168,10 @@ def _session(args, out: Path, staging: Path, server) -> int:
     queue = ContactQueue()
     # the compiled steps first: compiling them on a fresh machine takes seconds, which must
     # not pass between reading the robot's clock for the quiet window and the hold's start
-    observer = kind(model, gain, friction=friction)
+    if args.observer in FAMILY:
+        observer = family_observer(args.observer, model, gain, friction)
+    else:
+        observer = kind(model, gain, friction=friction)
     observer.compile()
     compiled_quiet_step()
     detector = None
@@ -182,8 +190,11 @@ def _session(args, out: Path, staging: Path, server) -> int:
 
     interrupted = False
     label = f"{args.motion} for {args.duration:g} s" if args.motion == "hold" else "excite"
-    print(f"{label}: momentum observer K = {gain:g}" if args.observer == "momentum" else
-          f"{label}: NDO c = {gain:g}", flush=True)  # fmt: skip
+    described = (f"momentum observer K = {gain:g}" if args.observer == "momentum" else
+                 f"NDO c = {gain:g}")  # fmt: skip
+    if args.observer in FAMILY:
+        described = f"{type(observer).__name__} {FAMILY[args.observer][3].split()[0]} = {gain:g}"
+    print(f"{label}: {described}", flush=True)
     try:
         if args.motion == "hold":
             franka.hold(estimator, args.duration, events=queue, on_contact=show)

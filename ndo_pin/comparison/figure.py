@@ -28,6 +28,9 @@ COLORS = {
     "DOB Q¹": "C2",
     "DOB Q²": "C1",
     "DOB decoupled": "C7",
+    "SMO": "C4",
+    "Kalman": "C6",
+    "FDO": "C8",
 }
 
 

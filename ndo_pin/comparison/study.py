@@ -8,7 +8,9 @@ Observers (labels of :func:`observers_for`), each at one published or protocol g
 * ``DOB Q¹ ω=45``, ``DOB Q² ω=45``: classical DOB on the rigid-body nominal model with a
   first- or second-order Q filter at the same bandwidth;
 * ``DOB decoupled``: the textbook linear DOB (constant diagonal inertia), paper cases only;
-* ``NDO c=250``: the NDO as fast as ``momentum K=45`` on the 3R arm's step, paper cases only.
+* ``NDO c=250``: the NDO as fast as ``momentum K=45`` on the 3R arm's step, paper cases only;
+* ``SMO ω=45``, ``Kalman r=10``, ``FDO ω=45``: the sliding-mode, Kalman and filtered-dynamics
+  observers of the momentum balance at their defaults (``observers.registry``).
 
 Measures: RMS estimation error on the paper's two cases (10 s, after the 1 s transient);
 5 % settling time after a step wrench at the tip, on the 3R arm and the Panda; the σ that
@@ -23,6 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -33,8 +36,10 @@ from ndo_pin.observers.base import ObserverFactory
 from ndo_pin.observers.linear_dob import LinearDisturbanceObserver
 from ndo_pin.observers.momentum import MomentumObserver
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
+from ndo_pin.observers.registry import family_observer
 
 __all__ = [
+    "FAMILY_LABELS",
     "NDO_GAIN",
     "NDO_MATCHED_GAIN",
     "STEP_WRENCHES",
@@ -53,6 +58,8 @@ STEP_WRENCHES = {  # [N, N·m], world-aligned at the tip
     "arm3r": (0.0, 10.0, -20.0, 0.0, 0.0, 0.0),
     "panda (7 DOF)": (10.0, -5.0, -15.0, 0.5, -0.3, 0.2),
 }
+FAMILY_LABELS = {"smo": "SMO ω=45", "kalman": "Kalman r=10", "fdo": "FDO ω=45"}
+"""registry kind -> label of the momentum-balance observers, each at its default gain."""
 VELOCITY_NOISE = 0.01  # [rad/s]
 NOISE_FROM = 0.3  # [s]: noise is on from t = 0; by 0.3 s even K = 5 s⁻¹ reaches 95 % variance
 SWEEPS = {  # family -> gains; c [N·m·s/rad] for the NDO, K or ω [1/s] for the others
@@ -86,6 +93,8 @@ def observers_for(
         "DOB Q¹ ω=45": lambda model: LinearDisturbanceObserver(model, 45.0, order=1),
         "DOB Q² ω=45": _family("DOB Q²", 45.0),
     }
+    for kind, label in FAMILY_LABELS.items():
+        chosen[label] = partial(family_observer, kind)
     if matched:
         chosen[f"NDO c={NDO_MATCHED_GAIN:g}"] = _family("NDO c·X", NDO_MATCHED_GAIN)
     if decoupled:

@@ -76,7 +76,8 @@ def _friction_setting(friction: Any) -> Any:
 def observer_settings(observer: Any) -> dict[str, Any]:
     """The public settings of an ndo_pin observer as plain lists, floats and strings."""
     settings: dict[str, Any] = {}
-    for name in ("method", "gain", "bandwidth", "order", "nominal"):
+    names = ("method", "gain", "bandwidth", "order", "nominal", "rate", "velocity_noise")
+    for name in (*names, "steady"):
         if hasattr(observer, name):
             value = getattr(observer, name)
             settings[name] = value.tolist() if isinstance(value, np.ndarray) else value

@@ -85,6 +85,33 @@ class MomentumBalanceObserver(SampledObserver):
         # class stores exactly those once it accepts the sample): not observable state.
         self._memo: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._pending = None
+        self._kernel = None  # compile(): the subclass's compiled update
+
+    def compile(self) -> bool:
+        """Use the compiled update from now on (``ndo_pin.observers.balance_step``), for a
+        control loop: after Pinocchio's three calls, the rest of a sample is one compiled
+        call (the estimates agree with NumPy's to rounding). It imports numba and loads (or
+        compiles, once per machine) the kernel now, not at a control loop's first sample.
+
+        Returns:
+            ``True``: every observer of this family has one.
+        """
+        if self._kernel is None:
+            nv = self._nv
+            eye, zeros = np.eye(nv), np.zeros(nv)
+            kernel = self._load_kernel()
+            self._kernel = kernel
+            self._compiled(eye, eye, zeros, zeros, zeros, 1.0, zeros, zeros)  # warm-up
+            self._pending = None
+        return True
+
+    def _load_kernel(self):
+        raise NotImplementedError
+
+    def _compiled(self, M, C, G, dq, tau, dt, p0, b0):
+        """The compiled step: returns (p, β, estimate) of the new sample and sets
+        ``self._pending``."""
+        raise NotImplementedError
 
     def _filter(self, mean: np.ndarray, dt: float, mass: np.ndarray) -> np.ndarray:
         raise NotImplementedError
@@ -102,6 +129,16 @@ class MomentumBalanceObserver(SampledObserver):
             momentum0, beta0 = memo[2], memo[3]
         else:
             momentum0, beta0, _ = balance_terms(self._model, self._data, q0, dq0)
+        if self._kernel is not None:
+            model, data = self._model, self._data
+            momentum1, beta1, f_hat = self._compiled(
+                pin.crba(model, data, q1),
+                pin.computeCoriolisMatrix(model, data, q1, dq1),
+                pin.computeGeneralizedGravity(model, data, q1),
+                dq1, tau, dt, momentum0, beta0,
+            )  # fmt: skip
+            self._memo = (q1, dq1, momentum1, beta1)
+            return f_hat
         momentum1, beta1, mass1 = balance_terms(self._model, self._data, q1, dq1)
         self._memo = (q1, dq1, momentum1, beta1)
         mean = (momentum1 - momentum0) * (1.0 / dt) - tau - 0.5 * (beta0 + beta1)

@@ -73,5 +73,15 @@ class FilteredDynamicsObserver(MomentumBalanceObserver):
             self._pole, self._dt_cached = self.pole(dt), dt
         return mean + self._pole * (self._f_hat - mean)
 
+    def _load_kernel(self):
+        from ndo_pin.observers.balance_step import fdo_update
+
+        return fdo_update
+
+    def _compiled(self, M, C, G, dq, tau, dt, p0, b0):
+        if dt != self._dt_cached:
+            self._pole, self._dt_cached = self.pole(dt), dt
+        return self._kernel(M, C, G, dq, tau, dt, p0, b0, self._f_hat, self._pole)
+
     def _commit(self, pending) -> None:
         """Nothing beyond the estimate."""

@@ -164,5 +164,20 @@ class KalmanDisturbanceObserver(MomentumBalanceObserver):
         self._pending = ((gain_p - 1.0) * innovation, covariance)
         return self._f_hat + gain_f * innovation
 
+    def _load_kernel(self):
+        from ndo_pin.observers.balance_step import kalman_update
+
+        rows = (self._noise * self._noise, self._rate, *self._steady_gain)
+        self._params = np.array(rows)
+        return kalman_update
+
+    def _compiled(self, M, C, G, dq, tau, dt, p0, b0):
+        p1, b1, f_hat, error, covariance = self._kernel(
+            M, C, G, dq, tau, dt, p0, b0, self._f_hat, self._error, self._covariance,
+            self._params, self._steady,
+        )  # fmt: skip
+        self._pending = (error, covariance)
+        return p1, b1, f_hat
+
     def _commit(self, pending) -> None:
         self._error, self._covariance = pending

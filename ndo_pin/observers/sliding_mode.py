@@ -134,5 +134,18 @@ class SlidingModeObserver(MomentumBalanceObserver):
         self._pending = error
         return sigma
 
+    def _load_kernel(self):
+        from ndo_pin.observers.balance_step import smo_update
+
+        self._gain_rows = np.array([self._t1, self._t2, self._s1, self._s2])
+        return smo_update
+
+    def _compiled(self, M, C, G, dq, tau, dt, p0, b0):
+        p1, b1, sigma, error = self._kernel(
+            M, C, G, dq, tau, dt, p0, b0, self._f_hat, self._error, self._gain_rows
+        )
+        self._pending = error
+        return p1, b1, sigma
+
     def _commit(self, pending) -> None:
         self._error = pending

@@ -25,15 +25,17 @@ from ndo_pin.observers.base import DisturbanceObserver
 from ndo_pin.observers.linear_dob import LinearDisturbanceObserver
 from ndo_pin.observers.momentum import MomentumObserver
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
+from ndo_pin.observers.registry import FAMILY, family_observer
 from ndo_pin.sim.scenarios import Scenario
 
 __all__ = ["KINDS", "ObserverChoice", "Range", "StudySpec"]
 
 _RANGES = ("coulomb", "viscous", "payload", "velocity_noise", "ripple_scale", "gain_scale")
 
-KINDS = ("ndo", "momentum", "dob1", "dob2")
+KINDS = ("ndo", "momentum", "dob1", "dob2", "smo", "kalman", "fdo")
 """Observer kinds: the paper's NDO (gain c of Y = c·X), the momentum observer (K), the
-classical DOB with a first- or second-order Q filter (bandwidth ω)."""
+classical DOB with a first- or second-order Q filter (bandwidth ω), and the momentum-balance
+family of ``observers.registry``: sliding-mode (ω), Kalman (r [N·m/s]), filtered dynamics (ω)."""
 
 
 @dataclass(frozen=True)
@@ -68,7 +70,8 @@ class ObserverChoice:
     Attributes:
         label: the name in the table (unique within a study).
         kind: one of ``KINDS``.
-        gain: c [N·m·s/rad] for ``"ndo"``, K [1/s] for ``"momentum"``, ω [rad/s] for DOBs.
+        gain: c [N·m·s/rad] for ``"ndo"``, K [1/s] for ``"momentum"``, ω [rad/s] for DOBs,
+            ``"smo"`` and ``"fdo"``, r [N·m/s] for ``"kalman"``.
     """
 
     label: str
@@ -91,6 +94,8 @@ class ObserverChoice:
             return NonlinearDisturbanceObserver(model, gain)
         if self.kind == "momentum":
             return MomentumObserver(model, gain)
+        if self.kind in FAMILY:
+            return family_observer(self.kind, model, gain)
         return LinearDisturbanceObserver(model, gain, order=1 if self.kind == "dob1" else 2)
 
 
