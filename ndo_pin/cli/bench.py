@@ -5,7 +5,8 @@ Every row is measured in one run on one machine; the ratios are the numbers to q
 before it (``ndo_pin.bench.engine``), certify / design_gain times
 (``ndo_pin.bench.certify``), ``estimate`` on a 10⁶-sample Panda log against the update
 loop (``ndo_pin.bench.batch``), and the per-cycle cost of the live callback against
-franky-sim (``ndo_pin.bench.live``; skipped with a note where franky is not installed).
+franky-sim (``ndo_pin.bench.live``; skipped with a note where franky is not installed), and
+the six observers' costs in ABA calls (``ndo_pin.bench.observers``).
 ``--only SECTION`` runs one section.
 """
 
@@ -18,7 +19,7 @@ from ndo_pin.cli.args import fail, float_between, int_between
 __all__ = ["DEFAULT_MODELS", "add_arguments", "run"]
 
 DEFAULT_MODELS = ("arm3r", "ur5", "panda", "talos")
-SECTIONS = ("updates", "engine", "certify", "batch", "live")
+SECTIONS = ("updates", "engine", "certify", "batch", "live", "observers")
 
 
 def _batch_samples(text: str) -> int:
@@ -93,6 +94,12 @@ def run(args: argparse.Namespace) -> int:
     if only in (None, "updates"):
         rows = [bench_model(name, args.number, args.repeat, model=m) for name, m in models.items()]
         print(format_table(rows))
+    if only in (None, "observers"):
+        from ndo_pin.bench.observers import bench_observers, format_observers
+
+        print()
+        costs = [bench_observers(m, name, args.number, args.repeat) for name, m in models.items()]
+        print(format_observers(costs))
     if args.engine_runs and only in (None, "engine"):
         from ndo_pin.bench import bench_engine, format_engine
 
