@@ -5,6 +5,8 @@
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.8
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -34,6 +36,16 @@
 # | `momentum K=45` | r = K (p − p₀ − ∫(τ + Cᵀq̇ − G + r)), p = M q̇ | ė = −K e |
 # | `DOB Q¹ ω=45`, `DOB Q² ω=45` | f̂ = Q(s)[M q̈ + C q̇ + G − τ], q̈ = Δq̇/dt, Q = (ω/(s+ω))ⁿ | Q(s) |
 # | `DOB decoupled` | the same with M_n = diag(M(q_ref)) and no C, G: the textbook linear DOB | — |
+# | `SMO ω=45` | super-twisting on e = p̂ − p, f̂ = σ (docs/observers.md) | ω²/(s + ω)² + switching |
+# | `Kalman r=10` | Kalman filter of (p, f) per joint, f a random walk | ω²/(s² + √2ωs + ω²) |
+# | `FDO ω=45` | f̂ = ω/(s + ω)[s(M q̇) − Cᵀq̇ + G − τ] by Tustin | ė = −ω e |
+#
+# The last three (the rest of the family a published UR10e comparison uses: Mamedov & Mikhel,
+# *Practical aspects of model-based collision detection*, Front. Robot. AI 7:571574, 2020)
+# all filter the same discrete momentum balance f̄ (`ndo_pin.observers.balance`); the
+# filtered-dynamics observer is the momentum observer with Tustin's pole in place of the exact
+# one, which is why the two print the same numbers below. docs/observers.md has their
+# equations, bounds and the choice between them.
 #
 # The momentum observer is the NDO with p(q, q̇) = K M(q) q̇ (when the Ṁ term is kept;
 # `tests/test_momentum_observer.py`), and DOB Q¹ on the rigid-body model is the NDO's
@@ -53,7 +65,9 @@ from ndo_pin.comparison.arms import panda_arm
 from ndo_pin.comparison.figure import save_comparison_figure
 from ndo_pin.comparison.findings import findings, recommendation, tracking_claim
 from ndo_pin.comparison.kdl import TORQUE_TOLERANCE, WRENCH_TOLERANCE, run_kdl_protocol
+from ndo_pin.comparison.recorded import moving_arm_errors
 from ndo_pin.comparison.study import STEP_WRENCHES, observers_for, run_comparison, table
+from ndo_pin.comparison.touches import read_touch_trial, touch_comparison
 from ndo_pin.comparison.tracking import NONE, closed_loop_tracking
 from ndo_pin.observers.base import DisturbanceObserver
 from ndo_pin.observers.momentum import MomentumObserver
@@ -194,6 +208,68 @@ for name in kdl_observers:
     )
 passes = {name: sum(o.passed for o in outcomes if o.observer == name) for name in kdl_observers}
 assert passes == {"momentum K=45": 9, "NDO c=100": 9, "NDO c=50": 7}, passes
+
+# %% [markdown]
+# The three momentum-balance observers at their defaults on the same protocol:
+
+# %%
+family = {
+    k: v for k, v in observers_for(panda.name).items() if k.split()[0] in ("SMO", "Kalman", "FDO")
+}
+outcomes = [o for seed in (0, 1, 2) for o in run_kdl_protocol(panda, family, seed=seed)]
+for name in family:
+    mine = [o for o in outcomes if o.observer == name]
+    torque = max(np.abs(o.torque_error).max() for o in mine)
+    print(f"{name:14s} passed {sum(o.passed for o in mine)}/9, max |torque error| {torque:.3f} N·m")
+    assert sum(o.passed for o in mine) == 9, name
+
+# %% [markdown]
+# ## The family on a real Panda's touches, and on a moving arm as a driver logs it
+#
+# Real data: five trials of a person touching one link of a Panda that holds a pose
+# (tests/data/panda_touches: 100 Hz of new states, link-side torque sensors). Each observer
+# runs over each trial on the nominal model; `detect_contacts` with its defaults, k raised
+# from 6 until no event lies away from every touch (`ndo_pin.comparison.touches`): touches
+# found and the delay after the glove's mark at that same false-alarm count (zero), and the
+# residual's RMS where nothing touches the arm. There is no real free-motion Panda log in
+# this repository, so the moving-arm numbers come from the simulator through the messy
+# recorder (1 kHz with jitter, velocity noise 2e-3 rad/s, encoder quantum, torque noise,
+# repeated messages; `ndo_pin.comparison.recorded`), labelled as simulated.
+
+# %%
+data_dir = next(p / "tests" / "data" / "panda_touches" for p in folders
+                if (p / "tests" / "data" / "panda_touches").is_dir())  # fmt: skip
+trials = [read_touch_trial(path) for path in sorted(data_dir.glob("*.csv.gz"))]
+six = observers_for(panda.name)
+touches = touch_comparison(six, trials, panda.model)
+moving = moving_arm_errors(panda, six)
+print("observer        | found | k   | delay median / max [s] | quiet RMS | moving RMS (sim) [N·m]")
+for label, score in touches.items():
+    print(
+        f"{label:15s} | {score.found}/{score.total} | {score.k:4.1f} |"
+        f" {score.delay_median:.3f} / {score.delay_max:.3f} |"
+        f" {np.linalg.norm(score.quiet_rms):.3f} | {np.linalg.norm(moving[label]):.3f}"
+    )
+# On the real touches, every momentum-balance observer at its default finds all 77 at the
+# detector's own k = 6 except the sliding-mode one, whose switching chatters at 100 Hz
+# (S₁·dt = 0.11 N·m a step) and needs k = 8.49 to stay free of false alarms, where it finds
+# 76 at 2.7× the momentum observer's median delay; the NDO misses 8.
+for label in ("momentum K=45", "DOB Q¹ ω=45", "DOB Q² ω=45", "Kalman r=10", "FDO ω=45"):
+    assert touches[label].found == 77 and touches[label].k == 6.0, label
+assert touches["SMO ω=45"].found == 76 and touches["SMO ω=45"].k == 8.49
+ratio = touches["SMO ω=45"].delay_median / touches["momentum K=45"].delay_median
+assert 2.6 < ratio < 2.8, ratio
+assert touches["NDO c·X"].found == 69
+assert all(s.false_alarms == 0 for s in touches.values())
+quiet = {label: np.linalg.norm(s.quiet_rms) for label, s in touches.items()}
+assert 4.0 < quiet["SMO ω=45"] / quiet["momentum K=45"] < 5.0  # measured 4.5×
+assert quiet["Kalman r=10"] < quiet["momentum K=45"]  # 0.158 against 0.178 N·m
+# On the simulated moving arm, the Kalman filter's error is the lowest, 2.6× below the
+# momentum observer's; the FDO equals the momentum observer to 0.3 %.
+moving_norm = {label: np.linalg.norm(v) for label, v in moving.items()}
+assert min(moving_norm, key=moving_norm.get) == "Kalman r=10"
+assert 2.3 < moving_norm["momentum K=45"] / moving_norm["Kalman r=10"] < 2.9
+np.testing.assert_allclose(moving_norm["FDO ω=45"], moving_norm["momentum K=45"], rtol=3e-3)
 
 # %% [markdown]
 # ## From joint torques to a tip wrench
