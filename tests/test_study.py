@@ -205,8 +205,8 @@ def test_observer_choices_and_specs_name_what_is_wrong():
     from ndo_pin.study.spec import ObserverChoice
 
     spec = tiny_spec()
-    with pytest.raises(InvalidInputError, match=r"observer kind in .*got 'kalman'"):
-        ObserverChoice("x", "kalman", 1.0)
+    with pytest.raises(InvalidInputError, match=r"observer kind in .*got 'luenberger'"):
+        ObserverChoice("x", "luenberger", 1.0)  # "kalman" is one since issue 25
     with pytest.raises(InvalidInputError, match=r"gain > 0 for 'x', got nan"):
         ObserverChoice("x", "ndo", float("nan"))
     twice = (spec.observers[0], spec.observers[0])
