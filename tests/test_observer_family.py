@@ -293,3 +293,27 @@ def test_the_registry_cli_and_study_names(panda):
     assert {"SlidingModeObserver", "KalmanDisturbanceObserver", "FilteredDynamicsObserver"} <= set(
         ndo_pin.__all__
     )
+
+
+@pytest.mark.parametrize(
+    ("kind", "printed"),
+    [
+        ("smo", "SlidingModeObserver, ω = 30"),
+        ("kalman", "KalmanDisturbanceObserver, r = 30"),
+        ("fdo", "FilteredDynamicsObserver, ω = 30"),
+    ],
+)
+def test_estimate_command_runs_each_and_writes_the_loops_numbers(kind, printed, tmp_path, capsys):
+    import ndo_pin.sim as sim
+    from ndo_pin.cli import main
+    from ndo_pin.logs import read_log, record
+
+    model = ndo_pin.load_model("arm3r")
+    log = record(sim.simulate(sim.FRICTION_PAYLOAD, duration=0.3), model, rate=500.0)
+    log.write_csv(tmp_path / "arm.csv")
+    args = ["estimate", str(tmp_path / "arm.csv"), "--robot", "arm3r", "--no-page"]
+    assert main([*args, "--observer", kind, "--gain", "30", "--out", str(tmp_path / "o")]) == 0
+    assert f"{printed}, no friction model" in capsys.readouterr().out
+    rows = np.loadtxt(tmp_path / "o" / "estimate.csv", delimiter=",", skiprows=2)
+    expected = ndo_pin.estimate(family_observer(kind, model, 30.0), read_log(tmp_path / "arm.csv"))
+    np.testing.assert_allclose(rows[:, 1:], expected.f_hat, rtol=0, atol=1e-6)  # CSV digits
