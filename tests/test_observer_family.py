@@ -14,6 +14,7 @@ from ndo_pin.comparison.arms import panda_arm
 from ndo_pin.comparison.motion import SinusoidalMotion
 from ndo_pin.errors import GainError, InvalidInputError
 from ndo_pin.estimation import estimate_chunks
+from ndo_pin.estimation.batch import _fast_path
 from ndo_pin.observers.kalman_gain import steady_covariance
 from ndo_pin.observers.registry import FAMILY, family_observer
 from ndo_pin.study.spec import ObserverChoice
@@ -181,7 +182,9 @@ def test_batch_equals_the_loop_and_compiled_equals_numpy(name, panda):
         loop = [observer.estimate] + [
             observer.update(q[k], dq[k], tau[k - 1], t[k] - t[k - 1]) for k in range(1, n)
         ]
-        batch = ndo_pin.estimate(make(panda, **kwargs) if kwargs else make(panda), log)
+        fresh = make(panda, **kwargs) if kwargs else make(panda)
+        assert _fast_path(fresh) is not None  # the batched path, not the loop again
+        batch = ndo_pin.estimate(fresh, log)
         np.testing.assert_allclose(batch.f_hat, np.array(loop), rtol=0, atol=1e-9)
         compiled = make(panda, **kwargs) if kwargs else make(panda)
         assert compiled.compile()

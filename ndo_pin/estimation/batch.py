@@ -21,6 +21,7 @@ import pinocchio as pin
 
 from ndo_pin.checks import integer
 from ndo_pin.errors import InvalidInputError, LogError
+from ndo_pin.estimation.family_batch import FAMILY_PATHS
 from ndo_pin.estimation.result import Estimate, observer_settings
 from ndo_pin.friction import friction_torque
 from ndo_pin.logs.joint_log import JointLog
@@ -91,6 +92,10 @@ class _Stream:
         return out
 
     def _commit(self, q: np.ndarray, dq: np.ndarray, f_hat: np.ndarray) -> None:
+        resume = getattr(self, "resume", None)
+        if resume is not None:  # the momentum-balance family's state (``family_batch``)
+            resume(q, dq)
+            return
         stages = getattr(self, "stages", None)
         if stages is None:
             self.observer.reset(q, dq, estimate=f_hat)
@@ -179,7 +184,7 @@ def _fast_path(observer):
         return _momentum if np.array_equal(gain, np.diag(np.diag(gain))) else None
     if kind is LinearDisturbanceObserver:
         return _lowpass
-    return None
+    return FAMILY_PATHS.get(kind)
 
 
 def _joint_log(log: object, observer: object) -> JointLog:

@@ -86,3 +86,66 @@ def fdo_update(M, C, G, dq, tau, dt, p0, b0, f, pole):  # pragma: no cover - com
     """Tustin step with the pole a per joint. Returns p, β, f̂."""
     p1, b1, mean = _balance(M, C, G, dq, tau, dt, p0, b0)
     return p1, b1, mean + pole * (f - mean)
+
+
+@njit(cache=True)
+def smo_rows(mean, dts, sigma, error, gains, out):  # pragma: no cover - compiled
+    """``smo_update``'s filter over a chunk's f̄ rows (m, nv) into ``out``; returns the final
+    (σ, e), new arrays."""
+    sigma, error = sigma.copy(), error.copy()
+    for k in range(mean.shape[0]):
+        dt = dts[k]
+        for i in range(sigma.shape[0]):
+            e = error[i]
+            root = math.sqrt(abs(e)) * np.sign(e)
+            e = e + dt * (sigma[i] - mean[k, i] - gains[1, i] * e - gains[0, i] * root)
+            sigma[i] = sigma[i] - dt * (gains[2, i] * np.sign(e) + gains[3, i] * e)
+            error[i] = e
+        out[k] = sigma
+    return sigma, error
+
+
+@njit(cache=True)
+def kalman_rows(mean, dts, masses, f, error, cov, params, steady, out):  # pragma: no cover
+    """``kalman_update``'s filter over a chunk (masses (m, nv, nv): M at each new sample);
+    returns the final (f̂, d, covariance), new arrays."""
+    n = f.shape[0]
+    f, error, cov = f.copy(), error.copy(), cov.copy()
+    for k in range(mean.shape[0]):
+        dt = dts[k]
+        for i in range(n):
+            innovation = dt * (mean[k, i] - f[i]) - error[i]
+            if steady:
+                gain_p, gain_f = params[2, i], params[3, i]
+            else:
+                variance = 0.0
+                for j in range(n):
+                    variance += masses[k, i, j] * masses[k, i, j] * params[0, j]
+                process = (params[1, i] * dt) ** 2
+                c = cov[2, i] + process
+                b = cov[1, i] + dt * cov[2, i]
+                a = cov[0, i] + dt * (cov[1, i] + b)
+                total = a + variance
+                gain_p, gain_f = a / total, b / total
+                cov[0, i], cov[1, i], cov[2, i] = (
+                    gain_p * variance,
+                    gain_f * variance,
+                    c - b * gain_f,
+                )
+            error[i] = (gain_p - 1.0) * innovation
+            f[i] = f[i] + gain_f * innovation
+        out[k] = f
+    return f, error, cov
+
+
+@njit(cache=True)
+def fdo_rows(mean, dts, f, omega, out):  # pragma: no cover - compiled
+    """``fdo_update``'s filter over a chunk; returns the final f̂, a new array."""
+    f = f.copy()
+    for k in range(mean.shape[0]):
+        for i in range(f.shape[0]):
+            scaled = omega[i] * dts[k]
+            pole = (2.0 - scaled) / (2.0 + scaled)
+            f[i] = mean[k, i] + pole * (f[i] - mean[k, i])
+        out[k] = f
+    return f

@@ -141,6 +141,17 @@ class KalmanDisturbanceObserver(MomentumBalanceObserver):
         """σ of f̂ per joint [N·m], (nv,): √ of the posterior covariance's f entry."""
         return np.sqrt(self._covariance[2])
 
+    @property
+    def momentum_error(self) -> np.ndarray:
+        """d = p̂ − p at the last sample [N·m·s], (nv,) (a copy)."""
+        return self._error.copy()
+
+    def _resume(self, q, dq, estimate, error: np.ndarray, covariance: np.ndarray) -> None:
+        """Continue from a state another run left (``estimate``'s batch path): the sample,
+        f̂, d (nv,) and the covariance rows a, b, c (3, nv)."""
+        super().reset(q, dq, estimate)
+        self._error, self._covariance = np.array(error), np.array(covariance)
+
     def reset(self, q=None, dq=None, estimate=None) -> None:
         """Forget the past: f̂ = ``estimate`` (zeros if omitted), p̂ = p, and the covariance
         back at its steady state (``design_dt``, ``q_ref``)."""
