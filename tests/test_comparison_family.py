@@ -50,6 +50,17 @@ def test_touches_found_and_delays_at_zero_false_alarms(panda):
     np.testing.assert_allclose(quiet["FDO ω=45"], quiet["momentum K=45"], rtol=0.02)
 
 
+def test_the_sliding_mode_observers_linear_part_alone_is_quiet_at_100_hz(panda):
+    import ndo_pin
+
+    trials = [read_touch_trial(DATA / f"{name}.csv.gz") for name in TRIALS]
+    linear = {"SMO L=0": lambda model: ndo_pin.SlidingModeObserver(model, rate=0.0)}
+    score = touch_comparison(linear, trials, panda.model)["SMO L=0"]
+    assert (score.found, score.k, score.false_alarms) == (77, 7.14, 0)
+    np.testing.assert_allclose(np.linalg.norm(score.quiet_rms), 0.207, atol=1e-3)  # 0.807 at L = 10
+    np.testing.assert_allclose(score.delay_median, 0.045, atol=1e-3)
+
+
 def test_moving_panda_from_the_messy_recorder(panda):
     errors = {
         k: np.linalg.norm(v) for k, v in moving_arm_errors(panda, observers_for(panda.name)).items()

@@ -244,7 +244,7 @@ def test_a_diverged_smo_sample_is_refused_with_the_state_kept(panda, still):
     observer.reset(q, dq)
     observer.update(q, dq, tau, 1e-3)
     kept = observer.estimate, observer.momentum_error
-    with pytest.raises(InvalidInputError, match="the estimate became non-finite"):
+    with np.errstate(over="ignore"), pytest.raises(InvalidInputError, match="became non-finite"):
         observer.update(q, dq, np.full(7, 1e308), 1e-3)
     np.testing.assert_array_equal(observer.estimate, kept[0])
     np.testing.assert_array_equal(observer.momentum_error, kept[1])
@@ -293,6 +293,15 @@ def test_the_registry_cli_and_study_names(panda):
         assert estimate_cli.OBSERVERS[kind] == default == live_cli.OBSERVERS[kind]
         built = ObserverChoice(kind, kind, 2.0 * default).build(panda)
         np.testing.assert_allclose(getattr(built, keyword), 2.0 * default)
+    import argparse
+
+    for cli in (estimate_cli, live_cli):
+        parser = argparse.ArgumentParser()
+        cli.add_arguments(parser)
+        extra = ["--sim"] if cli is live_cli else ["log.csv", "--robot", "arm3r"]
+        for kind in FAMILY:
+            args = parser.parse_args([*extra, "--observer", kind, "--out", "x"])
+            assert args.observer == kind
     assert {"SlidingModeObserver", "KalmanDisturbanceObserver", "FilteredDynamicsObserver"} <= set(
         ndo_pin.__all__
     )
