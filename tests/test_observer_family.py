@@ -283,6 +283,22 @@ def test_kalman_exposes_its_uncertainty(panda, still):
     assert np.all(faster.uncertainty > observer.uncertainty)
 
 
+def test_estimates_record_settings_and_lag(panda):
+    from ndo_pin.logs import model_joint_names
+
+    t = np.arange(5) * 1e-3
+    q, zero = 0.3 + np.arange(35).reshape(5, 7) * 1e-3, np.zeros((5, 7))  # no repeated rows
+    log = ndo_pin.JointLog.from_arrays(t, q, zero, dq=zero, joint_names=model_joint_names(panda))
+    smo = ndo_pin.estimate(ndo_pin.SlidingModeObserver(panda, 40.0), log)
+    np.testing.assert_allclose(smo.lag, 2.0 / 40.0)  # ω²/(s + ω)² lags by 2/ω
+    assert smo.settings["rate"] == [10.0] * 7
+    fdo = ndo_pin.estimate(ndo_pin.FilteredDynamicsObserver(panda, 50.0), log)
+    np.testing.assert_allclose(fdo.lag, 1.0 / 50.0)
+    kalman = ndo_pin.estimate(ndo_pin.KalmanDisturbanceObserver(panda, steady=True), log)
+    assert kalman.lag == 0.0 and kalman.settings["steady"] is True
+    assert kalman.settings["design_dt"] == 1e-3 and kalman.settings["velocity_noise"] == [1e-3] * 7
+
+
 def test_the_registry_cli_and_study_names(panda):
     from ndo_pin.cli import estimate as estimate_cli
     from ndo_pin.cli import live as live_cli

@@ -41,8 +41,16 @@ class Estimate:
     @property
     def lag(self) -> float:
         """f̂'s low-frequency lag behind f_dis [s]: 1/K for a momentum observer (f̂ = K/(s + K)
-        f_dis per joint; the mean of 1/K_jj for a diagonal gain of several values), else 0
-        (not known in closed form). ``estimate_payload``'s default ``delay``."""
+        f_dis per joint; the mean of 1/K_jj for a diagonal gain of several values), 1/ω for
+        the filtered-dynamics and 2/ω for the sliding-mode observer (ω²/(s + ω)², its linear
+        part), means over joints; else 0 (not known in closed form, e.g. the Kalman filter's
+        depends on M). ``estimate_payload``'s default ``delay``."""
+        per_bandwidth = {"FilteredDynamicsObserver": 1.0, "SlidingModeObserver": 2.0}
+        if self.observer in per_bandwidth:
+            omega = np.asarray(self.settings.get("bandwidth", 0.0), dtype=float)
+            if omega.ndim != 1 or not np.all(omega > 0.0):
+                return 0.0
+            return float(np.mean(per_bandwidth[self.observer] / omega))
         if self.observer != "MomentumObserver":
             return 0.0
         gain = np.asarray(self.settings.get("gain", 0.0), dtype=float)
@@ -77,7 +85,7 @@ def observer_settings(observer: Any) -> dict[str, Any]:
     """The public settings of an ndo_pin observer as plain lists, floats and strings."""
     settings: dict[str, Any] = {}
     names = ("method", "gain", "bandwidth", "order", "nominal", "rate", "velocity_noise")
-    for name in (*names, "steady"):
+    for name in (*names, "steady", "design_dt"):
         if hasattr(observer, name):
             value = getattr(observer, name)
             settings[name] = value.tolist() if isinstance(value, np.ndarray) else value

@@ -120,6 +120,11 @@ class KalmanDisturbanceObserver(MomentumBalanceObserver):
         return self._rate
 
     @property
+    def design_dt(self) -> float:
+        """The interval [s] of the steady state (initial covariance; the gain if steady)."""
+        return self._design_dt
+
+    @property
     def steady(self) -> bool:
         """Whether the gain is the fixed steady-state one."""
         return self._steady
