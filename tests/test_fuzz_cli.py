@@ -97,7 +97,7 @@ BAD_OPTIONS = {
         ("--gain", "-1"), ("--gain", "nan"), ("--gain", "x"), ("--gain", "1e309"),
         ("--out", "{d}/afile"), ("--out", "{d}/afile/sub"), ("--out", ""),
         ("--payload-frame", "nosuchframe"), ("--payload-start", "-1"),
-        ("--quiet", "x"), ("--observer", "kalman"),
+        ("--quiet", "x"), ("--observer", "luenberger"),
     ],
     "study": [
         ("--samples", "0"), ("--samples", "x"), ("--samples", "-1"), ("--workers", "0"),

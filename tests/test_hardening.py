@@ -20,6 +20,9 @@ OBSERVERS = (
     ndo_pin.NonlinearDisturbanceObserver,
     ndo_pin.MomentumObserver,
     ndo_pin.LinearDisturbanceObserver,
+    ndo_pin.SlidingModeObserver,
+    ndo_pin.KalmanDisturbanceObserver,
+    ndo_pin.FilteredDynamicsObserver,
 )
 
 

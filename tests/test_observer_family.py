@@ -263,6 +263,8 @@ def test_bad_gains_are_refused_with_messages(panda):
         ndo_pin.KalmanDisturbanceObserver(panda, rate=0.0)
     with pytest.raises(GainError, match=r"expected a positive finite design_dt"):
         ndo_pin.KalmanDisturbanceObserver(panda, design_dt=float("nan"))
+    with pytest.raises(GainError, match=r"steady state is finite and positive, got σ_v = \[1e-300"):
+        ndo_pin.KalmanDisturbanceObserver(panda, velocity_noise=1e-300)
     with pytest.raises(InvalidInputError, match=r"expected steady as True or False, got 'yes'"):
         ndo_pin.KalmanDisturbanceObserver(panda, steady="yes")
     with pytest.raises(InvalidInputError, match=r"expected a finite momentum_error of shape"):

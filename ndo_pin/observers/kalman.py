@@ -35,7 +35,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ndo_pin.checks import finite_vector
-from ndo_pin.errors import InvalidInputError
+from ndo_pin.errors import GainError, InvalidInputError
 from ndo_pin.friction import FrictionModel
 from ndo_pin.observers.balance import MomentumBalanceObserver, per_joint
 from ndo_pin.observers.gains import positive_gain
@@ -62,7 +62,8 @@ class KalmanDisturbanceObserver(MomentumBalanceObserver):
             taken off the torque; ``None``.
 
     Raises:
-        GainError: a noise, rate or design_dt that is not positive and finite.
+        GainError: a noise, rate or design_dt that is not positive and finite, or so far
+            apart that the steady state under- or overflows.
         InvalidInputError: a bad ``q_ref``.
     """
 
@@ -87,11 +88,18 @@ class KalmanDisturbanceObserver(MomentumBalanceObserver):
         model = self._model
         q_ref = pin.neutral(model) if q_ref is None else finite_vector("q_ref", q_ref, model.nq)
         variance = self._variance(pin.crba(model, self._data, q_ref))
-        if not np.all(np.isfinite(variance) & (variance > 0.0)):
+        if not np.all(np.isfinite(variance)):
             raise InvalidInputError(
-                f"expected q_ref with a finite, positive mass matrix, got q_ref = {q_ref.tolist()}"
+                f"expected q_ref with a finite mass matrix, got q_ref = {q_ref.tolist()}"
             )
-        a, b, c = steady_covariance(self._design_dt, self._rate, variance)
+        with np.errstate(all="ignore"):
+            a, b, c = steady_covariance(self._design_dt, self._rate, variance)
+        if not np.all(np.isfinite([a, b, c]) & (a > 0.0) & (c > 0.0)):
+            raise GainError(
+                "expected velocity_noise, rate and design_dt whose steady state is finite and"
+                f" positive, got σ_v = {self._noise.tolist()} rad/s, r = {self._rate.tolist()}"
+                f" N·m/s, dt = {self._design_dt!r} s (a variance under- or overflows)"
+            )
         innovation = a + variance
         self._steady_gain = np.array([a / innovation, b / innovation])
         self._prior = np.array([a, b, c])
