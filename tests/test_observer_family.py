@@ -347,3 +347,34 @@ def test_estimate_command_runs_each_and_writes_the_loops_numbers(kind, printed, 
     rows = np.loadtxt(tmp_path / "o" / "estimate.csv", delimiter=",", skiprows=2)
     expected = ndo_pin.estimate(family_observer(kind, model, 30.0), read_log(tmp_path / "arm.csv"))
     np.testing.assert_allclose(rows[:, 1:], expected.f_hat, rtol=0, atol=1e-6)  # CSV digits
+
+
+@pytest.mark.parametrize("robot", ["arm3r", "ur5"])
+def test_the_defaults_work_on_the_bundled_arm_and_the_ur5(robot):
+    model = ndo_pin.load_model(robot)
+    rng = np.random.default_rng(0)
+    n = model.nv
+    motion = SinusoidalMotion(
+        model, rng.uniform(-1, 1, n), rng.uniform(0.2, 0.4, n), rng.uniform(1, 3, n)
+    )
+    step = np.linspace(3.0, -2.0, n) + 0.5
+
+    def disturbance(t):
+        return step * (t >= 0.2)
+
+    for cls in (
+        ndo_pin.SlidingModeObserver,
+        ndo_pin.KalmanDisturbanceObserver,
+        ndo_pin.FilteredDynamicsObserver,
+    ):
+        observer = cls(model)
+        q, dq, _ = motion.state(0.0)
+        observer.reset(q, dq)
+        late = []
+        for k in range(1000):
+            q, dq, _ = motion.state((k + 1) * 1e-3)
+            f_hat = observer.update(q, dq, motion.held_torque(k * 1e-3, 1e-3, disturbance), 1e-3)
+            if (k + 1) * 1e-3 >= 0.7:
+                late.append(f_hat)
+        error = np.abs(np.array(late) - step).max(axis=0) / np.abs(step)
+        assert np.all(error < 0.03), (robot, cls.__name__, error)  # SMO 0.6 % and 1.7 %
