@@ -48,6 +48,7 @@ nav:
       - The observer: observer.md
       - The mathematics: math.md
       - The observers compared: comparison.md
+      - More observers: observers.md
   - Simulation: simulation.md
   - Logs: logs.md
   - Current-driven arms: current.md
@@ -67,6 +68,5 @@ nav:
       - ndo_pin.sim: api/sim.md
       - ndo_pin.viz: api/viz.md
       - ndo_pin.study: api/study.md
-# merged later: contact.md, observers.md
+# merged later: contact.md
 #  - Contact localization: contact.md              (under "Identification, payload and contacts")
-#  - More observers: observers.md                  (under "The observer")

@@ -28,9 +28,12 @@ from ndo_pin.logs.drive_gains import DriveGains
 from ndo_pin.models.arm3r import Arm3RParameters, arm3r_urdf
 from ndo_pin.models.loading import load_model
 from ndo_pin.observers.base import DisturbanceObserver
+from ndo_pin.observers.filtered import FilteredDynamicsObserver
+from ndo_pin.observers.kalman import KalmanDisturbanceObserver
 from ndo_pin.observers.linear_dob import LinearDisturbanceObserver
 from ndo_pin.observers.momentum import MomentumObserver
 from ndo_pin.observers.nonlinear import NonlinearDisturbanceObserver
+from ndo_pin.observers.sliding_mode import SlidingModeObserver
 from ndo_pin.residual import (
     Contact,
     PayloadEstimate,
@@ -51,6 +54,7 @@ __all__ = [
     "DisturbanceObserver",
     "DriveGains",
     "Estimate",
+    "FilteredDynamicsObserver",
     "GainDesign",
     "GainError",
     "Identification",
@@ -59,6 +63,7 @@ __all__ = [
     "InvalidInputError",
     "JointFriction",
     "JointLog",
+    "KalmanDisturbanceObserver",
     "LinearDisturbanceObserver",
     "LogError",
     "LogNotFoundError",
@@ -70,6 +75,7 @@ __all__ = [
     "NonlinearDisturbanceObserver",
     "PayloadEstimate",
     "PoorExcitationWarning",
+    "SlidingModeObserver",
     "UnknownRobotError",
     "UrdfError",
     "WrenchEstimate",

@@ -32,6 +32,7 @@ from ndo_pin.cli.staging import publish, signals_held
 __all__ = ["OBSERVERS", "add_arguments", "run"]
 
 OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # observer -> default gain (K [1/s], c)
+OBSERVERS |= {"smo": 45.0, "kalman": 10.0, "fdo": 45.0}  # ω [rad/s], r [N·m/s], ω (registry)
 OUTPUTS = ("estimate.csv", "estimate.parquet", "estimate.png", "replay.html", "contacts.png")
 """Every name the command may write into --out: a rerun removes those it did not write."""
 
@@ -53,7 +54,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--gain",
         type=positive_float,
-        help="K [1/s] of the momentum observer (default 45) or c of the NDO (default 50)",
+        help="K [1/s] of the momentum observer (default 45), c of the NDO (50), ω [rad/s] of smo"
+        " and fdo (45), r [N·m/s] of kalman (10)",
     )
     parser.add_argument("--friction", metavar="FILE", help="known friction, JSON (JointFriction)")
     parser.add_argument(
@@ -133,6 +135,7 @@ def run(args: argparse.Namespace) -> int:
     import ndo_pin
     from ndo_pin.logs import LogCleaningWarning, configuration, model_joint_names, read_log
     from ndo_pin.logs.plausibility import warn_torque_units
+    from ndo_pin.observers.registry import FAMILY, family_observer
 
     out = planned_output_dir(args.out, "--out")
     nominal = log_options.load_robot(args)
@@ -158,12 +161,14 @@ def run(args: argparse.Namespace) -> int:
         log = log.with_velocity_from_positions()
         notes.append("no velocities in the log: made from the positions (Savitzky-Golay 11/2)")
     gain = OBSERVERS[args.observer] if args.gain is None else args.gain
-    kind = (
-        ndo_pin.MomentumObserver
-        if args.observer == "momentum"
-        else ndo_pin.NonlinearDisturbanceObserver
-    )
-    estimate = ndo_pin.estimate(kind(model, gain, friction=friction), log)
+    def observer():  # a fresh one per run: the baseline's estimate must not share its state
+        if args.observer == "momentum":
+            return ndo_pin.MomentumObserver(model, gain, friction=friction)
+        if args.observer in FAMILY:
+            return family_observer(args.observer, model, gain, friction)
+        return ndo_pin.NonlinearDisturbanceObserver(model, gain, friction=friction)
+
+    estimate = ndo_pin.estimate(observer(), log)
     baseline = None
     if args.payload_baseline is not None:  # the same observer on the unloaded run
         with warnings.catch_warnings():
@@ -174,7 +179,7 @@ def run(args: argparse.Namespace) -> int:
         )
         if base.dq is None:
             base = base.with_velocity_from_positions()
-        baseline = (base, ndo_pin.estimate(kind(model, gain, friction=friction), base))
+        baseline = (base, ndo_pin.estimate(observer(), base))
     found = residual_options.interpret(args, model, log, estimate, baseline)
     known = None
     if log.f_dis is not None and (friction is not None or model is not nominal):
@@ -192,6 +197,8 @@ def run(args: argparse.Namespace) -> int:
         kept = f"; nominal on {', '.join(gains.nominal_joints)}" if gains.nominal_joints else ""
         print(f"  torques from motor currents with drive gains ({gains.source}{kept})")
     label = "momentum observer, K" if args.observer == "momentum" else "NDO, c"
+    if args.observer in FAMILY:
+        label = f"{FAMILY[args.observer][0].__name__}, {FAMILY[args.observer][3].split()[0]}"
     told = "with the given friction" if friction is not None else "no friction model"
     if args.identified is not None:
         told = "identified model" + (
