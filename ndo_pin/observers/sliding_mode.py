@@ -106,11 +106,19 @@ class SlidingModeObserver(MomentumBalanceObserver):
         t2, s2 = self._t2, self._s2
         return float(np.min((np.sqrt(t2 * t2 + 4.0 * s2) - t2) / s2))
 
-    def reset(self, q=None, dq=None, estimate=None, momentum_error: ArrayLike | None = None):
+    def reset(
+        self,
+        q: ArrayLike | None = None,
+        dq: ArrayLike | None = None,
+        estimate: ArrayLike | None = None,
+        momentum_error: ArrayLike | None = None,
+    ) -> None:
         """Forget the past: σ = ``estimate`` (zeros if omitted) and e = ``momentum_error``.
 
         Args:
-            q, dq, estimate: as :meth:`SampledObserver.reset`.
+            q: as :meth:`SampledObserver.reset`.
+            dq: as :meth:`SampledObserver.reset`.
+            estimate: as :meth:`SampledObserver.reset`.
             momentum_error: e = p̂ − p [N·m·s], (nv,), to resume a run; zeros if omitted.
         """
         error = np.zeros(self._nv)
