@@ -86,3 +86,19 @@ def test_the_site_builds_strict_and_documents_every_exported_name(site):
         subpackages = {m.rsplit(".", 1)[-1] for m in API if m.startswith(module + ".")}
         missing = sorted(set(exported) - documented - subpackages)
         assert missing == [], f"{module}: not on docs/api/{name}.md: {missing}"
+
+
+@pytest.mark.parametrize(
+    ("heading", "source"),
+    [("## Which observer", "observers"), ("## Arms that measure current (UR, xArm)", "current")],
+)
+def test_the_readme_quotes_its_numbers_from_the_pages_whose_tests_assert_them(heading, source):
+    """Each table row and printed number of these README sections stands on its docs page."""
+    readme, text = section("README", heading), page(source)
+    rows = [line for line in readme.splitlines() if line.startswith("| ") and "---" not in line]
+    for row in rows[1:]:  # the header row names the observers only
+        assert row in text, row
+    for quoted in re.findall(r"`(payload at [^`]+)`", readme):
+        assert " ".join(quoted.split()) in text, quoted
+    for number in re.findall(r"\d+\.\d{3,}", readme):
+        assert number in text, number
