@@ -46,6 +46,7 @@ RANKS = {
     "ndo_pin.estimation": 22,  # observers run over a joint log
     "ndo_pin.residual": 21,  # payload and contacts from a residual (uses filtering, wrench)
     "ndo_pin.wrench": 20,
+    "ndo_pin.contact": 20,  # where the arm was touched: surfaces, localize, the tracker
     # robot logs (may use a model for the joint order); models and rigid-body dynamics
     "ndo_pin.logs": 12,
     "ndo_pin.models": 10,

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ndo_pin.errors import UrdfError
 
-__all__ = ["resolve_meshes"]
+__all__ = ["resolve_meshes", "resolve_uri"]
 
 
 def _candidates(uri: str, folder: Path, dirs: list[Path]) -> list[Path]:
@@ -28,6 +28,14 @@ def _candidates(uri: str, folder: Path, dirs: list[Path]) -> list[Path]:
     if relative.is_absolute():
         return [relative]
     return [folder / relative] + [d / relative for d in dirs]
+
+
+def resolve_uri(uri: str, path: Path, package_dirs: Sequence[str | os.PathLike]) -> Path | None:
+    """One mesh URI of the URDF ``path`` resolved to an existing file, or None: the rules
+    above, ``ROS_PACKAGE_PATH`` last."""
+    dirs = [Path(d) for d in package_dirs]
+    dirs += [Path(d) for d in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if d]
+    return next((c for c in _candidates(uri, path.parent, dirs) if c.is_file()), None)
 
 
 def resolve_meshes(

@@ -1,0 +1,159 @@
+"""The pieces every localization shares: a model's candidates made ready, and the fit.
+
+``Prepared`` holds, for one (model, surfaces, μ): the cone edges of every candidate in its
+joint's frame, each link's frame in its joint's frame, the number of joints that move each
+joint (its depth), neighbours on the same link, and a Pinocchio ``Data``. ``blocks`` forms
+the weighted Jacobian blocks of samples (``ndo_pin.contact.kernel``); ``fit`` scores
+candidates on them.
+
+Scores: χ² (the weighted misfit squared) plus a penalty of ``DEPTH_PENALTY`` per joint that
+moves the candidate's link (capped at ``DEPTH_CAP``): a distal link, moved by more joints,
+fits noise better for the freedom alone (with no penalty, touches on links 1–2 of a Panda
+were blamed on distal links; notes/contact.md), as an information criterion charges a model
+for its parameters.
+"""
+
+from __future__ import annotations
+
+import weakref
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+from scipy.spatial import cKDTree
+
+from ndo_pin.contact.cone import cone_edges
+from ndo_pin.contact.surfaces import ContactSurfaces, thin
+from ndo_pin.errors import InvalidInputError
+
+__all__ = ["DEPTH_CAP", "DEPTH_PENALTY", "Prepared", "check_sigma", "prepared"]
+
+DEPTH_PENALTY = 2.0  # χ² per joint moving the link
+DEPTH_CAP = 7  # joints counted at most
+COARSE = 0.025  # [m] the coarse candidates' spacing (the first look over the whole arm)
+FINE = 3.0  # the refinement's candidates are this many times closer than the surfaces'
+
+_PREPARED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+class Prepared:
+    """A model's candidates ready for fitting (see the module's docstring)."""
+
+    def __init__(
+        self, model: pin.Model, surfaces: ContactSurfaces, mu: float, fine: bool = True
+    ) -> None:
+        if int(surfaces.joint.max()) >= model.njoints:
+            raise InvalidInputError(
+                f"expected surfaces of this model ({model.njoints - 1} joints), got candidates"
+                f" on joint {int(surfaces.joint.max())}"
+            )
+        self.model, self.surfaces, self.mu = model, surfaces, float(mu)
+        self.data = model.createData()
+        self.G = np.ascontiguousarray(cone_edges(surfaces.normal, mu))
+        self.point = np.ascontiguousarray(surfaces.point)
+        self.joint = np.ascontiguousarray(surfaces.joint.astype(np.int64))
+        self.joints = np.unique(self.joint)
+        depth = np.array([len(model.supports[j]) - 1 for j in range(model.njoints)])
+        self.depth = depth
+        self.penalty = DEPTH_PENALTY * np.minimum(depth, DEPTH_CAP)[self.joint]
+        placements = []
+        for name in surfaces.links:
+            frame = model.frames[model.getFrameId(name, pin.FrameType.BODY)]
+            placements.append(frame.placement)
+        self.link_placement = placements
+        self.coarse = thin(surfaces.point, COARSE, surfaces.link).astype(np.int64)
+        self._trees = {}
+        for link in range(len(surfaces.links)):
+            members = np.flatnonzero(surfaces.link == link)
+            self._trees[link] = (members, cKDTree(surfaces.point[members]))
+        self._fine = None if fine else self
+
+    def near(self, points: np.ndarray, links: np.ndarray, radius: float) -> np.ndarray:
+        """The candidates within ``radius`` [m] of any of ``points`` (n, 3) (joint frames)
+        on the same ``links`` (n,) (indices into ``surfaces.links``), sorted."""
+        found = [np.zeros(0, dtype=np.int64)]
+        for link in np.unique(links):
+            members, tree = self._trees[int(link)]
+            for near in tree.query_ball_point(points[links == link], radius):
+                found.append(members[near])
+        return np.unique(np.concatenate(found))
+
+    @property
+    def fine(self) -> Prepared:
+        """The same surfaces sampled ``FINE`` times closer (made on first use)."""
+        if self._fine is None:
+            from ndo_pin.contact.surfaces import contact_surfaces
+
+            spacing = max(self.surfaces.spacing / FINE, 0.002)
+            surfaces = contact_surfaces(
+                self.model, urdf=self.surfaces.urdf, spacing=spacing,
+                package_dirs=self.surfaces.package_dirs,
+            )  # fmt: skip
+            self._fine = Prepared(self.model, surfaces, self.mu, fine=False)
+        return self._fine
+
+    def blocks(self, q: np.ndarray, r: np.ndarray, w: np.ndarray) -> tuple:
+        """The weighted blocks (S, njoints, ...) of samples q (S, nq), r (S, nv)."""
+        model, data = self.model, self.data
+        S, nj = len(q), model.njoints
+        J = np.zeros((S, nj, 6, model.nv))
+        for s in range(S):
+            pin.computeJointJacobians(model, data, q[s])
+            for j in self.joints:
+                J[s, j] = pin.getJointJacobian(model, data, int(j), pin.LOCAL)
+        J *= w
+        wr = r * w
+        A, B = J[:, :, :3], J[:, :, 3:]
+        Avv = np.einsum("sjav,sjbv->sjab", A, A)
+        Avw = np.einsum("sjav,sjbv->sjab", A, B)
+        Aww = np.einsum("sjav,sjbv->sjab", B, B)
+        bv = np.einsum("sjav,sv->sja", A, wr)
+        bw = np.einsum("sjav,sv->sja", B, wr)
+        return Avv, Avw, Aww, bv, bw, np.einsum("sv,sv->s", wr, wr)
+
+    def fit(self, blocks: tuple, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(χ² (S, n), F (S, n, 3) in the joints' frames) for the candidates ``index``."""
+        from ndo_pin.contact import kernel  # numba: imported when first used
+
+        return kernel.fit(blocks, self.joint, self.point, self.G, index)
+
+    def rank(self, q: np.ndarray, joint: int, w: np.ndarray) -> int:
+        """The rank of joint ``joint``'s weighted Jacobian at q: the joints that see it."""
+        J = pin.computeJointJacobian(self.model, self.data, q, int(joint)) * w
+        s = np.linalg.svd(J, compute_uv=False)
+        return int(np.sum(s > 1e-6 * max(s[0], 1e-300)))
+
+    def world(self, q: np.ndarray, index: int, F_local: np.ndarray):
+        """(point (3,), point in the link's frame (3,), force (3,)) at configuration q."""
+        pin.forwardKinematics(self.model, self.data, q)
+        pose = self.data.oMi[int(self.joint[index])]
+        p = self.point[index]
+        link = int(self.surfaces.link[index])
+        local = self.link_placement[link].actInv(p)
+        return pose.act(p), np.asarray(local), pose.rotation @ F_local
+
+
+def prepared(model: pin.Model, surfaces: ContactSurfaces, mu: float) -> Prepared:
+    """The ``Prepared`` of (model, surfaces, μ), made once (kept while ``surfaces`` lives)."""
+    entries = _PREPARED.setdefault(surfaces, {})
+    key = (id(model), float(mu))
+    found = entries.get(key)
+    if found is None or found.model is not model:
+        found = entries[key] = Prepared(model, surfaces, mu)
+    return found
+
+
+def check_sigma(sigma: ArrayLike | None, nv: int) -> np.ndarray:
+    """w = 1/σ (nv,) from σ [N·m] (a number or (nv,)); σ = ``DEFAULT_SIGMA`` if None."""
+    from ndo_pin.contact.results import DEFAULT_SIGMA
+
+    value = DEFAULT_SIGMA if sigma is None else sigma
+    try:
+        s = np.broadcast_to(np.asarray(value, dtype=float), (nv,)).copy()
+    except (TypeError, ValueError):
+        raise InvalidInputError(
+            f"expected sigma as a positive number or (nv,) = ({nv},) [N·m], got {value!r:.80}"
+        ) from None
+    if not np.all(np.isfinite(s) & (s > 0)):
+        raise InvalidInputError(f"expected sigma > 0 and finite [N·m], got {s.tolist()}")
+    return 1.0 / s

@@ -1,0 +1,164 @@
+"""``localize``: the push on the arm's surface that best explains one residual sample.
+
+Every candidate point p of the surfaces is fitted exactly (``ndo_pin.contact.kernel``): the
+force F inside the friction cone about its inward normal minimising χ² = ‖(J_p(q)ᵀF − r)/σ‖²,
+scored χ² plus a penalty per joint moving its link (``ndo_pin.contact.fit``). The best
+candidate gives link, point and force; every candidate within ``CONSISTENT`` of the best
+score is consistent with the noise (the set shows the ambiguity: points along a force's line
+of action, or on two links). A link that the joints above it see in fewer than ``MIN_RANK``
+directions (links 1–2 of a 7-joint arm) has no point: it is reported unobservable.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from ndo_pin.contact.fit import Prepared, check_sigma, prepared
+from ndo_pin.contact.results import CONSISTENT, MIN_RANK, Localization
+from ndo_pin.contact.search import Found, search
+from ndo_pin.contact.surfaces import ContactSurfaces, contact_surfaces
+from ndo_pin.errors import InvalidInputError
+from ndo_pin.models.source import as_model
+
+__all__ = ["check_samples", "localize", "report", "setup"]
+
+_NAN3 = (math.nan,) * 3
+
+
+def setup(model, surfaces, sigma, mu) -> tuple[pin.Model, Prepared, np.ndarray]:
+    """(model, Prepared, w = 1/σ) from the public arguments, checked."""
+    model = as_model(model)
+    if surfaces is None:
+        surfaces = contact_surfaces(model)
+    if not isinstance(surfaces, ContactSurfaces):
+        raise InvalidInputError(
+            f"expected surfaces from contact_surfaces, got {type(surfaces).__name__}"
+        )
+    if not (isinstance(mu, int | float) and 0.0 < mu <= 2.0):
+        raise InvalidInputError(f"expected mu in (0, 2], got {mu!r}")
+    return model, prepared(model, surfaces, mu), check_sigma(sigma, model.nv)
+
+
+def check_samples(model: pin.Model, q: ArrayLike, residual: ArrayLike, one: bool):
+    """q (N, nq) and residual (N, nv) as float arrays ((1, ·) when ``one``), checked."""
+    try:
+        q, r = np.asarray(q, dtype=float), np.asarray(residual, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInputError("expected q and residual as arrays of real numbers") from None
+    if one:
+        shapes = f"q ({model.nq},) and residual ({model.nv},)"
+        if q.shape != (model.nq,) or r.shape != (model.nv,):
+            raise InvalidInputError(f"expected {shapes}, got {q.shape} and {r.shape}")
+        q, r = q[None], r[None]
+    elif q.ndim != 2 or r.ndim != 2 or q.shape[1] != model.nq or r.shape[1] != model.nv:
+        raise InvalidInputError(
+            f"expected q (N, {model.nq}) and residual (N, {model.nv}), got {q.shape} and {r.shape}"
+        )
+    elif len(q) != len(r) or len(q) == 0:
+        raise InvalidInputError(
+            f"expected as many rows (>= 1) in q as in residual, got {len(q)} and {len(r)}"
+        )
+    for name, x in (("q", q), ("residual", r)):
+        bad = ~np.isfinite(x)
+        if bad.any():
+            i, j = (int(v[0]) for v in np.nonzero(bad))
+            raise InvalidInputError(
+                f"expected finite {name}, got {float(x[i, j])!r} at sample {i}, element {j}"
+            )
+    return np.ascontiguousarray(q), np.ascontiguousarray(r)
+
+
+def world_points(prep: Prepared, q: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """(n, 3) [m] world points of the candidates ``index`` at q."""
+    pin.forwardKinematics(prep.model, prep.data, q)
+    R = np.array([m.rotation for m in prep.data.oMi])
+    o = np.array([m.translation for m in prep.data.oMi])
+    j = prep.joint[index]
+    return np.einsum("kab,kb->ka", R[j], prep.point[index]) + o[j]
+
+
+def report(
+    levels: list[Found],
+    q: np.ndarray,
+    w: np.ndarray,
+    force_local: np.ndarray,
+    misfit: float,
+    delta: float = CONSISTENT,
+    rank: dict[int, int] | None = None,
+) -> Localization:
+    """The ``Localization`` at q of the searched ``levels``: the best of the last level (with
+    ``force_local`` (3,) and χ ``misfit``); consistent, every level's candidates within
+    ``delta`` of its score. ``rank``: {joint: rank} kept between calls (q changes little
+    over an event), else each joint's rank is computed at q."""
+    last = levels[-1]
+    prep, best = last.prep, int(np.argmin(last.score))
+    candidate = int(last.index[best])
+    bound = last.score[best] + delta
+    points, scores, names = [], [], []
+    for level in levels:
+        keep = level.score <= bound
+        members = level.index[keep]
+        points.append(world_points(level.prep, q, members))
+        scores.append(level.score[keep])
+        links = level.prep.surfaces.links
+        names += [links[int(i)] for i in level.prep.surfaces.link[members]]
+    consistent, score = np.concatenate(points), np.concatenate(scores)
+    order = np.argsort(score, kind="stable")
+    links = tuple(dict.fromkeys(names[int(i)] for i in order))
+    link = prep.surfaces.links[int(prep.surfaces.link[candidate])]
+    joint = int(prep.joint[candidate])
+    if rank is None or joint not in rank:
+        seen = prep.rank(q, joint, w)
+        if rank is not None:
+            rank[joint] = seen
+    else:
+        seen = rank[joint]
+    observable = seen >= MIN_RANK
+    if not observable:
+        nan = np.array(_NAN3)
+        return Localization(None, nan, nan.copy(), nan.copy(), misfit, math.nan, consistent,
+                            links, False)  # fmt: skip
+    point, local, force = prep.world(q, candidate, force_local)
+    spread = float(np.max(np.linalg.norm(consistent - point, axis=1)))
+    return Localization(link, point, local, force, misfit, spread, consistent, links, True)
+
+
+def localize(
+    model: pin.Model | str | os.PathLike,
+    q: ArrayLike,
+    residual: ArrayLike,
+    *,
+    sigma: float | ArrayLike | None = None,
+    surfaces: ContactSurfaces | None = None,
+    mu: float = 0.5,
+) -> Localization:
+    """The single push that best explains one residual sample, over every candidate.
+
+    Args:
+        model: a ``pinocchio.Model``, a robot name or a URDF path.
+        q: (nq,) [rad] the configuration.
+        residual: (nv,) [N·m] the external joint torque (tared: minus its contact-free
+            level), r ≈ J_c(q)ᵀ F.
+        sigma: the residual's noise per joint [N·m], a number or (nv,) (the detector's quiet
+            window gives it); ``DEFAULT_SIGMA`` if None.
+        surfaces: the candidates (``contact_surfaces(model)`` if None).
+        mu: friction coefficient of the cone (its half-angle is atan μ).
+
+    Returns:
+        The ``Localization``.
+
+    Raises:
+        InvalidInputError: wrong shapes, non-finite values, σ <= 0, surfaces of another
+            model (the message names the argument and the element).
+    """
+    model, prep, w = setup(model, surfaces, sigma, mu)
+    q, r = check_samples(model, q, residual, one=True)
+    levels = search(prep, prep.blocks(q, r, w), coarse=False)
+    last = levels[-1]
+    best = int(np.argmin(last.score))
+    return report(levels, q[0], w, last.force[0, best], math.sqrt(last.chi2[0, best]))

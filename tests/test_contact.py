@@ -1,0 +1,223 @@
+"""ndo_pin.contact on exact residuals: the cone solve against scipy's NNLS, the surfaces'
+normals against the meshes, and localize / localize_event / ContactTracker on residuals
+J_pᵀF of known pushes (the Panda; noise of a real Panda's momentum residual)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.optimize import nnls
+
+import ndo_pin
+from ndo_pin.contact import (
+    ContactSurfaces,
+    ContactTracker,
+    EventLocalization,
+    Localization,
+    contact_surfaces,
+    localize,
+    localize_event,
+)
+from ndo_pin.contact.cone import cone_edges, solve_cone
+from ndo_pin.contact.kernel import fit
+from ndo_pin.errors import InvalidInputError, ModelError
+
+SIGMA = np.array([0.08, 0.08, 0.06, 0.04, 0.004, 0.008, 0.013])  # [N·m] a real Panda's
+Q = np.array([0.0, -0.4, 0.0, -2.0, 0.0, 1.8, 0.8])
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return ndo_pin.load_model("panda_arm")
+
+
+@pytest.fixture(scope="module")
+def surfaces(panda):
+    return contact_surfaces(panda)
+
+
+def _problems(rng, k, nv=7, rank=3):
+    normal = rng.normal(size=(k, 3))
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    G = cone_edges(normal, 0.5)
+    A = rng.normal(size=(k, nv, 3))
+    A[:, :, rank:] = 0.0  # rank-deficient J_pᵀ (a link near the base) when rank < 3
+    lam = rng.uniform(0, 1, (k, 8)) * (rng.uniform(size=(k, 8)) < 0.4)
+    r = np.einsum("kji,kmi,km->kj", A, G, lam) + 0.05 * rng.normal(size=(k, nv))
+    r[: k // 3] = rng.normal(size=(k // 3, nv))  # and residuals no push explains
+    return A, r, G
+
+
+@pytest.mark.parametrize("rank", [3, 2, 1])
+def test_the_cone_solve_is_scipys_nnls(rank):
+    rng = np.random.default_rng(rank)
+    A, r, G = _problems(rng, 300, rank=rank)
+    H, b, c = np.einsum("kji,kjl->kil", A, A), np.einsum("kji,kj->ki", A, r), (r * r).sum(1)
+    chi2, F = solve_cone(H, b, c, G)
+    for i in range(len(A)):
+        lam, norm = nnls(A[i] @ G[i].T, r[i])
+        np.testing.assert_allclose(chi2[i], norm**2, rtol=1e-9, atol=1e-10)
+        if rank == 3:
+            np.testing.assert_allclose(F[i], G[i].T @ lam, atol=1e-8)
+
+
+def test_the_compiled_fit_is_the_array_one():
+    """fit_points (H and b from the joint blocks and [p]×) against H = J_p W² J_pᵀ formed
+    directly and solve_cone."""
+    rng = np.random.default_rng(5)
+    nv, k = 7, 200
+    J = rng.normal(size=(1, 3, 6, nv))  # three joints
+    w, r = rng.uniform(1, 20, nv), rng.normal(size=(1, nv))
+    Jw = J * w
+    A, B = Jw[:, :, :3], Jw[:, :, 3:]
+    blocks = (
+        np.einsum("sjav,sjbv->sjab", A, A), np.einsum("sjav,sjbv->sjab", A, B),
+        np.einsum("sjav,sjbv->sjab", B, B), np.einsum("sjav,sv->sja", A, r * w),
+        np.einsum("sjav,sv->sja", B, r * w), np.einsum("sv,sv->s", r * w, r * w),
+    )  # fmt: skip
+    joint = rng.integers(0, 3, k)
+    point = rng.normal(scale=0.1, size=(k, 3))
+    normal = rng.normal(size=(k, 3))
+    G = cone_edges(normal / np.linalg.norm(normal, axis=1, keepdims=True), 0.5)
+    chi2, F = fit(blocks, joint, point, G, np.arange(k))
+    pairs = zip(joint, point, strict=True)
+    Jp = np.array([Jw[0, j, :3] - pin.skew(p) @ Jw[0, j, 3:] for j, p in pairs])
+    H, b = np.einsum("kiv,kjv->kij", Jp, Jp), np.einsum("kiv,v->ki", Jp, r[0] * w)
+    chi2_direct, F_direct = solve_cone(H, b, np.sum((r * w) ** 2), G)
+    np.testing.assert_allclose(chi2[0], chi2_direct, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(F[0], F_direct, atol=1e-8)
+
+
+def test_the_surfaces_are_the_collision_meshes_with_outward_normals(panda, surfaces):
+    import trimesh
+
+    assert isinstance(surfaces, ContactSurfaces)
+    assert contact_surfaces(panda) is surfaces  # cached per model
+    assert surfaces.links[0] == "panda_link1" and "panda_hand" in surfaces.links
+    assert surfaces.point.shape == surfaces.normal.shape == (len(surfaces), 3)
+    np.testing.assert_allclose(np.linalg.norm(surfaces.normal, axis=1), 1.0, atol=1e-12)
+    # link 4's points, back in its frame, lie on its mesh, and 2 mm out along the normal
+    # is outside it, 2 mm in is inside
+    frame = panda.frames[panda.getFrameId("panda_link4")]
+    rows = surfaces.link == surfaces.links.index("panda_link4")
+    R, o = frame.placement.rotation, frame.placement.translation
+    p = (surfaces.point[rows] - o) @ R
+    n = surfaces.normal[rows] @ R
+    mesh = trimesh.load(surfaces.package_dirs[0] + "/example-robot-data/robots/"
+                        "panda_description/meshes/collision/link4.stl", force="mesh")  # fmt: skip
+    assert len(p) > 500
+    _, distance, _ = trimesh.proximity.closest_point(mesh, p[:200])
+    assert distance.max() < 1e-9
+    assert not mesh.contains(p[:200] + 0.002 * n[:200]).any()
+    assert mesh.contains(p[:200] - 0.002 * n[:200]).mean() > 0.95  # thin walls aside
+    # about one point per spacing² of area (the buried ones near the joints dropped)
+    assert 0.4 < rows.sum() * 0.01**2 / mesh.area < 1.2
+
+
+def _push(model, surfaces, k, q, magnitude, rng):
+    """Residual J_pᵀF (nv,) of a push at candidate k, F in its cone; (world point, force)."""
+    data = model.createData()
+    pin.computeJointJacobians(model, data, q)
+    j = int(surfaces.joint[k])
+    J = pin.getJointJacobian(model, data, j, pin.LOCAL)
+    p = surfaces.point[k]
+    G = cone_edges(surfaces.normal[k][None], 0.5)[0]
+    F = G.T @ rng.dirichlet(np.ones(8))
+    F *= magnitude / np.linalg.norm(F)
+    pose = data.oMi[j]
+    return (J[:3] - pin.skew(p) @ J[3:]).T @ F, pose.act(p), pose.rotation @ F
+
+
+@pytest.fixture(scope="module")
+def truth(panda):
+    """Points to push: the same meshes sampled apart from the candidates."""
+    return contact_surfaces(panda, spacing=0.0043)
+
+
+@pytest.mark.parametrize("link", ["panda_link6", "panda_hand"])
+def test_localize_finds_a_push_on_a_distal_link(panda, surfaces, truth, link):
+    rng = np.random.default_rng(7)
+    rows = np.flatnonzero(truth.link == truth.links.index(link))
+    errors = []
+    for k in rng.choice(rows, 10, replace=False):
+        r, point, force = _push(panda, truth, k, Q, 20.0, rng)
+        found = localize(panda, Q, r + rng.normal(size=7) * SIGMA, sigma=SIGMA, surfaces=surfaces)
+        assert isinstance(found, Localization) and found.observable
+        assert found.link == link
+        errors.append(np.linalg.norm(found.point - point))
+        np.testing.assert_allclose(found.force, force, atol=0.1 * 20.0)
+        assert np.min(np.linalg.norm(found.consistent - point, axis=1)) < 0.01
+        assert found.consistent_links[0] == link
+        local = panda.frames[panda.getFrameId(link)].placement
+        data = panda.createData()
+        pin.framesForwardKinematics(panda, data, Q)
+        np.testing.assert_allclose(data.oMf[panda.getFrameId(link)].act(found.point_local),
+                                   found.point, atol=1e-12)  # fmt: skip
+        assert local is not None
+    assert np.median(errors) < 0.006
+
+
+def test_a_push_near_the_base_is_not_given_a_point(panda, surfaces, truth):
+    rng = np.random.default_rng(3)
+    rows = np.flatnonzero(truth.link == truth.links.index("panda_link1"))
+    said = 0
+    for k in rng.choice(rows, 10, replace=False):
+        r, _, _ = _push(panda, truth, k, Q, 20.0, rng)
+        found = localize(panda, Q, r + rng.normal(size=7) * SIGMA, sigma=SIGMA, surfaces=surfaces)
+        if not found.observable:
+            assert found.link is None and np.isnan(found.point).all()
+            said += found.consistent_links[0] in ("panda_link1", "panda_link2")
+    assert said >= 7  # 9 of 10 measured
+
+
+def test_an_event_and_the_tracker_follow_one_push(panda, surfaces, truth):
+    rng = np.random.default_rng(11)
+    k = int(np.flatnonzero(truth.link == truth.links.index("panda_link5"))[123])
+    r, point, force = _push(panda, truth, k, Q, 1.0, rng)
+    N = 200
+    profile = 20.0 * np.sin(np.linspace(0.05, np.pi - 0.05, N)) ** 2
+    residual = profile[:, None] * r + rng.normal(size=(N, 7)) * SIGMA
+    q = np.tile(Q, (N, 1))
+    t = 0.001 * np.arange(N)
+    event = localize_event(panda, q, residual, sigma=SIGMA, surfaces=surfaces, t=t)
+    assert isinstance(event, EventLocalization)
+    assert event.link == "panda_link5"
+    assert np.linalg.norm(event.point - point) < 0.02
+    peak = event.peak_index
+    assert abs(peak - N // 2) < N // 4
+    np.testing.assert_allclose(event.force, profile[peak] * force, atol=0.1 * profile[peak])
+    assert event.peak_force == pytest.approx(np.linalg.norm(event.force))
+    np.testing.assert_array_equal(event.samples.t, t)
+    assert event.samples.force.shape == (N, 3) and event.samples.point.shape == (N, 3)
+    mid = N // 2
+    np.testing.assert_allclose(event.samples.force[mid], profile[mid] * force,
+                               atol=0.1 * profile[mid])  # fmt: skip
+    tracker = ContactTracker(panda, surfaces=surfaces, sigma=SIGMA, particles=200)
+    first = tracker.start(q[10], residual[10])
+    assert isinstance(first, Localization)
+    for i in range(11, N - 10):
+        found = tracker.update(q[i], residual[i])
+    assert found.link == "panda_link5"
+    assert np.linalg.norm(found.point - point) < 0.03
+    summary = tracker.summary()
+    assert summary.link == "panda_link5" and len(summary.samples.t) == N - 20
+
+
+def test_bad_inputs_say_what_was_expected(panda, surfaces):
+    with pytest.raises(InvalidInputError, match=r"expected q \(7,\) and residual \(7,\)"):
+        localize(panda, np.zeros(6), np.zeros(7), surfaces=surfaces)
+    with pytest.raises(InvalidInputError, match="finite residual, got nan at sample 0, element 3"):
+        localize(panda, Q, [0, 0, 0, np.nan, 0, 0, 0], surfaces=surfaces)
+    with pytest.raises(InvalidInputError, match="sigma > 0"):
+        localize(panda, Q, np.zeros(7), sigma=[1, 1, 1, 0, 1, 1, 1], surfaces=surfaces)
+    with pytest.raises(InvalidInputError, match="spacing in"):
+        contact_surfaces(panda, spacing=0.5)
+    with pytest.raises(InvalidInputError, match="particles as an integer >= 20"):
+        ContactTracker(panda, surfaces=surfaces, particles=5)
+    with pytest.raises(InvalidInputError, match="start"):
+        ContactTracker(panda, surfaces=surfaces).update(Q, np.zeros(7))
+    anonymous = pin.Model(panda)
+    anonymous.name = "my_arm"
+    with pytest.raises(ModelError, match="expected urdf= for a model named 'my_arm'"):
+        contact_surfaces(anonymous)
