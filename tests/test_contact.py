@@ -20,7 +20,7 @@ from ndo_pin.contact import (
     localize_event,
 )
 from ndo_pin.contact.cone import cone_edges, solve_cone
-from ndo_pin.contact.kernel import fit
+from ndo_pin.contact import kernel
 from ndo_pin.errors import InvalidInputError, ModelError
 
 SIGMA = np.array([0.08, 0.08, 0.06, 0.04, 0.004, 0.008, 0.013])  # [N·m] a real Panda's
@@ -70,17 +70,12 @@ def test_the_compiled_fit_is_the_array_one():
     J = rng.normal(size=(1, 3, 6, nv))  # three joints
     w, r = rng.uniform(1, 20, nv), rng.normal(size=(1, nv))
     Jw = J * w
-    A, B = Jw[:, :, :3], Jw[:, :, 3:]
-    blocks = (
-        np.einsum("sjav,sjbv->sjab", A, A), np.einsum("sjav,sjbv->sjab", A, B),
-        np.einsum("sjav,sjbv->sjab", B, B), np.einsum("sjav,sv->sja", A, r * w),
-        np.einsum("sjav,sv->sja", B, r * w), np.einsum("sv,sv->s", r * w, r * w),
-    )  # fmt: skip
+    blocks = kernel.blocks(Jw, r * w)
     joint = rng.integers(0, 3, k)
     point = rng.normal(scale=0.1, size=(k, 3))
     normal = rng.normal(size=(k, 3))
     G = cone_edges(normal / np.linalg.norm(normal, axis=1, keepdims=True), 0.5)
-    chi2, F = fit(blocks, joint, point, G, np.arange(k))
+    chi2, F = kernel.fit(blocks, joint, point, G, np.arange(k))
     pairs = zip(joint, point, strict=True)
     Jp = np.array([Jw[0, j, :3] - pin.skew(p) @ Jw[0, j, 3:] for j, p in pairs])
     H, b = np.einsum("kiv,kjv->kij", Jp, Jp), np.einsum("kiv,v->ki", Jp, r[0] * w)

@@ -5,8 +5,8 @@ of the event scores the same candidate: its score is the mean over samples of th
 χ² (each with its own best force in the cone). The samples scored are up to ``SAMPLES`` of
 those where ‖r/σ‖ is at least half its peak (evenly spread, the peak among them): the strong
 part of the event, where noise matters least; the search goes coarse to fine
-(``ndo_pin.contact.search``). Then the best point's force is fitted at every sample of the
-event (``SampleTrack``).
+(``ndo_pin.contact.search``), its first level on the mean of those samples. Then the best
+point's force is fitted at every sample of the event (``SampleTrack``).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ndo_pin.contact import kernel
-from ndo_pin.contact.fit import Prepared
+from ndo_pin.contact.fit import RIDGE, Prepared
 from ndo_pin.contact.localize import check_samples, report, setup
 from ndo_pin.contact.results import EventLocalization, SampleTrack
 from ndo_pin.contact.search import search
@@ -55,15 +55,9 @@ def track_point(
         pin.forwardKinematics(model, data, q[s])
         R[s], o[s] = data.oMi[joint].rotation, data.oMi[joint].translation
     J *= w
-    wr = r * w
-    A, B = J[:, None, :3], J[:, None, 3:]
-    blocks = (
-        np.einsum("sjav,sjbv->sjab", A, A), np.einsum("sjav,sjbv->sjab", A, B),
-        np.einsum("sjav,sjbv->sjab", B, B), np.einsum("sjav,sv->sja", A, wr),
-        np.einsum("sjav,sv->sja", B, wr), np.einsum("sv,sv->s", wr, wr),
-    )  # fmt: skip
+    blocks = kernel.blocks(J[:, None], r * w)
     point = prep.point[candidate][None]
-    chi2, F = kernel.fit(blocks, np.zeros(1), point, prep.G[candidate][None], np.zeros(1))
+    chi2, F = kernel.fit(blocks, np.zeros(1), point, prep.G[candidate][None], np.zeros(1), RIDGE)
     world = np.einsum("sab,b->sa", R, point[0]) + o
     return world, np.einsum("sab,sb->sa", R, F[:, 0]), np.sqrt(chi2[:, 0])
 
@@ -110,7 +104,8 @@ def localize_event(
     chosen = strong_samples(norm)
     peak = int(np.argmax(norm))
     at = int(np.searchsorted(chosen, peak))
-    levels = search(prep, prep.blocks(q[chosen], r[chosen], w), coarse=True)
+    mean = prep.blocks(q[peak][None], r[chosen].mean(axis=0)[None], w)
+    levels = search(prep, prep.blocks(q[chosen], r[chosen], w), mean)
     last = levels[-1]
     best = int(np.argmin(last.score))
     misfit = math.sqrt(float(last.chi2[:, best].mean()))

@@ -10,7 +10,9 @@ Scores: χ² (the weighted misfit squared) plus a penalty of ``DEPTH_PENALTY`` p
 moves the candidate's link (capped at ``DEPTH_CAP``): a distal link, moved by more joints,
 fits noise better for the freedom alone (with no penalty, touches on links 1–2 of a Panda
 were blamed on distal links; notes/contact.md), as an information criterion charges a model
-for its parameters.
+for its parameters. A prior on the force, ‖F‖²/``FORCE_SCALE``², keeps a point near a
+joint's axis from explaining a torque by a force of kilonewtons (real touches on a Panda's
+link 4, tests/test_contact_touches.py); pushes of tens of newtons pay a few hundredths.
 """
 
 from __future__ import annotations
@@ -26,11 +28,14 @@ from ndo_pin.contact.cone import cone_edges
 from ndo_pin.contact.surfaces import ContactSurfaces, thin
 from ndo_pin.errors import InvalidInputError
 
-__all__ = ["DEPTH_CAP", "DEPTH_PENALTY", "Prepared", "check_sigma", "prepared"]
+__all__ = ["DEPTH_CAP", "DEPTH_PENALTY", "FORCE_SCALE", "Prepared", "check_sigma", "prepared"]
 
 DEPTH_PENALTY = 2.0  # χ² per joint moving the link
 DEPTH_CAP = 7  # joints counted at most
 COARSE = 0.025  # [m] the coarse candidates' spacing (the first look over the whole arm)
+FORCE_SCALE = 100.0  # [N] the prior's scale on the force's size: ‖F‖²/F₀² is added to χ²
+RIDGE = 1.0 / FORCE_SCALE**2
+KNN = 12  # neighbours of a candidate in the table a particle moves by
 FINE = 3.0  # the refinement's candidates are this many times closer than the surfaces'
 
 _PREPARED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -67,6 +72,7 @@ class Prepared:
             members = np.flatnonzero(surfaces.link == link)
             self._trees[link] = (members, cKDTree(surfaces.point[members]))
         self._fine = None if fine else self
+        self._knn = None
 
     def near(self, points: np.ndarray, links: np.ndarray, radius: float) -> np.ndarray:
         """The candidates within ``radius`` [m] of any of ``points`` (n, 3) (joint frames)
@@ -77,6 +83,22 @@ class Prepared:
             for near in tree.query_ball_point(points[links == link], radius):
                 found.append(members[near])
         return np.unique(np.concatenate(found))
+
+    @property
+    def knn(self) -> np.ndarray:
+        """(k, ``KNN``) each candidate's nearest candidates on its link (itself first;
+        repeated where a link has fewer), made on first use."""
+        if self._knn is None:
+            table = np.empty((len(self.surfaces), KNN), dtype=np.int64)
+            for members, tree in self._trees.values():
+                if len(members) == 0:
+                    continue
+                _, near = tree.query(self.surfaces.point[members], k=min(KNN, len(members)))
+                near = near.reshape(len(members), -1)
+                table[members] = members[np.resize(near, (KNN, len(members))).T
+                                         if near.shape[1] < KNN else near]  # fmt: skip
+            self._knn = table
+        return self._knn
 
     @property
     def fine(self) -> Prepared:
@@ -102,20 +124,15 @@ class Prepared:
             for j in self.joints:
                 J[s, j] = pin.getJointJacobian(model, data, int(j), pin.LOCAL)
         J *= w
-        wr = r * w
-        A, B = J[:, :, :3], J[:, :, 3:]
-        Avv = np.einsum("sjav,sjbv->sjab", A, A)
-        Avw = np.einsum("sjav,sjbv->sjab", A, B)
-        Aww = np.einsum("sjav,sjbv->sjab", B, B)
-        bv = np.einsum("sjav,sv->sja", A, wr)
-        bw = np.einsum("sjav,sv->sja", B, wr)
-        return Avv, Avw, Aww, bv, bw, np.einsum("sv,sv->s", wr, wr)
+        from ndo_pin.contact import kernel
+
+        return kernel.blocks(J, r * w)
 
     def fit(self, blocks: tuple, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(χ² (S, n), F (S, n, 3) in the joints' frames) for the candidates ``index``."""
         from ndo_pin.contact import kernel  # numba: imported when first used
 
-        return kernel.fit(blocks, self.joint, self.point, self.G, index)
+        return kernel.fit(blocks, self.joint, self.point, self.G, index, RIDGE)
 
     def rank(self, q: np.ndarray, joint: int, w: np.ndarray) -> int:
         """The rank of joint ``joint``'s weighted Jacobian at q: the joints that see it."""

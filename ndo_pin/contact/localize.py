@@ -76,10 +76,13 @@ def check_samples(model: pin.Model, q: ArrayLike, residual: ArrayLike, one: bool
 def world_points(prep: Prepared, q: np.ndarray, index: np.ndarray) -> np.ndarray:
     """(n, 3) [m] world points of the candidates ``index`` at q."""
     pin.forwardKinematics(prep.model, prep.data, q)
-    R = np.array([m.rotation for m in prep.data.oMi])
-    o = np.array([m.translation for m in prep.data.oMi])
-    j = prep.joint[index]
-    return np.einsum("kab,kb->ka", R[j], prep.point[index]) + o[j]
+    joint = prep.joint[index]
+    out = np.empty((len(index), 3))
+    for j in np.unique(joint):
+        rows = joint == j
+        pose = prep.data.oMi[int(j)]
+        out[rows] = prep.point[index[rows]] @ pose.rotation.T + pose.translation
+    return out
 
 
 def report(
@@ -93,23 +96,27 @@ def report(
 ) -> Localization:
     """The ``Localization`` at q of the searched ``levels``: the best of the last level (with
     ``force_local`` (3,) and χ ``misfit``); consistent, every level's candidates within
-    ``delta`` of its score. ``rank``: {joint: rank} kept between calls (q changes little
-    over an event), else each joint's rank is computed at q."""
+    ``delta`` (times the level's best mean χ² per joint, if above 1) of its best score.
+    ``rank``: {joint: rank} kept between calls (q changes little over an event), else each
+    joint's rank is computed at q."""
     last = levels[-1]
     prep, best = last.prep, int(np.argmin(last.score))
     candidate = int(last.index[best])
-    bound = last.score[best] + delta
-    points, scores, names = [], [], []
-    for level in levels:
-        keep = level.score <= bound
+    points, links = [], []
+    for level in levels[::-1]:  # the last level's links first: its scores rank them
+        # a misfit above the noise (a model error, a touch that is no point force) widens
+        # the set as a reduced χ² widens a least-squares interval
+        chi2 = float(level.chi2[:, int(np.argmin(level.score))].mean())
+        keep = level.score <= level.score.min() + delta * max(1.0, chi2 / len(w))
         members = level.index[keep]
         points.append(world_points(level.prep, q, members))
-        scores.append(level.score[keep])
-        links = level.prep.surfaces.links
-        names += [links[int(i)] for i in level.prep.surfaces.link[members]]
-    consistent, score = np.concatenate(points), np.concatenate(scores)
-    order = np.argsort(score, kind="stable")
-    links = tuple(dict.fromkeys(names[int(i)] for i in order))
+        order = np.argsort(level.score[keep], kind="stable")
+        link = level.prep.surfaces.link[members[order]]
+        _, first = np.unique(link, return_index=True)
+        names = level.prep.surfaces.links
+        links += [names[int(link[i])] for i in np.sort(first)]
+    consistent = np.concatenate(points)
+    links = tuple(dict.fromkeys(links))
     link = prep.surfaces.links[int(prep.surfaces.link[candidate])]
     joint = int(prep.joint[candidate])
     if rank is None or joint not in rank:
@@ -158,7 +165,7 @@ def localize(
     """
     model, prep, w = setup(model, surfaces, sigma, mu)
     q, r = check_samples(model, q, residual, one=True)
-    levels = search(prep, prep.blocks(q, r, w), coarse=False)
+    levels = search(prep, prep.blocks(q, r, w))
     last = levels[-1]
     best = int(np.argmin(last.score))
     return report(levels, q[0], w, last.force[0, best], math.sqrt(last.chi2[0, best]))

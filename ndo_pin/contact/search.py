@@ -1,11 +1,13 @@
 """Coarse to fine: the search over the candidates that ``localize`` and ``localize_event`` share.
 
-Level after level the best candidates of one level pick the next level's candidates: those
-within ``REFINE_RADIUS`` spacings of them on the same link. The levels are the surfaces'
-coarse subset (``fit.COARSE`` apart, when asked), the surfaces themselves, and the surfaces
-sampled ``fit.FINE`` times closer (``Prepared.fine``), so the reported point and consistent
-set are at a few millimetres whatever spacing the surfaces have. A level's score is the mean
-χ² over the samples given plus the depth penalty.
+Level 0 scores every candidate of the surfaces on one sample (for an event: the mean of its
+strong samples, whose noise is the smallest); its best ``KEEP`` candidates, and the best
+``PER_LINK`` of every link (so that a link whose best point fell between candidates still
+gets its look), pick level 1: the candidates of the surfaces sampled ``fit.FINE`` times
+closer (``Prepared.fine``) within ``REFINE_RADIUS`` spacings of them on the same link,
+scored on every sample given. The reported point and consistent set are thus at a few
+millimetres whatever the surfaces' spacing. A level's score is the mean χ² over its samples
+plus the depth penalty.
 """
 
 from __future__ import annotations
@@ -14,13 +16,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ndo_pin.contact.fit import COARSE, Prepared
-from ndo_pin.contact.results import CONSISTENT
+from ndo_pin.contact.fit import Prepared
 
 __all__ = ["Found", "search"]
 
-KEEP = 48  # candidates of a level that seed the next
-REFINE_RADIUS = 1.6  # [spacings of the level left] the neighbourhood searched next
+KEEP = 32  # level 0's best that seed level 1
+PER_LINK = 3  # and the best of each link
+REFINE_RADIUS = 1.6  # [spacings of level 0] the neighbourhood searched at level 1
 
 
 class Found(NamedTuple):
@@ -34,37 +36,38 @@ class Found(NamedTuple):
     score: np.ndarray
 
 
-def _scored(prep: Prepared, blocks: tuple, index: np.ndarray) -> Found:
+def scored(prep: Prepared, blocks: tuple, index: np.ndarray) -> Found:
+    """The candidates ``index`` of ``prep`` fitted on the samples of ``blocks``."""
     chi2, force = prep.fit(blocks, index)
     return Found(prep, index, chi2, force, chi2.mean(axis=0) + prep.penalty[index])
 
 
 def _seeds(found: Found) -> np.ndarray:
-    """The level's best: up to KEEP within CONSISTENT of the best, and always the best few."""
-    order = np.argsort(found.score)[:KEEP]
-    near = found.score[order] <= found.score[order[0]] + 4.0 * CONSISTENT
-    near[: min(8, len(order))] = True
-    return found.index[order[near]]
+    order = np.argsort(found.score, kind="stable")
+    link = found.prep.surfaces.link[found.index[order]]
+    rank_in_link = np.zeros(len(order), dtype=np.int64)
+    for i in np.unique(link):
+        rows = link == i
+        rank_in_link[rows] = np.arange(rows.sum())
+    keep = (np.arange(len(order)) < KEEP) | (rank_in_link < PER_LINK)
+    return found.index[order[keep]]
 
 
-def _next(found: Found, target: Prepared, spacing: float) -> np.ndarray:
-    seeds = _seeds(found)
-    surfaces = found.prep.surfaces
-    names = [surfaces.links[int(i)] for i in surfaces.link[seeds]]
-    links = np.array([target.surfaces.links.index(n) for n in names])
-    index = target.near(found.prep.point[seeds], links, REFINE_RADIUS * spacing)
-    return index
+def search(prep: Prepared, blocks: tuple, seed_blocks: tuple | None = None) -> list[Found]:
+    """[level 0, level 1] (level 0 alone if the surfaces are already the finest).
 
-
-def search(prep: Prepared, blocks: tuple, coarse: bool) -> list[Found]:
-    """The levels searched, the last one the fine candidates around the best of all (or,
-    with ``coarse``, of the coarse subset first), scored on the samples of ``blocks``."""
-    if coarse and len(prep.coarse) < len(prep.surfaces):
-        levels = [_scored(prep, blocks, prep.coarse)]
-        levels.append(_scored(prep, blocks, _next(levels[-1], prep, COARSE)))
-    else:
-        levels = [_scored(prep, blocks, np.arange(len(prep.surfaces), dtype=np.int64))]
+    Args:
+        prep: the surfaces' ``Prepared``.
+        blocks: the samples level 1 is scored on.
+        seed_blocks: the one sample level 0 is scored on (``blocks`` if None).
+    """
+    first = scored(prep, blocks if seed_blocks is None else seed_blocks,
+                   np.arange(len(prep.surfaces), dtype=np.int64))  # fmt: skip
     fine = prep.fine
-    if fine is not prep:
-        levels.append(_scored(fine, blocks, _next(levels[-1], fine, prep.surfaces.spacing)))
-    return levels
+    if fine is prep:
+        return [first]
+    seeds = _seeds(first)
+    names = prep.surfaces.links
+    links = np.array([fine.surfaces.links.index(names[int(i)]) for i in prep.surfaces.link[seeds]])
+    index = fine.near(prep.point[seeds], links, REFINE_RADIUS * prep.surfaces.spacing)
+    return [first, scored(fine, blocks, index)]

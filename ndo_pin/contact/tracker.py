@@ -5,11 +5,11 @@ sampled ``fit.FINE`` times closer); each carries a running mean of its per-sampl
 the event's samples so far, then an exponential mean over the last ~1/``FORGET`` samples,
 so that the early samples of a rising push do not dominate). At every sample all particles
 are fitted (``ndo_pin.contact.kernel``); the worst ``REPLACE`` of them are replaced: most
-by a jitter of the best ones (the nearest candidate of the same link to a point moved by a
-normal draw of ``JITTER`` [m]), which inherit their parent's mean; a few by a rotating slice
-of the coarse candidates over the whole arm, so that a contact first blamed on the wrong
-link is found. The estimate of a sample is the best particle (score = mean χ² + the depth
-penalty) with the force fitted at that sample.
+by a jitter of the best ones (a random walk of two steps to one of the twelve nearest
+candidates of the same link, a few millimetres each), which inherit their parent's mean; a
+few by a rotating slice of the coarse candidates over the whole arm, so that a contact first
+blamed on the wrong link is found. The estimate of a sample is the best particle (score =
+mean χ² + the depth penalty) with the force fitted at that sample.
 """
 
 from __future__ import annotations
@@ -33,7 +33,6 @@ __all__ = ["ContactTracker"]
 FORGET = 0.02  # the running mean's least weight on a new sample
 REPLACE = 0.15  # the fraction of the particles replaced per sample
 GLOBAL = 0.25  # the fraction of those drawn from the coarse candidates of the whole arm
-JITTER = 0.006  # [m] standard deviation of a jittered particle's move
 
 
 class ContactTracker:
@@ -66,10 +65,25 @@ class ContactTracker:
             raise InvalidInputError(f"expected particles as an integer >= 20, got {particles!r}")
         self.model, self._prep, self._w = setup(model, surfaces, sigma, mu)
         self._fine = self._prep.fine
+        self._knn = self._fine.knn
+        self._coarse_fine = self._nearest_fine()
         self._count = particles
         self._rng = np.random.default_rng(seed)
         self._rank: dict[int, int] = {}
         self._started = False
+
+    def _nearest_fine(self) -> np.ndarray:
+        """The fine candidate nearest each coarse candidate, on the same link."""
+        prep, fine = self._prep, self._fine
+        coarse = prep.coarse
+        links = np.array([fine.surfaces.links.index(n) for n in prep.surfaces.links])
+        links = links[prep.surfaces.link[coarse]]
+        nearest = np.empty(len(coarse), dtype=np.int64)
+        for link in np.unique(links):
+            members, tree = fine._trees[int(link)]
+            rows = links == link
+            nearest[rows] = members[tree.query(prep.point[coarse[rows]])[1]]
+        return nearest
 
     def _fit(self, q: np.ndarray, r: np.ndarray, index: np.ndarray):
         chi2, F = self._fine.fit(self._fine.blocks(q, r, self._w), index)
@@ -85,8 +99,8 @@ class ContactTracker:
         prep = self._prep
         chi2, _ = prep.fit(prep.blocks(q, r, self._w), prep.coarse)
         score = chi2[0] + prep.penalty[prep.coarse]
-        seeds = prep.coarse[np.argsort(score)[: max(self._count // 6, 4)]]
-        self._particles = self._around(seeds, prep, self._count)
+        seeds = np.argsort(score)[: max(self._count // 6, 4)]
+        self._particles = self._around(np.resize(seeds, self._count))
         chi2, F = self._fit(q, r, self._particles)
         self._mean, self._n = chi2.copy(), 1
         self._cursor = 0
@@ -94,23 +108,17 @@ class ContactTracker:
         self._started = True
         return self._record(q, r, t, chi2, F)
 
-    def _around(self, seeds: np.ndarray, prep, count: int) -> np.ndarray:
-        """``count`` fine candidates: jitters about the ``seeds`` of ``prep``, cycled."""
-        fine = self._fine
-        parents = np.resize(seeds, count)
-        names = [prep.surfaces.links[int(i)] for i in prep.surfaces.link[parents]]
-        links = np.array([fine.surfaces.links.index(n) for n in names])
-        return self._jitter(prep.point[parents], links)
+    def _around(self, seeds: np.ndarray) -> np.ndarray:
+        """Fine candidates about the coarse candidates ``seeds`` (positions in
+        ``prep.coarse``): two random steps from the nearest fine one."""
+        return self._hop(self._coarse_fine[seeds])
 
-    def _jitter(self, points: np.ndarray, links: np.ndarray) -> np.ndarray:
-        fine = self._fine
-        moved = points + self._rng.normal(scale=JITTER, size=points.shape)
-        out = np.empty(len(points), dtype=np.int64)
-        for link in np.unique(links):
-            members, tree = fine._trees[int(link)]
-            rows = links == link
-            out[rows] = members[tree.query(moved[rows])[1]]
-        return out
+    def _hop(self, index: np.ndarray, hops: int = 2) -> np.ndarray:
+        """Random walks of ``hops`` steps on the neighbour table (fine candidates)."""
+        knn = self._knn
+        for _ in range(hops):
+            index = knn[index, self._rng.integers(0, knn.shape[1], len(index))]
+        return index
 
     def update(self, q: ArrayLike, residual: ArrayLike, t: float | None = None) -> Localization:
         """The estimate at one more sample of the event (after ``start``).
@@ -121,21 +129,19 @@ class ContactTracker:
         if not self._started:
             raise InvalidInputError("expected start(q, residual) before update")
         q, r = check_samples(self.model, q, residual, one=True)
-        fine, prep = self._fine, self._prep
-        score = self._mean + fine.penalty[self._particles]
+        score = self._mean + self._fine.penalty[self._particles]
         order = np.argsort(score)
         replace = max(int(REPLACE * self._count), 2)
         worst = order[-replace:]
         far = max(int(GLOBAL * replace), 1)
         near = replace - far
         parents = order[self._rng.integers(0, max(self._count // 5, 1), near)]
-        pp = self._particles[parents]
-        self._particles[worst[:near]] = self._jitter(fine.point[pp], fine.surfaces.link[pp])
+        self._particles[worst[:near]] = self._hop(self._particles[parents])
         self._mean[worst[:near]] = self._mean[parents]
-        coarse = prep.coarse
-        chunk = coarse[(self._cursor + np.arange(far)) % len(coarse)]
-        self._cursor = (self._cursor + far) % len(coarse)
-        self._particles[worst[near:]] = self._around(chunk, prep, far)
+        size = len(self._coarse_fine)
+        chunk = (self._cursor + np.arange(far)) % size
+        self._cursor = (self._cursor + far) % size
+        self._particles[worst[near:]] = self._around(chunk)
         chi2, F = self._fit(q, r, self._particles)
         self._n += 1
         alpha = max(1.0 / self._n, FORGET)
