@@ -16,11 +16,11 @@ from ndo_pin.contact import (
     EventLocalization,
     Localization,
     contact_surfaces,
+    kernel,
     localize,
     localize_event,
 )
 from ndo_pin.contact.cone import cone_edges, solve_cone
-from ndo_pin.contact import kernel
 from ndo_pin.errors import InvalidInputError, ModelError
 
 SIGMA = np.array([0.08, 0.08, 0.06, 0.04, 0.004, 0.008, 0.013])  # [N·m] a real Panda's

@@ -6,9 +6,14 @@ the event's samples so far, then an exponential mean over the last ~1/``FORGET``
 so that the early samples of a rising push do not dominate). At every sample all particles
 are fitted (``ndo_pin.contact.kernel``); the worst ``REPLACE`` of them are replaced: most
 by a jitter of the best ones (a random walk of two steps to one of the twelve nearest
-candidates of the same link, a few millimetres each), which inherit their parent's mean; a
-few by a rotating slice of the coarse candidates over the whole arm, so that a contact first
-blamed on the wrong link is found. The estimate of a sample is the best particle (score =
+candidates of the same link, a few millimetres each), which inherit their parent's mean.
+The onset's small residual says little, so the particles start about the best coarse
+candidates and a sweep begins: ``SWEEP`` candidates of the surfaces per sample (the whole arm
+in a few samples, in random order), each scored by its excess over the best particle's χ²
+on its sample; at the sweep's end the worse half of the particles is seeded about the
+sweep's best (and the best few of every link) and the means restart. A new sweep begins
+whenever ‖r/σ‖ has doubled since the last: a contact first blamed on the wrong link is found
+again. The estimate of a sample is the best particle (score =
 mean χ² + the depth penalty) with the force fitted at that sample.
 """
 
@@ -24,15 +29,16 @@ from numpy.typing import ArrayLike
 from ndo_pin.contact.event import track_point
 from ndo_pin.contact.localize import check_samples, report, setup
 from ndo_pin.contact.results import EventLocalization, Localization, SampleTrack
-from ndo_pin.contact.search import Found
+from ndo_pin.contact.search import PER_LINK, Found
 from ndo_pin.contact.surfaces import ContactSurfaces
 from ndo_pin.errors import InvalidInputError
 
 __all__ = ["ContactTracker"]
 
-FORGET = 0.02  # the running mean's least weight on a new sample
+FORGET = 0.002  # the running mean's least weight on a new sample (a memory of ~0.5 s at 1 kHz)
 REPLACE = 0.15  # the fraction of the particles replaced per sample
-GLOBAL = 0.25  # the fraction of those drawn from the coarse candidates of the whole arm
+SWEEP = 1000  # candidates of the surfaces a sweep scores per sample
+RESEED = 2.0  # the particles are seeded again when ‖r/σ‖ has grown by this factor
 
 
 class ContactTracker:
@@ -66,23 +72,23 @@ class ContactTracker:
         self.model, self._prep, self._w = setup(model, surfaces, sigma, mu)
         self._fine = self._prep.fine
         self._knn = self._fine.knn
-        self._coarse_fine = self._nearest_fine()
+        self._to_fine = self._nearest_fine()
+        self._sweep = np.random.default_rng(seed).permutation(len(self._prep.surfaces))
         self._count = particles
         self._rng = np.random.default_rng(seed)
         self._rank: dict[int, int] = {}
         self._started = False
 
     def _nearest_fine(self) -> np.ndarray:
-        """The fine candidate nearest each coarse candidate, on the same link."""
+        """The fine candidate nearest each candidate of the surfaces, on the same link."""
         prep, fine = self._prep, self._fine
-        coarse = prep.coarse
         links = np.array([fine.surfaces.links.index(n) for n in prep.surfaces.links])
-        links = links[prep.surfaces.link[coarse]]
-        nearest = np.empty(len(coarse), dtype=np.int64)
+        links = links[prep.surfaces.link]
+        nearest = np.empty(len(links), dtype=np.int64)
         for link in np.unique(links):
             members, tree = fine._trees[int(link)]
             rows = links == link
-            nearest[rows] = members[tree.query(prep.point[coarse[rows]])[1]]
+            nearest[rows] = members[tree.query(prep.point[rows])[1]]
         return nearest
 
     def _fit(self, q: np.ndarray, r: np.ndarray, index: np.ndarray):
@@ -96,22 +102,33 @@ class ContactTracker:
             q: (nq,) [rad]. residual: (nv,) [N·m], tared. t: the sample's time [s].
         """
         q, r = check_samples(self.model, q, residual, one=True)
-        prep = self._prep
-        chi2, _ = prep.fit(prep.blocks(q, r, self._w), prep.coarse)
-        score = chi2[0] + prep.penalty[prep.coarse]
-        seeds = np.argsort(score)[: max(self._count // 6, 4)]
-        self._particles = self._around(np.resize(seeds, self._count))
+        self._particles = self._seeded(q, r, self._count)
         chi2, F = self._fit(q, r, self._particles)
         self._mean, self._n = chi2.copy(), 1
-        self._cursor = 0
+        self._seed_norm = float(np.linalg.norm(r[0] * self._w))
+        self._cursor = 0  # a sweep over the whole arm begins (-1: none running)
+        self._excess = np.full(len(self._prep.surfaces), np.inf)
         self._t, self._q, self._r = [], [], []
         self._started = True
         return self._record(q, r, t, chi2, F)
 
+    def _seeded(self, q: np.ndarray, r: np.ndarray, count: int) -> np.ndarray:
+        """``count`` fine candidates about the best coarse candidates of the whole arm."""
+        prep = self._prep
+        chi2, _ = prep.fit(prep.blocks(q, r, self._w), prep.coarse)
+        score = chi2[0] + prep.penalty[prep.coarse]
+        order = np.argsort(score, kind="stable")
+        link = prep.surfaces.link[prep.coarse[order]]
+        rank = np.zeros(len(order), dtype=np.int64)
+        for i in np.unique(link):
+            rank[link == i] = np.arange(np.sum(link == i))
+        seeds = order[(np.arange(len(order)) < max(count // 6, 4)) | (rank < PER_LINK)]
+        return self._around(prep.coarse[np.resize(seeds, count)])
+
     def _around(self, seeds: np.ndarray) -> np.ndarray:
-        """Fine candidates about the coarse candidates ``seeds`` (positions in
-        ``prep.coarse``): two random steps from the nearest fine one."""
-        return self._hop(self._coarse_fine[seeds])
+        """Fine candidates about the candidates ``seeds`` of the surfaces: two random steps
+        from the nearest fine one."""
+        return self._hop(self._to_fine[seeds])
 
     def _hop(self, index: np.ndarray, hops: int = 2) -> np.ndarray:
         """Random walks of ``hops`` steps on the neighbour table (fine candidates)."""
@@ -129,25 +146,54 @@ class ContactTracker:
         if not self._started:
             raise InvalidInputError("expected start(q, residual) before update")
         q, r = check_samples(self.model, q, residual, one=True)
+        norm = float(np.linalg.norm(r[0] * self._w))
         score = self._mean + self._fine.penalty[self._particles]
         order = np.argsort(score)
+        if norm > RESEED * self._seed_norm:
+            # the push has grown: what the onset's small residual said is outweighed; a
+            # new sweep over the whole arm begins
+            self._seed_norm, self._cursor = norm, 0
         replace = max(int(REPLACE * self._count), 2)
         worst = order[-replace:]
-        far = max(int(GLOBAL * replace), 1)
-        near = replace - far
-        parents = order[self._rng.integers(0, max(self._count // 5, 1), near)]
-        self._particles[worst[:near]] = self._hop(self._particles[parents])
-        self._mean[worst[:near]] = self._mean[parents]
-        size = len(self._coarse_fine)
-        chunk = (self._cursor + np.arange(far)) % size
-        self._cursor = (self._cursor + far) % size
-        self._particles[worst[near:]] = self._around(chunk)
-        chi2, F = self._fit(q, r, self._particles)
+        parents = order[self._rng.integers(0, max(self._count // 5, 1), replace)]
+        self._particles[worst] = self._hop(self._particles[parents])
+        self._mean[worst] = self._mean[parents]
+        blocks = self._fine.blocks(q, r, self._w)
+        chi2, F = self._fine.fit(blocks, self._particles)
+        chi2, F = chi2[0], F[0]
         self._n += 1
         alpha = max(1.0 / self._n, FORGET)
         self._mean = (1.0 - alpha) * self._mean + alpha * chi2
-        self._mean[worst[near:]] = chi2[worst[near:]]
+        if self._cursor >= 0:
+            self._look(blocks, chi2)
         return self._record(q, r, t, chi2, F)
+
+    def _look(self, blocks: tuple, chi2: np.ndarray) -> None:
+        """One step of a sweep: the next ``SWEEP`` candidates of the surfaces scored on this
+        sample, by their excess over the best particle's χ² on it; once the sweep has seen
+        every candidate, the worse half of the particles is seeded about the best ones."""
+        prep, sweep = self._prep, self._sweep
+        chunk = sweep[self._cursor : self._cursor + SWEEP]
+        self._cursor += SWEEP
+        now, _ = prep.fit(blocks, chunk)
+        score = self._mean + self._fine.penalty[self._particles]
+        best = int(np.argmin(score))
+        bar = chi2[best] + self._fine.penalty[self._particles[best]]
+        self._excess[chunk] = now[0] + prep.penalty[chunk] - bar
+        if self._cursor < len(sweep):
+            return
+        order = np.argsort(self._excess, kind="stable")
+        link = prep.surfaces.link[order]
+        rank = np.zeros(len(order), dtype=np.int64)
+        for i in np.unique(link):
+            rank[link == i] = np.arange(np.sum(link == i))
+        seeds = order[(np.arange(len(order)) < max(self._count // 6, 4)) | (rank < PER_LINK)]
+        # every particle anew, about the sweep's best and the particles' best ten
+        kept = self._particles[np.argsort(score)[:10]]
+        roots = np.concatenate([kept, self._to_fine[seeds]])
+        self._particles = self._hop(np.resize(roots, self._count), hops=1)
+        self._cursor = -1  # the sweep is done; the means restart at the next sample
+        self._n = 0
 
     def _record(self, q, r, t, chi2, F) -> Localization:
         fine = self._fine

@@ -8,9 +8,10 @@ reaches the links. Its bodies' masses and centres of mass can be perturbed (seed
 the nominal URDF model is not the truth.
 
 A joint impedance about q0 holds it: τ = g(q) + K (q0 − q) − D q̇ with g from the nominal
-model. A push (``SurfacePush``) is a force fixed in the frame of the joint that moves the
-point, applied at that point with ``mj_applyFT``, ramped up and down (smoothstep), with the
-arm recorded at 1 kHz: q, q̇ (with encoder-like noise) and τ (with sensor noise).
+model (or tracks a reference, for free motion to identify the arm from). A push
+(``SurfacePush``) is a force fixed in the frame of the joint that moves the point, applied at
+that point with ``mj_applyFT``, ramped up and down (smoothstep), with the arm recorded at
+1 kHz: q, q̇ (with encoder-like noise) and τ (with sensor noise).
 """
 
 from __future__ import annotations
@@ -139,23 +140,31 @@ def random_pushes(surfaces, links, per_link, rng, *, start=0.5, gap=0.25, mu=0.5
 
 
 def record_pushes(nominal: pin.Model, mj_model, q0, pushes, *, tau_noise=0.03,
-                  q_noise=2e-5, dq_noise=2e-3, seed=0, tail=0.25) -> PushRecording:  # fmt: skip
-    """Hold the arm at q0 and push it: a recording at the model's time step (1 ms).
+                  q_noise=2e-5, dq_noise=2e-3, seed=0, tail=0.25, reference=None,
+                  duration=None) -> PushRecording:  # fmt: skip
+    """Hold the arm at q0 (or track ``reference``) and push it: a recording at the model's
+    time step (1 ms).
 
     Args:
         nominal: the nominal model (the hold's gravity torque), nv = 7.
         mj_model: from ``fr3_mujoco``.
-        q0: (7,) [rad] the held configuration.
+        q0: (7,) [rad] the held (and first) configuration.
         pushes: ``SurfacePush`` es (their joints are the nominal model's).
         tau_noise, q_noise, dq_noise: standard deviations of the recorded τ [N·m], q [rad],
             q̇ [rad/s] noise.
         seed: the noise's seed.
         tail: recorded time after the last push [s].
+        reference: a ``MultiSineReference`` (anything with ``sample(t) -> (q_d, q̇_d, q̈_d)``)
+            tracked by the impedance with the nominal model's RNEA as feedforward (free
+            motion for an identification); None: hold q0.
+        duration: the recording's length [s] (default: until ``tail`` after the last push).
     """
     import mujoco
 
     if nominal.nv != mj_model.nv:
-        raise InvalidInputError(f"expected a nominal model with nv = {mj_model.nv}, got {nominal.nv}")
+        raise InvalidInputError(
+            f"expected a nominal model with nv = {mj_model.nv}, got {nominal.nv}"
+        )
     data = mujoco.MjData(mj_model)
     pin_data = nominal.createData()
     q0 = np.asarray(q0, dtype=float)
@@ -165,8 +174,9 @@ def record_pushes(nominal: pin.Model, mj_model, q0, pushes, *, tau_noise=0.03,
         name = nominal.names[push.joint]
         joint = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_JOINT, name)
         bodies[push.joint] = int(mj_model.jnt_bodyid[joint])
-    duration = (max(p.end for p in pushes) if pushes else 0.0) + tail
-    steps = int(round(duration / mj_model.opt.timestep))
+    if duration is None:
+        duration = (max(p.end for p in pushes) if pushes else 0.0) + tail
+    steps = round(duration / mj_model.opt.timestep)
     rng = np.random.default_rng(seed)
     t = np.arange(steps) * mj_model.opt.timestep
     q, dq, tau = np.empty((steps, 7)), np.empty((steps, 7)), np.empty((steps, 7))
@@ -175,8 +185,13 @@ def record_pushes(nominal: pin.Model, mj_model, q0, pushes, *, tau_noise=0.03,
     for i in range(steps):
         qi, vi = data.qpos.copy(), data.qvel.copy()
         mujoco.mj_kinematics(mj_model, data)  # the bodies' poses at qi (mj_step's are older)
-        g = pin.computeGeneralizedGravity(nominal, pin_data, qi)
-        command = g + STIFFNESS * (q0 - qi) - DAMPING * vi
+        if reference is None:
+            g = pin.computeGeneralizedGravity(nominal, pin_data, qi)
+            command = g + STIFFNESS * (q0 - qi) - DAMPING * vi
+        else:
+            qd, vd, ad = reference.sample(t[i])
+            feedforward = pin.rnea(nominal, pin_data, qi, vi, ad)
+            command = feedforward + STIFFNESS * (qd - qi) + DAMPING * (vd - vi)
         data.qfrc_applied[:] = command
         for n, push in enumerate(pushes):
             s = push.scale(t[i])
