@@ -11,7 +11,7 @@ the first pose, which brings that to ≤ 0.02 N·m. Pushes: on each link 10–25
 points sampled from the meshes apart from the candidates (4.3 mm spacing against 1 cm),
 while a joint impedance holds the pose. The residual: a momentum observer (K = 45) on the
 identified model; events: ``detect_contacts`` with the first 0.45 s as the quiet window;
-σ per joint: the window's standard deviation (at least 0.005 N·m); each event is
+σ per joint: the window's standard deviation (at least 0.01 N·m, ``residual_sigma``); each event is
 ``localize_event``'d between its start and end, tared by the detector's tare.
 """
 
@@ -24,7 +24,7 @@ from typing import NamedTuple
 import numpy as np
 
 import ndo_pin
-from ndo_pin.contact import contact_surfaces, localize_event
+from ndo_pin.contact import contact_surfaces, localize_event, residual_sigma
 from ndo_pin.contact.source import franky_sim_fr3
 from ndo_pin.logs import JointLog
 from ndo_pin.residual import detect_contacts
@@ -119,7 +119,7 @@ def run(per_link: int, seed: int = 5, model: str = "identified", poses=POSES):
         log = _log(nominal, recording)
         estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(used), log)
         quiet = (estimate.t >= QUIET[0]) & (estimate.t <= QUIET[1])
-        sigma = np.maximum(estimate.f_hat[quiet].std(axis=0), 0.005)
+        sigma = residual_sigma(estimate.f_hat[quiet])
         events = detect_contacts(estimate, quiet=QUIET)
         for n, push in enumerate(pushes):
             overlapping = [e for e in events if e.start < push.end and e.end > push.start]

@@ -10,7 +10,7 @@ the event's samples scored together).
 
 from ndo_pin.contact.event import localize_event
 from ndo_pin.contact.localize import localize
-from ndo_pin.contact.results import EventLocalization, Localization, SampleTrack
+from ndo_pin.contact.results import EventLocalization, Localization, SampleTrack, residual_sigma
 from ndo_pin.contact.surfaces import ContactSurfaces, contact_surfaces
 from ndo_pin.contact.tracker import ContactTracker
 
@@ -23,4 +23,5 @@ __all__ = [
     "contact_surfaces",
     "localize",
     "localize_event",
+    "residual_sigma",
 ]

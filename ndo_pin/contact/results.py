@@ -12,14 +12,30 @@ __all__ = [
     "CONSISTENT",
     "DEFAULT_SIGMA",
     "MIN_RANK",
+    "SIGMA_FLOOR",
     "EventLocalization",
     "Localization",
     "SampleTrack",
+    "residual_sigma",
 ]
 
 DEFAULT_SIGMA = 0.05  # [N·m] residual noise per joint when none is given
+SIGMA_FLOOR = 0.01  # [N·m] the least σ per joint ``residual_sigma`` gives
 CONSISTENT = 6.0  # Δχ² about the best score that a consistent candidate stays within
 MIN_RANK = 3  # joints that must see a link (rank of its Jacobian) to localize a push on it
+
+
+def residual_sigma(f_hat: np.ndarray, floor: float = SIGMA_FLOOR) -> np.ndarray:
+    """σ per joint [N·m], (nv,): the standard deviation of a contact-free window of the
+    residual f_hat (n, nv) [N·m], at least ``floor``.
+
+    The floor stands for what the window cannot show: the model's error while a push moves
+    the arm, a sensor's resolution. On the five real Panda touch trials a floor of 0.005 N·m
+    on the wrist joints (their quiet σ) let the touches on link 6 be blamed on link 5 in 7 of
+    15 touches, 0.01 N·m in 2 (tests/test_contact_touches.py).
+    """
+    f_hat = np.asarray(f_hat, dtype=float)
+    return np.maximum(f_hat.std(axis=0), floor)
 
 
 def _frozen(*arrays: np.ndarray) -> None:
