@@ -79,7 +79,7 @@ def test_bench_command_prints_one_row_per_model(capsys, monkeypatch):
         [
             *("bench", "--models", "arm3r", "--number", "20", "--repeat", "1"),
             *("--engine-runs", "1", "--certify-runs", "0", "--batch-samples", "2000"),
-            *("--live-duration", "0"),
+            *("--live-duration", "0", "--contact-events", "0"),
         ],
         capsys,
     )

@@ -4,7 +4,8 @@ Every row is measured in one run on one machine; the ratios are the numbers to q
 (``ndo_pin.bench.updates``). Then one 10 s closed-loop case, the engine against the loop
 before it (``ndo_pin.bench.engine``), certify / design_gain times
 (``ndo_pin.bench.certify``), ``estimate`` on a 10⁶-sample Panda log against the update
-loop (``ndo_pin.bench.batch``), and the per-cycle cost of the live callback against
+loop (``ndo_pin.bench.batch``), contact localization per sample and per event
+(``ndo_pin.bench.contact``), and the per-cycle cost of the live callback against
 franky-sim (``ndo_pin.bench.live``; skipped with a note where franky is not installed).
 ``--only SECTION`` runs one section.
 """
@@ -18,7 +19,7 @@ from ndo_pin.cli.args import fail, float_between, int_between
 __all__ = ["DEFAULT_MODELS", "add_arguments", "run"]
 
 DEFAULT_MODELS = ("arm3r", "ur5", "panda", "talos")
-SECTIONS = ("updates", "engine", "certify", "batch", "live")
+SECTIONS = ("updates", "engine", "certify", "batch", "contact", "live")
 
 
 def _batch_samples(text: str) -> int:
@@ -67,6 +68,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="samples of the Panda log for estimate vs the update loop (0: skip; ~40 s)",
     )
     parser.add_argument(
+        "--contact-events",
+        type=int_between(0, 10000),
+        default=20,
+        help="synthetic push events for the contact localization's costs (0: skip; ~15 s)",
+    )
+    parser.add_argument(
         "--live-duration",
         type=float_between(0.0, 3600.0),
         default=60.0,
@@ -108,6 +115,11 @@ def run(args: argparse.Namespace) -> int:
 
         print()
         print(format_batch(bench_batch(args.batch_samples)))
+    if args.contact_events and only in (None, "contact"):
+        from ndo_pin.bench.contact import bench_contact, format_contact
+
+        print()
+        print(format_contact(bench_contact(args.contact_events)))
     if args.live_duration and only is None:
         print()
         _live(args.live_duration)

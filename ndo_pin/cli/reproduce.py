@@ -32,12 +32,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=1,
         help="worker processes for the payload sweep",
     )
-    parser.add_argument(
-        "--format", choices=FORMATS, default="png", help="figure file type"
-    )
-    parser.add_argument(
-        "--dpi", type=int_between(1, 1200), default=110, help="figure resolution"
-    )
+    parser.add_argument("--format", choices=FORMATS, default="png", help="figure file type")
+    parser.add_argument("--dpi", type=int_between(1, 1200), default=110, help="figure resolution")
     parser.add_argument("--no-figures", action="store_true", help="write metrics.json only")
     parser.add_argument(
         "--no-viewer", action="store_true", help="skip the meshcat HTML page of each case"

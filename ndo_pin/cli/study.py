@@ -22,9 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--samples", type=int_between(1, 10**6), default=200, help="samples to draw"
     )
-    parser.add_argument(
-        "--out", default="study-out", help="the study's folder, resumed if present"
-    )
+    parser.add_argument("--out", default="study-out", help="the study's folder, resumed if present")
     parser.add_argument(
         "--robot",
         default="arm3r",

@@ -41,6 +41,15 @@ SWEEP = 1000  # candidates of the surfaces a sweep scores per sample
 RESEED = 2.0  # the particles are seeded again when ‖r/σ‖ has grown by this factor
 
 
+def _best_per_link(score: np.ndarray, link: np.ndarray, count: int) -> np.ndarray:
+    """Indices of the ``count`` best scores and of the ``PER_LINK`` best of every link."""
+    best = np.argpartition(score, min(count, len(score) - 1))[:count]
+    order = np.lexsort((score, link))
+    starts = np.flatnonzero(np.r_[True, link[order][1:] != link[order][:-1]])
+    per_link = order[(starts[:, None] + np.arange(PER_LINK)).ravel().clip(max=len(order) - 1)]
+    return np.union1d(best, per_link)
+
+
 class ContactTracker:
     """A contact particle filter, started at an event's onset and updated every sample.
 
@@ -117,12 +126,7 @@ class ContactTracker:
         prep = self._prep
         chi2, _ = prep.fit(prep.blocks(q, r, self._w), prep.coarse)
         score = chi2[0] + prep.penalty[prep.coarse]
-        order = np.argsort(score, kind="stable")
-        link = prep.surfaces.link[prep.coarse[order]]
-        rank = np.zeros(len(order), dtype=np.int64)
-        for i in np.unique(link):
-            rank[link == i] = np.arange(np.sum(link == i))
-        seeds = order[(np.arange(len(order)) < max(count // 6, 4)) | (rank < PER_LINK)]
+        seeds = _best_per_link(score, prep.surfaces.link[prep.coarse], max(count // 6, 4))
         return self._around(prep.coarse[np.resize(seeds, count)])
 
     def _around(self, seeds: np.ndarray) -> np.ndarray:
@@ -182,12 +186,7 @@ class ContactTracker:
         self._excess[chunk] = now[0] + prep.penalty[chunk] - bar
         if self._cursor < len(sweep):
             return
-        order = np.argsort(self._excess, kind="stable")
-        link = prep.surfaces.link[order]
-        rank = np.zeros(len(order), dtype=np.int64)
-        for i in np.unique(link):
-            rank[link == i] = np.arange(np.sum(link == i))
-        seeds = order[(np.arange(len(order)) < max(self._count // 6, 4)) | (rank < PER_LINK)]
+        seeds = _best_per_link(self._excess, prep.surfaces.link, max(self._count // 6, 4))
         # every particle anew, about the sweep's best and the particles' best ten
         kept = self._particles[np.argsort(score)[:10]]
         roots = np.concatenate([kept, self._to_fine[seeds]])

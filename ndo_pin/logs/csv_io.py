@@ -105,7 +105,7 @@ def _records(stream, path, delimiter: str, state: dict):
 
 
 def _delimiter(value: object) -> str:
-    if not (isinstance(value, str) and len(value) == 1) or value in "\r\n\"#":
+    if not (isinstance(value, str) and len(value) == 1) or value in '\r\n"#':
         raise LogError(
             "expected delimiter as one character other than a quote, '#' or a line break,"
             f" got {value!r:.40}"

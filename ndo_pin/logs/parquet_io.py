@@ -45,9 +45,7 @@ def write_parquet(log: JointLog, path: str | os.PathLike) -> None:
         "ndo_pin.sha256": digest,
     }
     with atomic_output(path) as target:
-        pq.write_table(
-            table.replace_schema_metadata(metadata), target, write_page_checksum=True
-        )
+        pq.write_table(table.replace_schema_metadata(metadata), target, write_page_checksum=True)
 
 
 _KEYS = (b"ndo_pin.start_ns", b"ndo_pin.joint_names", b"ndo_pin.sha256")

@@ -1,0 +1,137 @@
+"""The contact section of ``python -m ndo_pin bench``: what localizing a push costs.
+
+On the Panda with its fingers locked (nv = 7, ``contact_surfaces`` at 1 cm): ``events``
+synthetic events, each a push at a random candidate of the surfaces sampled apart (4.3 mm)
+on links 4 to the hand,
+10–25 N inside the friction cone, rising and falling over 0.5 s at 1 kHz, as residual
+J_pᵀF plus a real Panda's momentum-residual noise (σ = 0.08/0.08/0.06/0.04/0.004/0.008/0.013
+N·m). Timed per event: ``localize`` on the event's peak sample (every candidate), the whole
+``localize_event`` (the per-event summary from a log), and a ``ContactTracker`` (300
+particles) started at the event's first sample and updated at every later one (per sample:
+median, p99, max), then its ``summary``. The surfaces are made, and numba's kernel loaded,
+before any timing. Wall-clock times on a loaded machine are longer than the CPU's: both are
+reported.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from ndo_pin.contact import ContactTracker, contact_surfaces, localize, localize_event
+from ndo_pin.contact.cone import cone_edges
+from ndo_pin.models.loading import load_model
+
+__all__ = ["ContactBench", "bench_contact", "format_contact"]
+
+SIGMA = np.array([0.08, 0.08, 0.06, 0.04, 0.004, 0.008, 0.013])  # [N·m]
+POSE = np.array([0.0, -0.4, 0.0, -2.0, 0.0, 1.8, 0.8])
+
+
+class ContactBench(NamedTuple):
+    """Costs [s] (wall clock; ``cpu`` the process's CPU time for the same calls)."""
+
+    events: int
+    samples: int
+    candidates: int
+    surfaces_s: float
+    localize_s: float
+    event_s: float
+    event_max_s: float
+    update_s: float
+    update_p99_s: float
+    update_max_s: float
+    start_s: float
+    summary_s: float
+    cpu_event_s: float
+    cpu_update_s: float
+    right: float
+
+
+def _events(model, truth, count: int, samples: int, rng):
+    data = model.createData()
+    out = []
+    for _ in range(count):
+        q = POSE + rng.normal(scale=0.2, size=7)
+        k = int(rng.integers(len(truth)))
+        pin.computeJointJacobians(model, data, q)
+        J = pin.getJointJacobian(model, data, int(truth.joint[k]), pin.LOCAL)
+        p = truth.point[k]
+        G = cone_edges(truth.normal[k][None], 0.5)[0]
+        F = G.T @ rng.dirichlet(np.ones(8))
+        F *= rng.uniform(10.0, 25.0) / np.linalg.norm(F)
+        profile = np.sin(np.linspace(0.0, np.pi, samples)) ** 2
+        r = np.outer(profile, (J[:3] - pin.skew(p) @ J[3:]).T @ F)
+        r += rng.normal(size=r.shape) * SIGMA
+        out.append((np.tile(q, (samples, 1)), r, truth.links[int(truth.link[k])]))
+    return out
+
+
+def bench_contact(events: int = 20, samples: int = 500, seed: int = 0) -> ContactBench:
+    """Time the contact section (see the module's docstring)."""
+    model = load_model("panda_arm")
+    clock, cpu = time.perf_counter, time.process_time
+    start = clock()
+    surfaces = contact_surfaces(model)
+    made = clock() - start
+    truth = contact_surfaces(model, spacing=0.0043)
+    truth = truth.subset(np.flatnonzero(truth.joint >= 4))  # links 1-3: no point to time
+    rng = np.random.default_rng(seed)
+    pushes = _events(model, truth, events, samples, rng)
+    q, r, _ = pushes[0]
+    localize_event(model, q, r, sigma=SIGMA, surfaces=surfaces)  # warm-up: numba, fine level
+    ContactTracker(model, surfaces=surfaces, sigma=SIGMA).start(q[0], r[0])
+    single, whole, updates, starts, summaries, right = [], [], [], [], [], 0
+    cpu_event, cpu_update = [], []
+    for q, r, link in pushes:
+        peak = int(np.argmax(np.linalg.norm(r / SIGMA, axis=1)))
+        t0 = clock()
+        localize(model, q[peak], r[peak], sigma=SIGMA, surfaces=surfaces)
+        single.append(clock() - t0)
+        t0, c0 = clock(), cpu()
+        found = localize_event(model, q, r, sigma=SIGMA, surfaces=surfaces)
+        whole.append(clock() - t0)
+        cpu_event.append(cpu() - c0)
+        right += found.link == link
+        tracker = ContactTracker(model, surfaces=surfaces, sigma=SIGMA)
+        first = samples // 20  # the detector's onset: a few percent of the peak
+        t0 = clock()
+        tracker.start(q[first], r[first])
+        starts.append(clock() - t0)
+        c0 = cpu()
+        for i in range(first + 1, samples - first):
+            t0 = clock()
+            tracker.update(q[i], r[i])
+            updates.append(clock() - t0)
+        cpu_update.append((cpu() - c0) / (samples - 2 * first - 1))
+        t0 = clock()
+        tracker.summary()
+        summaries.append(clock() - t0)
+    u = np.array(updates)
+    return ContactBench(
+        events, samples, len(surfaces), made, float(np.median(single)), float(np.median(whole)),
+        float(np.max(whole)), float(np.median(u)), float(np.percentile(u, 99)), float(u.max()),
+        float(np.median(starts)), float(np.median(summaries)), float(np.median(cpu_event)),
+        float(np.median(cpu_update)), right / events,
+    )  # fmt: skip
+
+
+def format_contact(b: ContactBench) -> str:
+    """A few lines for the bench output."""
+    ms = 1e3
+    return "\n".join([
+        f"contact localization, panda_arm, {b.candidates:,} candidates at 1 cm,"
+        f" {b.events} events of {b.samples} samples (1 kHz):",
+        f"  surfaces {b.surfaces_s * ms:.0f} ms (once per model) | localize one sample"
+        f" {b.localize_s * ms:.1f} ms",
+        f"  localize_event (per-event summary) median {b.event_s * ms:.1f} ms, max"
+        f" {b.event_max_s * ms:.1f} ms (CPU {b.cpu_event_s * ms:.1f} ms); right link"
+        f" {100 * b.right:.0f} %",
+        f"  ContactTracker per sample median {b.update_s * ms:.2f} ms, p99"
+        f" {b.update_p99_s * ms:.2f} ms, max {b.update_max_s * ms:.2f} ms (CPU"
+        f" {b.cpu_update_s * ms:.2f} ms) | start {b.start_s * ms:.2f} ms | summary"
+        f" {b.summary_s * ms:.1f} ms",
+    ])  # fmt: skip
