@@ -22,7 +22,7 @@ from ndo_pin.contact import kernel
 from ndo_pin.contact.fit import RIDGE, Prepared
 from ndo_pin.contact.localize import check_samples, report, setup
 from ndo_pin.contact.results import EventLocalization, SampleTrack
-from ndo_pin.contact.search import search
+from ndo_pin.contact.search import search, unoccluded
 from ndo_pin.contact.surfaces import ContactSurfaces
 from ndo_pin.errors import InvalidInputError
 
@@ -105,7 +105,7 @@ def localize_event(
     peak = int(np.argmax(norm))
     at = int(np.searchsorted(chosen, peak))
     mean = prep.blocks(q[peak][None], r[chosen].mean(axis=0)[None], w)
-    levels = search(prep, prep.blocks(q[chosen], r[chosen], w), mean)
+    levels = unoccluded(search(prep, prep.blocks(q[chosen], r[chosen], w), mean), q[peak], at)
     last = levels[-1]
     best = int(np.argmin(last.score))
     misfit = math.sqrt(float(last.chi2[:, best].mean()))

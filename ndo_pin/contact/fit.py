@@ -9,7 +9,7 @@ candidates on them.
 Scores: χ² (the weighted misfit squared) plus a penalty of ``DEPTH_PENALTY`` per joint that
 moves the candidate's link (capped at ``DEPTH_CAP``): a distal link, moved by more joints,
 fits noise better for the freedom alone (with no penalty, touches on links 1–2 of a Panda
-were blamed on distal links; notes/contact.md), as an information criterion charges a model
+were blamed on distal links: docs/contact.md), as an information criterion charges a model
 for its parameters. A prior on the force, ‖F‖²/``FORCE_SCALE``², keeps a point near a
 joint's axis from explaining a torque by a force of kilonewtons (real touches on a Panda's
 link 4, tests/test_contact_touches.py); pushes of tens of newtons pay a few hundredths.
@@ -139,6 +139,23 @@ class Prepared:
         J = pin.computeJointJacobian(self.model, self.data, q, int(joint)) * w
         s = np.linalg.svd(J, compute_uv=False)
         return int(np.sum(s > 1e-6 * max(s[0], 1e-300)))
+
+    def world_points(
+        self, q: np.ndarray, index: np.ndarray, F_local: np.ndarray | None = None
+    ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+        """(n, 3) [m] world points of the candidates ``index`` at q, and with ``F_local``
+        (n, 3) their forces in the world frame (n, 3)."""
+        pin.forwardKinematics(self.model, self.data, q)
+        joint = self.joint[index]
+        out = np.empty((len(index), 3))
+        force = None if F_local is None else np.empty((len(index), 3))
+        for j in np.unique(joint):
+            rows = joint == j
+            pose = self.data.oMi[int(j)]
+            out[rows] = self.point[index[rows]] @ pose.rotation.T + pose.translation
+            if force is not None:
+                force[rows] = F_local[rows] @ pose.rotation.T
+        return out if force is None else (out, force)
 
     def world(self, q: np.ndarray, index: int, F_local: np.ndarray):
         """(point (3,), point in the link's frame (3,), force (3,)) at configuration q."""

@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike
 
 from ndo_pin.contact.fit import Prepared, check_sigma, prepared
 from ndo_pin.contact.results import CONSISTENT, MIN_RANK, Localization
-from ndo_pin.contact.search import Found, search
+from ndo_pin.contact.search import Found, search, unoccluded
 from ndo_pin.contact.surfaces import ContactSurfaces, contact_surfaces
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.models.source import as_model
@@ -75,14 +75,7 @@ def check_samples(model: pin.Model, q: ArrayLike, residual: ArrayLike, one: bool
 
 def world_points(prep: Prepared, q: np.ndarray, index: np.ndarray) -> np.ndarray:
     """(n, 3) [m] world points of the candidates ``index`` at q."""
-    pin.forwardKinematics(prep.model, prep.data, q)
-    joint = prep.joint[index]
-    out = np.empty((len(index), 3))
-    for j in np.unique(joint):
-        rows = joint == j
-        pose = prep.data.oMi[int(j)]
-        out[rows] = prep.point[index[rows]] @ pose.rotation.T + pose.translation
-    return out
+    return prep.world_points(q, index)
 
 
 def report(
@@ -165,7 +158,7 @@ def localize(
     """
     model, prep, w = setup(model, surfaces, sigma, mu)
     q, r = check_samples(model, q, residual, one=True)
-    levels = search(prep, prep.blocks(q, r, w))
+    levels = unoccluded(search(prep, prep.blocks(q, r, w)), q[0], 0)
     last = levels[-1]
     best = int(np.argmin(last.score))
     return report(levels, q[0], w, last.force[0, best], math.sqrt(last.chi2[0, best]))

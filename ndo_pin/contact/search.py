@@ -18,7 +18,7 @@ import numpy as np
 
 from ndo_pin.contact.fit import Prepared
 
-__all__ = ["Found", "search"]
+__all__ = ["Found", "search", "unoccluded"]
 
 KEEP = 32  # level 0's best that seed level 1
 PER_LINK = 3  # and the best of each link
@@ -71,3 +71,23 @@ def search(prep: Prepared, blocks: tuple, seed_blocks: tuple | None = None) -> l
     links = np.array([fine.surfaces.links.index(names[int(i)]) for i in prep.surfaces.link[seeds]])
     index = fine.near(prep.point[seeds], links, REFINE_RADIUS * prep.surfaces.spacing)
     return [first, scored(fine, blocks, index)]
+
+
+def unoccluded(levels: list[Found], q: np.ndarray, sample: int) -> list[Found]:
+    """The levels with the last one's best ``TOP`` candidates whose pusher would stand inside
+    the arm (``ndo_pin.contact.occlusion``, force of sample ``sample``, arm at q) scored
+    out (infinite), unless all of them are."""
+    from ndo_pin.contact.occlusion import TOP, occluded
+
+    last, first = levels[-1], levels[0]
+    order = np.argsort(last.score)[:TOP]
+    point, force = last.prep.world_points(q, last.index[order], last.force[sample, order])
+    size = np.linalg.norm(force, axis=1, keepdims=True)
+    direction = force / np.where(size > 0, size, 1.0)
+    surface = first.prep.world_points(q, np.arange(len(first.prep.surfaces)))
+    hidden = occluded(point, direction, surface, first.prep.surfaces.spacing) & (size[:, 0] > 0)
+    if hidden.all() or not hidden.any():
+        return levels
+    score = last.score.copy()
+    score[order[hidden]] = np.inf
+    return [*levels[:-1], last._replace(score=score)]
