@@ -180,3 +180,39 @@ def format_table(scores: dict[str, dict[str, float]]) -> str:
             f" {100 * s['spread']:.1f} |"
         )
     return "\n".join(lines)
+
+
+PAIRS = (
+    ("fr3_link5", "fr3_hand"), ("fr3_link4", "fr3_link7"), ("fr3_link6", "fr3_hand"),
+    ("fr3_link3", "fr3_link6"), ("fr3_link5", "fr3_link7"), ("fr3_link4", "fr3_hand"),
+)  # fmt: skip
+
+
+def two_at_once(pairs=PAIRS, seed: int = 3):
+    """[(EventLocalization, world points (2, 3) [m] of the pushes (proximal first))]: two
+    pushes on the links of each pair, starting together, at the poses in turn."""
+    from ndo_pin.sim.surface_pushes import SurfacePush
+
+    nominal, plant, identified = arm()
+    truth = contact_surfaces(nominal, spacing=0.0043)
+    surfaces = contact_surfaces(nominal)
+    rng = np.random.default_rng(seed)
+    out = []
+    for number, (a, b) in enumerate(pairs):
+        first = random_pushes(truth, [a], 1, rng)[0]
+        other = random_pushes(truth, [b], 1, rng)[0]
+        other = SurfacePush(other.link, other.joint, other.point, other.force, first.start)
+        q0 = POSES[number % len(POSES)]
+        recording = record_pushes(nominal, plant, q0, [first, other], seed=number)
+        log = _log(nominal, recording)
+        estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(identified), log)
+        quiet = (estimate.t >= QUIET[0]) & (estimate.t <= QUIET[1])
+        event = max(detect_contacts(estimate, quiet=QUIET), key=lambda e: e.end - e.start)
+        rows = (estimate.t >= event.start) & (estimate.t <= event.end)
+        t = estimate.t[rows]
+        found = localize_event(
+            identified, log.q[np.searchsorted(log.t, t)], estimate.f_hat[rows] - event.tare,
+            sigma=residual_sigma(estimate.f_hat[quiet]), surfaces=surfaces, t=t,
+        )  # fmt: skip
+        out.append((found, recording.point))
+    return out

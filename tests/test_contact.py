@@ -216,3 +216,76 @@ def test_bad_inputs_say_what_was_expected(panda, surfaces):
     anonymous.name = "my_arm"
     with pytest.raises(ModelError, match="expected urdf= for a model named 'my_arm'"):
         contact_surfaces(anonymous)
+
+
+def test_the_depth_penalty_keeps_pushes_near_the_base_near_the_base(panda, surfaces, truth,
+                                                                    monkeypatch):  # fmt: skip
+    """Without the penalty a push on links 1-2 is blamed on a distal link (it fits the noise
+    better for its freedom alone); with 2 per joint it is named (consistent_links[0]) as
+    link 1 or 2 in most: 20 pushes, 1 of 20 named without, 18 of 20 with (measured)."""
+    from ndo_pin.contact import fit
+
+    rng = np.random.default_rng(21)
+    base = np.flatnonzero(truth.joint <= 2)
+    pushes = [_push(panda, truth, k, Q, 20.0, rng) for k in rng.choice(base, 20, replace=False)]
+    noise = rng.normal(size=(20, 7)) * SIGMA
+    named = {}
+    for penalty in (0.0, fit.DEPTH_PENALTY):
+        monkeypatch.setattr(fit, "DEPTH_PENALTY", penalty)
+        fresh = surfaces.subset(np.arange(len(surfaces)))  # a new object: a new Prepared
+        links = [localize(panda, Q, r + n, sigma=SIGMA, surfaces=fresh).consistent_links[0]
+                 for (r, _, _), n in zip(pushes, noise, strict=True)]  # fmt: skip
+        named[penalty] = sum(link in ("panda_link1", "panda_link2") for link in links)
+    print(named)
+    assert named[0.0] <= 5 and named[fit.DEPTH_PENALTY] >= 15
+
+
+_URDF = """<robot name="two_link">
+  <link name="base"/>
+  <link name="upper">
+    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <collision><origin xyz="0 0 0.15"/><geometry><cylinder radius="0.04" length="0.3"/></geometry>
+    </collision>
+  </link>
+  <link name="lower">
+    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+    <collision><origin xyz="0 0 0.1"/><geometry><box size="0.05 0.05 0.2"/></geometry></collision>
+    <collision><origin xyz="0 0 0.22"/><geometry><sphere radius="0.03"/></geometry></collision>
+    COLLISION
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="upper"/><child link="lower"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="10" velocity="1"/>
+  </joint>
+</robot>"""
+
+
+def test_primitives_are_sampled_and_a_missing_mesh_is_named(tmp_path):
+    path = tmp_path / "two_link.urdf"
+    path.write_text(_URDF.replace("COLLISION", ""))
+    model = ndo_pin.load_model(str(path))
+    surfaces = contact_surfaces(model, urdf=path, spacing=0.01)
+    assert surfaces.links == ("upper", "lower")
+    upper = surfaces.point[surfaces.link == 0]
+    # the cylinder's side: radius 4 cm about the joint's z, from 0 to 0.3 m
+    radius = np.hypot(upper[:, 0], upper[:, 1])
+    side = (upper[:, 2] > 0.005) & (upper[:, 2] < 0.295)
+    np.testing.assert_allclose(radius[side], 0.04, rtol=0.02)  # a 48-sided prism
+    lower = surfaces.point[surfaces.link == 1]
+    assert lower[:, 2].max() == pytest.approx(0.25, abs=0.002)  # the sphere's top
+    # a push on the box's face is found on it (2 joints: the base joint sees it in 1 or 2
+    # directions, so only the rank rule decides what is said)
+    found = localize(model, np.zeros(2), [-3.0, -1.0], sigma=0.01, surfaces=surfaces)
+    assert found.consistent_links and not found.observable  # rank 2 < 3
+    broken = tmp_path / "broken.urdf"
+    mesh = (
+        '<collision><geometry><mesh filename="package://nowhere/lower.stl"/></geometry></collision>'
+    )
+    broken.write_text(_URDF.replace("COLLISION", mesh))
+    with pytest.raises(
+        ndo_pin.errors.UrdfError, match=r"'package://nowhere/lower.stl' of link 'lower'"
+    ):
+        contact_surfaces(ndo_pin.load_model(str(broken)), urdf=broken)
