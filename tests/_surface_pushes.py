@@ -66,7 +66,7 @@ def _log(nominal, recording) -> JointLog:
 
 @lru_cache(maxsize=1)
 def arm():
-    """(nominal model, MuJoCo plant, identified model)."""
+    """(nominal model, MuJoCo plant, identified model, its IdentificationReport)."""
     nominal = ndo_pin.load_model(str(franky_sim_fr3()), lock_joints=FR3_FINGERS)
     plant = fr3_mujoco(perturb=0.1, seed=1)
     rng = np.random.default_rng(0)
@@ -82,9 +82,8 @@ def arm():
                          duration=20.0)  # fmt: skip
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # some parameters are not excited: kept near the URDF
-        identified = ndo_pin.identify(nominal, _log(nominal, free), friction=None,
-                                      armature=False).model  # fmt: skip
-    return nominal, plant, identified
+        found = ndo_pin.identify(nominal, _log(nominal, free), friction=None, armature=False)
+    return nominal, plant, found.model, found.report
 
 
 def _score(push, point, force, event) -> Scored:
@@ -107,7 +106,7 @@ def _score(push, point, force, event) -> Scored:
 def run(per_link: int, seed: int = 5, model: str = "identified", poses=POSES):
     """[(Scored, EventLocalization or None, (t, q, residual, sigma) of the event)] for
     ``per_link`` pushes per link at every pose."""
-    nominal, plant, identified = arm()
+    nominal, plant, identified, _ = arm()
     used = identified if model == "identified" else nominal
     truth = contact_surfaces(nominal, spacing=0.0043)
     surfaces = contact_surfaces(nominal)
@@ -193,7 +192,7 @@ def two_at_once(pairs=PAIRS, seed: int = 3):
     pushes on the links of each pair, starting together, at the poses in turn."""
     from ndo_pin.sim.surface_pushes import SurfacePush
 
-    nominal, plant, identified = arm()
+    nominal, plant, identified, _ = arm()
     truth = contact_surfaces(nominal, spacing=0.0043)
     surfaces = contact_surfaces(nominal)
     rng = np.random.default_rng(seed)

@@ -63,8 +63,9 @@ def test_touches_on_links_4_to_7_are_on_the_top_link(localized):
         name: sum(e is not None and e.link == link for link, e in rows)
         for name, rows in localized.items()
     }
+    misfit = [e.misfit for _, e in rows if e is not None]
     print(f"\ntop link {sum(top)}/{len(top)}, in the consistent set {sum(in_set)}/{len(top)},"
-          f" per trial {per_trial}")  # fmt: skip
+          f" per trial {per_trial}, misfit {min(misfit):.1f}-{max(misfit):.1f}")  # fmt: skip
     assert len(rows) == 61
     assert np.mean(top) >= 0.8  # issue 23's goal; 95 % measured
     assert np.mean(in_set) >= 0.95  # issue 23's goal; 98 % measured

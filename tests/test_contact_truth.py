@@ -73,7 +73,7 @@ def test_the_tracker_follows_the_pushes_sample_by_sample(pushed):
     strongest residual is near the truth (taken in the middle of the push's hold)."""
     from _surface_pushes import arm
 
-    nominal, _, identified = arm()
+    nominal, _, identified, _ = arm()
     surfaces = contact_surfaces(nominal)
     agree, errors = 0, []
     rows = [row for row in pushed if row[1] is not None and row[0].link in LINKS[4:]][::3]
@@ -110,3 +110,14 @@ def test_two_pushes_at_once_are_one_bad_fit(pushed):
     )
     assert np.median(misfit) > 2.0 * np.percentile(single, 90)  # 22.7 against 2.5 measured
     assert sum(held) >= 4  # 6 of 6 measured (the more distal push, mostly)
+
+
+def test_the_residual_comes_from_an_identified_model():
+    """The plant is not the URDF; the identified model is close to the plant."""
+    from _surface_pushes import arm
+
+    report = arm()[3]
+    nominal, identified = np.array(report.rms_fit_nominal), np.array(report.rms_fit)
+    print(f"\nRMS torque error [N·m] nominal {nominal.round(3)}, identified {identified.round(3)}")
+    assert nominal.max() > 0.2  # 0.27 measured (joint 2)
+    assert identified.max() < 0.03  # 0.019 measured

@@ -199,8 +199,10 @@ def test_rows_aligned_with_franky_sims_late_torque_keep_joint_7_quiet(watched, i
     observer = ndo_pin.MomentumObserver(identified.model, K, friction=identified.friction)
     off = ndo_pin.estimate(observer, shifted).f_hat
     aligned, misaligned = result.estimate.f_hat[quiet, 6].std(), off[quiet, 6].std()
-    print(f"joint 7 f̂ std over the quiet second: aligned {aligned:.4f}, one row off"
-          f" {misaligned:.4f} N·m")
+    print(
+        f"joint 7 f̂ std over the quiet second: aligned {aligned:.4f}, one row off"
+        f" {misaligned:.4f} N·m"
+    )
     assert aligned < 0.05 < 0.2 < misaligned
 
 

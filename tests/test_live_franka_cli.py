@@ -33,8 +33,10 @@ REPO = Path(__file__).resolve().parents[1]
         (["live", "--out", "x"], "one of the arguments --franka --sim is required"),
         (["live", "--sim", "--franka", "h", "--out", "x"], "not allowed with argument"),
         (["live", "--franka", "h", "--sim-pushes", "2", "--out", "x"], "need --sim"),
-        (["live", "--sim", "--quiet", "5", "--duration", "3", "--out", "x"],
-         "--quiet: expected less than --duration 3 s, got 5"),
+        (
+            ["live", "--sim", "--quiet", "5", "--duration", "3", "--out", "x"],
+            "--quiet: expected less than --duration 3 s, got 5",
+        ),
         (["live", "--sim", "--duration", "0", "--out", "x"], "--duration: expected a finite"),
         (["live", "--sim", "--identified", "none.json", "--out", "x"], "no such file none.json"),
     ],

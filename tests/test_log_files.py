@@ -146,7 +146,7 @@ def test_a_tiny_mcap_and_a_binary_metadata_file_are_log_errors(tmp_path):
 
 def test_csv_fields_and_arguments_are_checked(tmp_path, log):
     path = tmp_path / "big.csv"
-    path.write_text("t,q_a,tau_a\n0,1,2\n0.001,\"" + "1" * 200_000 + "\",3\n0.002,1,3\n")
+    path.write_text('t,q_a,tau_a\n0,1,2\n0.001,"' + "1" * 200_000 + '",3\n0.002,1,3\n')
     with pytest.warns(match="1 malformed"):
         assert len(read_log(path)) == 2  # the row over csv's field limit is counted
     with pytest.raises(LogError, match=r"line 3: unreadable CSV \(field larger than field limit"):

@@ -143,7 +143,7 @@ def test_legend_lists_robots_paths_and_arrows_in_order_with_their_colours():
         LegendEntry("arrow length: 1 cm per 0.05 N", "", "note"),
     )
     assert default_color("arm without NDO") == PALETTE["without NDO"]
-    assert "<div class=\"note\">arrow length: 1 cm per 0.05 N</div>" in scene.static_html()
+    assert '<div class="note">arrow length: 1 cm per 0.05 N</div>' in scene.static_html()
 
 
 def test_the_default_arrow_scale_is_one_cm_per_a_round_number():

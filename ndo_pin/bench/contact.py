@@ -8,9 +8,9 @@ J_pᵀF plus a real Panda's momentum-residual noise (σ = 0.08/0.08/0.06/0.04/0.
 N·m). Timed per event: ``localize`` on the event's peak sample (every candidate), the whole
 ``localize_event`` (the per-event summary from a log), and a ``ContactTracker`` (300
 particles) started at the event's first sample and updated at every later one (per sample:
-median, p99, max), then its ``summary``. The surfaces are made, and numba's kernel loaded,
-before any timing. Wall-clock times on a loaded machine are longer than the CPU's: both are
-reported.
+median, p99, max), then its ``summary``; and the compiled cone fit alone. The surfaces are
+made, and numba's kernel loaded, before any timing. Wall-clock times on a loaded machine are
+longer than the CPU's: both are reported.
 """
 
 from __future__ import annotations
@@ -49,6 +49,7 @@ class ContactBench(NamedTuple):
     cpu_event_s: float
     cpu_update_s: float
     right: float
+    fit_s: float
 
 
 def _events(model, truth, count: int, samples: int, rng):
@@ -110,13 +111,32 @@ def bench_contact(events: int = 20, samples: int = 500, seed: int = 0) -> Contac
         t0 = clock()
         tracker.summary()
         summaries.append(clock() - t0)
+    fit_s = _fit_cost(model, surfaces, pushes[0])
     u = np.array(updates)
     return ContactBench(
         events, samples, len(surfaces), made, float(np.median(single)), float(np.median(whole)),
         float(np.max(whole)), float(np.median(u)), float(np.percentile(u, 99)), float(u.max()),
         float(np.median(starts)), float(np.median(summaries)), float(np.median(cpu_event)),
-        float(np.median(cpu_update)), right / events,
+        float(np.median(cpu_update)), right / events, fit_s,
     )  # fmt: skip
+
+
+def _fit_cost(model, surfaces, push, repeat: int = 5) -> float:
+    """The compiled cone fit alone [s] per candidate and sample: every candidate on 16
+    samples, best of ``repeat``."""
+    from ndo_pin.contact.localize import setup
+
+    _, prep, w = setup(model, surfaces, SIGMA, 0.5)
+    q, r, _ = push
+    rows = np.linspace(0, len(q) - 1, 16).astype(int)
+    blocks = prep.blocks(q[rows], r[rows], w)
+    index = np.arange(len(surfaces))
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        prep.fit(blocks, index)
+        best = min(best, time.perf_counter() - t0)
+    return best / (len(index) * len(rows))
 
 
 def format_contact(b: ContactBench) -> str:
@@ -126,7 +146,7 @@ def format_contact(b: ContactBench) -> str:
         f"contact localization, panda_arm, {b.candidates:,} candidates at 1 cm,"
         f" {b.events} events of {b.samples} samples (1 kHz):",
         f"  surfaces {b.surfaces_s * ms:.0f} ms (once per model) | localize one sample"
-        f" {b.localize_s * ms:.1f} ms",
+        f" {b.localize_s * ms:.1f} ms | cone fit {b.fit_s * 1e9:.0f} ns per candidate and sample",
         f"  localize_event (per-event summary) median {b.event_s * ms:.1f} ms, max"
         f" {b.event_max_s * ms:.1f} ms (CPU {b.cpu_event_s * ms:.1f} ms); right link"
         f" {100 * b.right:.0f} %",
