@@ -29,9 +29,16 @@ from ndo_pin.contact.source import franky_sim_fr3
 from ndo_pin.logs import JointLog
 from ndo_pin.residual import detect_contacts
 from ndo_pin.sim import MultiSineReference
-from ndo_pin.sim.surface_pushes import FR3_FINGERS, fr3_mujoco, random_pushes, record_pushes
+from ndo_pin.sim.surface_pushes import (
+    FR3_FINGERS,
+    fr3_mujoco,
+    random_pushes,
+    record_pushes,
+    urdf_mujoco,
+)
 
 LINKS = (*(f"fr3_link{i}" for i in range(1, 8)), "fr3_hand")
+PANDA_LINKS = (*(f"panda_link{i}" for i in range(1, 8)), "panda_hand")
 POSES = (
     (0.0, -0.5, 0.0, -2.2, 0.0, 1.8, 0.8),
     (0.6, 0.2, -0.4, -1.6, 0.4, 2.2, -0.5),
@@ -64,25 +71,35 @@ def _log(nominal, recording) -> JointLog:
                                     joint_names=nominal.names[1:])  # fmt: skip
 
 
-@lru_cache(maxsize=1)
-def arm():
-    """(nominal model, MuJoCo plant, identified model, its IdentificationReport)."""
-    nominal = ndo_pin.load_model(str(franky_sim_fr3()), lock_joints=FR3_FINGERS)
-    plant = fr3_mujoco(perturb=0.1, seed=1)
+def _identified(nominal, plant, q0):
+    """``ndo_pin.identify`` on 20 s of the plant tracking a multisine about q0."""
     rng = np.random.default_rng(0)
     amplitude = np.full((7, 3), 0.15)
     amplitude[:, 1:] = 0.07
     frequency = np.array([[0.11, 0.23, 0.37]]) * rng.uniform(0.8, 1.25, (7, 1))
     phase = rng.uniform(0.0, 2 * np.pi, (7, 3))
     reference = MultiSineReference(
-        POSES[0], tuple(map(tuple, amplitude)), tuple(map(tuple, frequency)),
+        tuple(q0), tuple(map(tuple, amplitude)), tuple(map(tuple, frequency)),
         tuple(map(tuple, phase)),
     )  # fmt: skip
     free = record_pushes(nominal, plant, reference.sample(0.0)[0], (), reference=reference,
                          duration=20.0)  # fmt: skip
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # some parameters are not excited: kept near the URDF
-        found = ndo_pin.identify(nominal, _log(nominal, free), friction=None, armature=False)
+        return ndo_pin.identify(nominal, _log(nominal, free), friction=None, armature=False)
+
+
+@lru_cache(maxsize=2)
+def arm(robot: str = "fr3"):
+    """(nominal model, MuJoCo plant, identified model, its IdentificationReport) of "fr3"
+    (franky-sim's) or "panda" (example-robot-data's URDF in MuJoCo, ``urdf_mujoco``)."""
+    if robot == "fr3":
+        nominal = ndo_pin.load_model(str(franky_sim_fr3()), lock_joints=FR3_FINGERS)
+        plant = fr3_mujoco(perturb=0.1, seed=1)
+    else:
+        nominal = ndo_pin.load_model("panda_arm")
+        plant = urdf_mujoco("panda_arm", perturb=0.1, seed=1)
+    found = _identified(nominal, plant, POSES[0])
     return nominal, plant, found.model, found.report
 
 
@@ -103,17 +120,19 @@ def _score(push, point, force, event) -> Scored:
                   event.spread)  # fmt: skip
 
 
-def run(per_link: int, seed: int = 5, model: str = "identified", poses=POSES):
+def run(per_link: int, seed: int = 5, model: str = "identified", poses=POSES, robot="fr3",
+        links=None):  # fmt: skip
     """[(Scored, EventLocalization or None, (t, q, residual, sigma) of the event)] for
-    ``per_link`` pushes per link at every pose."""
-    nominal, plant, identified, _ = arm()
+    ``per_link`` pushes per link (``links``: the robot's ``LINKS`` if None) at every pose."""
+    nominal, plant, identified, _ = arm(robot)
+    links = (LINKS if robot == "fr3" else PANDA_LINKS) if links is None else links
     used = identified if model == "identified" else nominal
     truth = contact_surfaces(nominal, spacing=0.0043)
     surfaces = contact_surfaces(nominal)
     rng = np.random.default_rng(seed)
     out = []
     for number, q0 in enumerate(poses):
-        pushes = random_pushes(truth, LINKS, per_link, rng)
+        pushes = random_pushes(truth, links, per_link, rng)
         recording = record_pushes(nominal, plant, q0, pushes, seed=number)
         log = _log(nominal, recording)
         estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(used), log)
@@ -137,12 +156,12 @@ def run(per_link: int, seed: int = 5, model: str = "identified", poses=POSES):
     return out
 
 
-def table(rows: list[Scored]) -> dict[str, dict[str, float]]:
+def table(rows: list[Scored], links=LINKS) -> dict[str, dict[str, float]]:
     """Per link (and "3-hand"): n, found, right (link), named (first consistent link),
     point median / p90 [m], magnitude and direction medians, in_set, spread median."""
     out = {}
-    groups = {link: [r for r in rows if r.link == link] for link in LINKS}
-    groups["3-hand"] = [r for r in rows if r.link not in LINKS[:2]]
+    groups = {link: [r for r in rows if r.link == link] for link in links}
+    groups["3-hand"] = [r for r in rows if r.link not in (*LINKS[:2], *PANDA_LINKS[:2])]
     for name, group in groups.items():
         point = np.array([r.point for r in group])
         ok = np.isfinite(point)

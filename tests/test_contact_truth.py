@@ -121,3 +121,21 @@ def test_the_residual_comes_from_an_identified_model():
     print(f"\nRMS torque error [N·m] nominal {nominal.round(3)}, identified {identified.round(3)}")
     assert nominal.max() > 0.2  # 0.27 measured (joint 2)
     assert identified.max() < 0.03  # 0.019 measured
+
+
+def test_the_panda_of_example_robot_data_too():
+    """The same on example-robot-data's Panda (its URDF in MuJoCo, ``urdf_mujoco``; masses
+    and centres of mass perturbed as the FR3's, the model identified on the plant): two
+    pushes per link on links 4 to the hand at the first two poses (20 pushes). Measured:
+    links 5-hand 16 of 16 right, point median 0.1-1.0 cm, force 0.7-4.8 %; link 4 3 of 4,
+    3.3 cm; the truth within 1 cm of the consistent set 20 of 20."""
+    from _surface_pushes import PANDA_LINKS, POSES
+
+    rows = run(per_link=2, seed=9, poses=POSES[:2], robot="panda", links=PANDA_LINKS[3:])
+    scores = table([row[0] for row in rows], links=PANDA_LINKS[3:])
+    print("\n" + format_table(scores))
+    distal = [row[0] for row in rows if row[0].link in PANDA_LINKS[4:]]
+    assert np.mean([s.named == s.link for s in distal]) >= 0.8  # 16 of 16 measured
+    assert np.nanmedian([s.point for s in distal]) <= 0.01  # 0.2 cm measured (all 16)
+    assert np.nanmedian([s.magnitude for s in distal]) <= 0.05
+    assert scores["3-hand"]["in_set"] >= 0.9

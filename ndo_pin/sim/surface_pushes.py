@@ -32,6 +32,7 @@ __all__ = [
     "fr3_mujoco",
     "random_pushes",
     "record_pushes",
+    "urdf_mujoco",
 ]
 
 FR3_FINGERS = ("fr3_finger_joint1", "fr3_finger_joint2")
@@ -109,6 +110,12 @@ def fr3_mujoco(perturb: float = 0.0, seed: int = 0):
             if joint.get("name", "").startswith("finger_joint"):
                 body.remove(joint)
     model = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
+    return _perturbed(model, perturb, seed)
+
+
+def _perturbed(model, perturb: float, seed: int):
+    import mujoco
+
     model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
     model.opt.timestep = 0.001
     if perturb:
@@ -117,6 +124,42 @@ def fr3_mujoco(perturb: float = 0.0, seed: int = 0):
             model.body_mass[body] *= 1.0 + rng.uniform(-perturb, perturb)
             model.body_ipos[body] += rng.uniform(-perturb, perturb, 3) * 0.1
     return model
+
+
+def urdf_mujoco(model, perturb: float = 0.0, seed: int = 0):
+    """A URDF robot (anything ``contact_surfaces`` finds the URDF of, e.g. ``"panda_arm"``)
+    as a MuJoCo model: prismatic joints (fingers) fixed, visuals dropped, the collision
+    meshes read from the folder of the first one (MuJoCo's ``strippath``), no collisions,
+    1 ms steps, bodies perturbed as ``fr3_mujoco``'s.
+
+    Raises:
+        MissingDependencyError: MuJoCo is not installed.
+    """
+    try:
+        import mujoco
+    except ImportError:
+        raise MissingDependencyError("a URDF in MuJoCo needs mujoco: pip install mujoco") from None
+    from ndo_pin.contact.source import urdf_source
+    from ndo_pin.models.meshes import resolve_uri
+
+    path, dirs = urdf_source(model)
+    root = ET.parse(path).getroot()
+    folder = None
+    for joint in root.findall("joint"):
+        if joint.get("type") == "prismatic":
+            joint.set("type", "fixed")
+    for link in root.findall("link"):
+        for visual in link.findall("visual"):
+            link.remove(visual)
+        for mesh in link.iterfind("./collision/geometry/mesh"):
+            found = resolve_uri(mesh.get("filename") or "", path, dirs)
+            folder = folder or (found.parent if found else None)
+    compiler = ET.SubElement(ET.SubElement(root, "mujoco"), "compiler")
+    compiler.attrib.update(strippath="true", discardvisual="true", fusestatic="false")
+    if folder is not None:
+        compiler.set("meshdir", str(folder))
+    built = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
+    return _perturbed(built, perturb, seed)
 
 
 def random_pushes(surfaces, links, per_link, rng, *, start=0.5, gap=0.25, mu=0.5,
@@ -146,8 +189,9 @@ def record_pushes(nominal: pin.Model, mj_model, q0, pushes, *, tau_noise=0.03,
     time step (1 ms).
 
     Args:
-        nominal: the nominal model (the hold's gravity torque), nv = 7.
-        mj_model: from ``fr3_mujoco``.
+        nominal: the nominal model (the hold's gravity torque), nv = 7 (the gains are a
+            7-joint arm's).
+        mj_model: from ``fr3_mujoco`` or ``urdf_mujoco``, its joints the nominal's.
         q0: (7,) [rad] the held (and first) configuration.
         pushes: ``SurfacePush`` es (their joints are the nominal model's).
         tau_noise, q_noise, dq_noise: standard deviations of the recorded τ [N·m], q [rad],
@@ -179,7 +223,8 @@ def record_pushes(nominal: pin.Model, mj_model, q0, pushes, *, tau_noise=0.03,
     steps = round(duration / mj_model.opt.timestep)
     rng = np.random.default_rng(seed)
     t = np.arange(steps) * mj_model.opt.timestep
-    q, dq, tau = np.empty((steps, 7)), np.empty((steps, 7)), np.empty((steps, 7))
+    nv = nominal.nv
+    q, dq, tau = np.empty((steps, nv)), np.empty((steps, nv)), np.empty((steps, nv))
     mids = {id(p): p.start + p.rise + 0.5 * p.hold for p in pushes}
     point, force = np.zeros((len(pushes), 3)), np.zeros((len(pushes), 3))
     for i in range(steps):
