@@ -135,7 +135,8 @@ def test_the_panda_of_example_robot_data_too():
     scores = table([row[0] for row in rows], links=PANDA_LINKS[3:])
     print("\n" + format_table(scores))
     distal = [row[0] for row in rows if row[0].link in PANDA_LINKS[4:]]
+    print(f"links 5-hand: point median {np.nanmedian([s.point for s in distal]):.4f} m")
     assert np.mean([s.named == s.link for s in distal]) >= 0.8  # 16 of 16 measured
-    assert np.nanmedian([s.point for s in distal]) <= 0.01  # 0.2 cm measured (all 16)
+    assert np.nanmedian([s.point for s in distal]) <= 0.01  # 1.3 mm measured (all 16)
     assert np.nanmedian([s.magnitude for s in distal]) <= 0.05
     assert scores["3-hand"]["in_set"] >= 0.9
