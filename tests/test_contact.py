@@ -197,6 +197,8 @@ def test_an_event_and_the_tracker_follow_one_push(panda, surfaces, truth):
     assert np.linalg.norm(found.point - point) < 0.03
     summary = tracker.summary()
     assert summary.link == "panda_link5" and len(summary.samples.t) == N - 20
+    tracker.start(q[10], residual[10])  # a new event on the same tracker
+    assert len(tracker.summary().samples.t) == 1
 
 
 def test_bad_inputs_say_what_was_expected(panda, surfaces):

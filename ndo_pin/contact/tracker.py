@@ -53,6 +53,9 @@ def _best_per_link(score: np.ndarray, link: np.ndarray, count: int) -> np.ndarra
 class ContactTracker:
     """A contact particle filter, started at an event's onset and updated every sample.
 
+    Make it once per arm (its constructor prepares the candidates, milliseconds) and call
+    ``start`` at each event's onset: that begins a new event.
+
     Args:
         model: a ``pinocchio.Model``, a robot name or a URDF path.
         surfaces: the candidates (``contact_surfaces(model)`` if None); particles live on
@@ -111,6 +114,7 @@ class ContactTracker:
             q: (nq,) [rad]. residual: (nv,) [N·m], tared. t: the sample's time [s].
         """
         q, r = check_samples(self.model, q, residual, one=True)
+        self._rank.clear()  # the joints' ranks at this event's pose
         self._particles = self._seeded(q, r, self._count)
         chi2, F = self._fit(q, r, self._particles)
         self._mean, self._n = chi2.copy(), 1
