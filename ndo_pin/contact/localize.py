@@ -155,6 +155,9 @@ def localize(
     Raises:
         InvalidInputError: wrong shapes, non-finite values, σ <= 0, surfaces of another
             model (the message names the argument and the element).
+
+    Calls with the same model and surfaces share one Pinocchio ``Data``: run them from one
+    thread (a ``ContactTracker`` has its own).
     """
     model, prep, w = setup(model, surfaces, sigma, mu)
     q, r = check_samples(model, q, residual, one=True)

@@ -19,6 +19,7 @@ mean χ² + the depth penalty) with the force fitted at that sample.
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 
@@ -81,8 +82,11 @@ class ContactTracker:
     ) -> None:
         if isinstance(particles, bool) or not isinstance(particles, int) or particles < 20:
             raise InvalidInputError(f"expected particles as an integer >= 20, got {particles!r}")
-        self.model, self._prep, self._w = setup(model, surfaces, sigma, mu)
-        self._fine = self._prep.fine
+        self.model, shared, self._w = setup(model, surfaces, sigma, mu)
+        # its own Pinocchio Data: a tracker in a robot's loop and a localize_event in
+        # another thread may share the surfaces
+        self._prep, self._fine = copy.copy(shared), copy.copy(shared.fine)
+        self._prep.data, self._fine.data = self.model.createData(), self.model.createData()
         self._knn = self._fine.knn
         self._to_fine = self._nearest_fine()
         self._sweep = np.random.default_rng(seed).permutation(len(self._prep.surfaces))
