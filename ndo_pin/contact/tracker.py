@@ -42,13 +42,19 @@ SWEEP = 1000  # candidates of the surfaces a sweep scores per sample
 RESEED = 2.0  # the particles are seeded again when ‖r/σ‖ has grown by this factor
 
 
-def _best_per_link(score: np.ndarray, link: np.ndarray, count: int) -> np.ndarray:
-    """Indices of the ``count`` best scores and of the ``PER_LINK`` best of every link."""
-    best = np.argpartition(score, min(count, len(score) - 1))[:count]
-    order = np.lexsort((score, link))
-    starts = np.flatnonzero(np.r_[True, link[order][1:] != link[order][:-1]])
-    per_link = order[(starts[:, None] + np.arange(PER_LINK)).ravel().clip(max=len(order) - 1)]
-    return np.union1d(best, per_link)
+def _groups(link: np.ndarray) -> list[np.ndarray]:
+    """The indices of each link's entries."""
+    return [np.flatnonzero(link == i) for i in np.unique(link)]
+
+
+def _best_per_link(score: np.ndarray, groups: list[np.ndarray], count: int) -> np.ndarray:
+    """Indices of the ``count`` best scores and of the ``PER_LINK`` best of every group."""
+    best = [np.argpartition(score, min(count, len(score) - 1))[:count]]
+    for group in groups:
+        if len(group) > PER_LINK:
+            group = group[np.argpartition(score[group], PER_LINK)[:PER_LINK]]
+        best.append(group)
+    return np.unique(np.concatenate(best))
 
 
 class ContactTracker:
@@ -89,6 +95,8 @@ class ContactTracker:
         self._prep.data, self._fine.data = self.model.createData(), self.model.createData()
         self._knn = self._fine.knn
         self._to_fine = self._nearest_fine()
+        self._groups = _groups(self._prep.surfaces.link)
+        self._coarse_groups = _groups(self._prep.surfaces.link[self._prep.coarse])
         self._sweep = np.random.default_rng(seed).permutation(len(self._prep.surfaces))
         self._count = particles
         self._rng = np.random.default_rng(seed)
@@ -134,7 +142,7 @@ class ContactTracker:
         prep = self._prep
         chi2, _ = prep.fit(prep.blocks(q, r, self._w), prep.coarse)
         score = chi2[0] + prep.penalty[prep.coarse]
-        seeds = _best_per_link(score, prep.surfaces.link[prep.coarse], max(count // 6, 4))
+        seeds = _best_per_link(score, self._coarse_groups, max(count // 6, 4))
         return self._around(prep.coarse[np.resize(seeds, count)])
 
     def _around(self, seeds: np.ndarray) -> np.ndarray:
@@ -194,7 +202,7 @@ class ContactTracker:
         self._excess[chunk] = now[0] + prep.penalty[chunk] - bar
         if self._cursor < len(sweep):
             return
-        seeds = _best_per_link(self._excess, prep.surfaces.link, max(self._count // 6, 4))
+        seeds = _best_per_link(self._excess, self._groups, max(self._count // 6, 4))
         # every particle anew, about the sweep's best and the particles' best ten
         kept = self._particles[np.argsort(score)[:10]]
         roots = np.concatenate([kept, self._to_fine[seeds]])
