@@ -4,9 +4,10 @@ Every row is measured in one run on one machine; the ratios are the numbers to q
 (``ndo_pin.bench.updates``). Then one 10 s closed-loop case, the engine against the loop
 before it (``ndo_pin.bench.engine``), certify / design_gain times
 (``ndo_pin.bench.certify``), ``estimate`` on a 10⁶-sample Panda log against the update
-loop (``ndo_pin.bench.batch``), and the per-cycle cost of the live callback against
-franky-sim (``ndo_pin.bench.live``; skipped with a note where franky is not installed), and
-the six observers' costs in ABA calls (``ndo_pin.bench.observers``).
+loop (``ndo_pin.bench.batch``), contact localization per sample and per event
+(``ndo_pin.bench.contact``), the per-cycle cost of the live callback against franky-sim
+(``ndo_pin.bench.live``; skipped with a note where franky is not installed), and the six
+observers' costs in ABA calls (``ndo_pin.bench.observers``).
 ``--only SECTION`` runs one section.
 """
 
@@ -19,7 +20,7 @@ from ndo_pin.cli.args import fail, float_between, int_between
 __all__ = ["DEFAULT_MODELS", "add_arguments", "run"]
 
 DEFAULT_MODELS = ("arm3r", "ur5", "panda", "talos")
-SECTIONS = ("updates", "engine", "certify", "batch", "live", "observers")
+SECTIONS = ("updates", "engine", "certify", "batch", "contact", "live", "observers")
 
 
 def _batch_samples(text: str) -> int:
@@ -66,6 +67,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=_batch_samples,
         default=10**6,
         help="samples of the Panda log for estimate vs the update loop (0: skip; ~40 s)",
+    )
+    parser.add_argument(
+        "--contact-events",
+        type=int_between(0, 10000),
+        default=20,
+        help="synthetic push events for the contact localization's costs (0: skip; ~15 s)",
     )
     parser.add_argument(
         "--live-duration",
@@ -115,6 +122,11 @@ def run(args: argparse.Namespace) -> int:
 
         print()
         print(format_batch(bench_batch(args.batch_samples)))
+    if args.contact_events and only in (None, "contact"):
+        from ndo_pin.bench.contact import bench_contact, format_contact
+
+        print()
+        print(format_contact(bench_contact(args.contact_events)))
     if args.live_duration and only is None:
         print()
         _live(args.live_duration)

@@ -1,0 +1,142 @@
+"""Contact localization against a truth: franky-sim's FR3 in MuJoCo pushed at random points of
+its collision meshes, the residual from an identified model (tests/_surface_pushes.py says
+how). Three pushes per link at each of three poses (72 pushes, about 30 s with the
+identification); the table is printed (``pytest -s``) and quoted in docs/contact.md.
+
+Measured (seed 5; issue 23's goals in brackets): links 5–7 and the hand 89–100 % right link
+[≥ 97 %], point error median 0.2–0.6 cm [≤ 1 cm, ≤ 5 mm on 6–hand], force magnitude
+0.7–3.1 % [≤ 5 %], direction 0.7–2.8° [≤ 3°]; link 4 89 % [≥ 90 %], 6.3 cm [≤ 3 cm];
+link 3 67 % [≥ 75 %]; links 3–hand p90 10.4 cm [≤ 5 cm]; the truth within 1 cm of the
+consistent set 100 % [≥ 90 %]; links 1–2 never given a point. The thresholds below are those
+numbers with a margin of about one push in nine. docs/contact.md has the same run with eight
+pushes per link.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("franky_sim")
+
+from _surface_pushes import LINKS, format_table, run, table
+
+from ndo_pin.contact import ContactTracker, contact_surfaces
+
+
+@pytest.fixture(scope="module")
+def pushed():
+    return run(per_link=3)
+
+
+@pytest.fixture(scope="module")
+def scores(pushed):
+    scores = table([row[0] for row in pushed])
+    print("\n" + format_table(scores))
+    return scores
+
+
+@pytest.mark.parametrize("link", LINKS[4:])
+def test_pushes_on_links_5_to_the_hand_are_found_to_millimetres(scores, link):
+    s = scores[link]
+    assert s["found"] == 1.0
+    assert s["right"] >= 0.88  # 89-100 % measured
+    assert s["point"] <= (0.01 if link == "fr3_link5" else 0.007)  # 0.2-0.6 cm measured
+    assert s["magnitude"] <= 0.05  # 0.7-3.1 % measured
+    assert s["direction"] <= 3.5  # 0.7-2.8 deg measured
+
+
+def test_pushes_on_links_3_and_4_are_named(scores):
+    assert scores["fr3_link4"]["right"] >= 0.88  # 89 % measured (8 of 9)
+    assert scores["fr3_link4"]["point"] <= 0.08  # 6.3 cm measured
+    assert scores["fr3_link3"]["right"] >= 0.55  # 67 % measured (6 of 9)
+    assert scores["3-hand"]["p90"] <= 0.12  # 10.4 cm measured
+    assert scores["3-hand"]["in_set"] >= 0.9  # 100 % measured
+
+
+def test_pushes_near_the_base_get_no_point(pushed):
+    near = [s for s, _, _ in pushed if s.link in LINKS[:2] and s.found]
+    assert near  # a few are detected at all (most move the joints too little)
+    for s in near:
+        assert s.named is None and np.isnan(s.point)  # named at most: consistent_links
+
+
+def test_the_consistent_set_holds_the_truth(pushed):
+    found = [s for s, _, _ in pushed if s.found and s.link not in LINKS[:2]]
+    assert np.mean([s.in_set for s in found]) >= 0.95  # 100 % measured
+
+
+def test_the_tracker_follows_the_pushes_sample_by_sample(pushed):
+    """The live path: one ContactTracker per event, started at its first sample, updated
+    on every later one: its summary names the link, its estimate at the sample of the
+    strongest residual is near the truth (taken in the middle of the push's hold)."""
+    from _surface_pushes import arm
+
+    nominal, _, identified, _ = arm()
+    surfaces = contact_surfaces(nominal)
+    agree, errors = 0, []
+    rows = [row for row in pushed if row[1] is not None and row[0].link in LINKS[4:]][::3]
+    assert len(rows) >= 8
+    for scored, _, (t, q, residual, sigma, point) in rows:
+        tracker = ContactTracker(identified, surfaces=surfaces, sigma=sigma)
+        found = [tracker.start(q[0], residual[0], t[0])]
+        found += [tracker.update(q[i], residual[i], t[i]) for i in range(1, len(t))]
+        summary = tracker.summary()
+        agree += summary.link == scored.link
+        errors.append(np.linalg.norm(found[summary.peak_index].point - point))
+        assert len(summary.samples.t) == len(t)
+    print(f"tracker: {agree} of {len(rows)} right, point error median {np.median(errors):.4f} m")
+    assert agree >= len(rows) - 2  # 11 of 12 measured
+    assert np.median(errors) <= 0.01  # 3.7 mm measured
+
+
+def test_two_pushes_at_once_are_one_bad_fit(pushed):
+    """Two simultaneous pushes (six pairs of links) are not one point contact: the misfit
+    says so, far above the single pushes', and the estimate is near one of them at best."""
+    from _surface_pushes import two_at_once
+
+    single = [e.misfit for s, e, _ in pushed if e is not None and s.link not in LINKS[:2]]
+    pairs = two_at_once()
+    misfit = [e.misfit for e, _ in pairs]
+    nearer = [np.min(np.linalg.norm(points - e.point, axis=1)) for e, points in pairs if e.link]
+    held = [min(np.min(np.linalg.norm(e.consistent - p, axis=1)) for p in points) <= 0.01
+            for e, points in pairs]  # fmt: skip
+    print(
+        f"\ntwo at once: misfit {np.round(misfit, 1)} (single pushes: median"
+        f" {np.median(single):.1f}, p90 {np.percentile(single, 90):.1f}, max {np.max(single):.1f});"
+        " the nearer push"
+        f" {np.round(nearer, 3)} m from the estimate; one of them in the set {sum(held)}/6"
+    )
+    assert np.median(misfit) > 2.0 * np.percentile(single, 90)  # 22.7 against 2.5 measured
+    assert sum(held) >= 4  # 6 of 6 measured (the more distal push, mostly)
+
+
+def test_the_residual_comes_from_an_identified_model():
+    """The plant is not the URDF; the identified model is close to the plant."""
+    from _surface_pushes import arm
+
+    report = arm()[3]
+    nominal, identified = np.array(report.rms_fit_nominal), np.array(report.rms_fit)
+    print(f"\nRMS torque error [N·m] nominal {nominal.round(3)}, identified {identified.round(3)}")
+    assert nominal.max() > 0.2  # 0.27 measured (joint 2)
+    assert identified.max() < 0.03  # 0.019 measured
+
+
+def test_the_panda_of_example_robot_data_too():
+    """The same on example-robot-data's Panda (its URDF in MuJoCo, ``urdf_mujoco``; masses
+    and centres of mass perturbed as the FR3's, the model identified on the plant): two
+    pushes per link on links 4 to the hand at the first two poses (20 pushes). Measured:
+    links 5-hand 16 of 16 right, point median 0.1-1.0 cm, force 0.7-4.8 %; link 4 3 of 4,
+    3.3 cm; the truth within 1 cm of the consistent set 20 of 20."""
+    from _surface_pushes import PANDA_LINKS, POSES
+
+    rows = run(per_link=2, seed=9, poses=POSES[:2], robot="panda", links=PANDA_LINKS[3:])
+    scores = table([row[0] for row in rows], links=PANDA_LINKS[3:])
+    print("\n" + format_table(scores))
+    distal = [row[0] for row in rows if row[0].link in PANDA_LINKS[4:]]
+    print(f"links 5-hand: point median {np.nanmedian([s.point for s in distal]):.4f} m")
+    assert np.mean([s.named == s.link for s in distal]) >= 0.8  # 16 of 16 measured
+    assert np.nanmedian([s.point for s in distal]) <= 0.01  # 1.3 mm measured (all 16)
+    assert np.nanmedian([s.magnitude for s in distal]) <= 0.05
+    assert scores["3-hand"]["in_set"] >= 0.9
