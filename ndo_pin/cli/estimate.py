@@ -10,8 +10,8 @@ unreadable rows (a truncated last line) and rows with NaN values are dropped and
 (--no-clean refuses them). Bad input stops before anything is written.
 
 --out may be reused: the command owns the names it writes (estimate.csv, estimate.parquet,
-estimate.png, replay.html, contacts.png) and removes those this run did not write, so the
-folder never mixes two runs; other files in it are left alone. The results are written
+estimate.png, replay.html, contacts.png, contacts.csv) and removes those this run did not
+write, so the folder never mixes two runs; other files in it are left alone. The results are written
 into a hidden staging folder beside --out and moved in when all are done; an error,
 Ctrl-C or SIGTERM removes the staging folder.
 """
@@ -32,7 +32,8 @@ from ndo_pin.cli.staging import publish, signals_held
 __all__ = ["OBSERVERS", "add_arguments", "run"]
 
 OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # observer -> default gain (K [1/s], c)
-OUTPUTS = ("estimate.csv", "estimate.parquet", "estimate.png", "replay.html", "contacts.png")
+OUTPUTS = ("estimate.csv", "estimate.parquet", "estimate.png", "replay.html", "contacts.png",
+           "contacts.csv")  # fmt: skip
 """Every name the command may write into --out: a rerun removes those it did not write."""
 
 

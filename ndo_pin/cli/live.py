@@ -7,9 +7,12 @@ event as it happens); --motion excite moves through seeded waypoints within half
 ranges at a reduced speed, a log for identify. The model is the robot's own URDF (franky's
 model_urdf, also written as robot.urdf) unless --robot is given. At the end, or on Ctrl-C
 or SIGTERM, --out receives log.parquet (a JointLog: t on the robot's clock),
-estimate.parquet and estimate.csv, contacts.csv (start [s], end [s], joint, peak [N·m]),
-estimate.png and replay.html. Needs franky-control (pip install "ndo_pin[franka]"); --sim
-also franky-sim.
+estimate.parquet and estimate.csv, contacts.csv (start [s], end [s], joint, peak [N·m], and
+with --localize the link, point [m] and force [N] in world axes, misfit and spread [m]),
+estimate.png and replay.html. --localize follows each contact on the arm's surface
+(ndo_pin.contact.ContactTracker, during the event) and prints its link; --sim-pushes push at
+points of the FR3's collision surface. Needs franky-control (pip install
+"ndo_pin[franka]"); --sim also franky-sim.
 """
 
 from __future__ import annotations
@@ -70,6 +73,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="--sim: a mass at the hand that the model does not know [kg] (0)",
     )  # fmt: skip
     parser.add_argument("--seed", type=int, default=0, help="seed of pushes and waypoints (0)")
+    parser.add_argument(
+        "--localize", action="store_true",
+        help="--motion hold: where on the arm each contact was (link, point, force)",
+    )  # fmt: skip
 
 
 def _check(args: argparse.Namespace) -> Path:
@@ -78,6 +85,8 @@ def _check(args: argparse.Namespace) -> Path:
         fail("--sim-pushes and --sim-payload need --sim")
     if args.sim_pushes < 0:
         fail(f"--sim-pushes: expected an integer >= 0, got {args.sim_pushes}")
+    if args.localize and args.motion != "hold":
+        fail("--localize: needs --motion hold (it localizes the detector's contacts)")
     if args.motion == "hold" and args.quiet >= args.duration:
         fail(f"--quiet: expected less than --duration {args.duration:g} s, got {args.quiet:g}")
     if args.identified is not None and not os.path.isfile(args.identified):
@@ -146,6 +155,7 @@ def _session(args, out: Path, staging: Path, server) -> int:
     from ndo_pin.live import LiveEstimator
     from ndo_pin.live.events import ContactQueue, describe
     from ndo_pin.live.franka import Franka
+    from ndo_pin.live.localizing import surfaces_for
     from ndo_pin.residual.detector import ContactDetector
     from ndo_pin.residual.detector_step import compiled_quiet_step
 
@@ -166,16 +176,21 @@ def _session(args, out: Path, staging: Path, server) -> int:
     observer = kind(model, gain, friction=friction)
     observer.compile()
     compiled_quiet_step()
+    pushing = server is not None and args.sim_pushes
+    where = surfaces_for(model) if pushing else None  # (FR3's model, its surface points)
     detector = None
     if args.motion == "hold":
         start = franka.robot.state.time.to_msec() * 1e-3 + SETTLE  # on the robot's clock
         detector = ContactDetector(model.nv, quiet=(start, start + args.quiet), joint_names=names,
                                    threshold=_threshold(args), on_start=queue.started,
-                                   on_end=queue.ended)  # fmt: skip
+                                   on_end=None if args.localize else queue.ended)  # fmt: skip
     capacity = int((args.duration + 5.0) * 1500)  # 1 kHz with room: nothing is dropped
-    estimator = LiveEstimator(observer, capacity=capacity, detector=detector)
-    if server is not None and args.sim_pushes:
-        _schedule(server, franka, args)
+    estimator = LiveEstimator(observer, capacity=capacity, detector=detector,
+                              localize=args.localize)  # fmt: skip
+    if args.localize:
+        estimator.detector.on_end = queue.ended  # the localized Contact
+    if pushing:
+        _schedule(server, franka, args, where)
 
     def show(event, _franka) -> None:
         print(describe(event, names), flush=True)
@@ -206,19 +221,23 @@ def _threshold(args) -> float | None:
     return SIM_THRESHOLD if args.threshold is None and args.sim else args.threshold
 
 
-def _schedule(server, franka, args) -> None:
-    from ndo_pin.live.pushes import random_pushes
+def _schedule(server, franka, args, where) -> None:
+    from ndo_pin.live.surface_pushes import surface_pushes, world_point
 
     now = franka.robot.state.time.to_msec() * 1e-3
     start = now + SETTLE + args.quiet + 1.0  # after the quiet window, on the robot's clock
     spacing = max((args.duration - args.quiet - 1.5) / max(args.sim_pushes, 1), 0.6)
-    pushes = random_pushes(args.sim_pushes, start=start, spacing=spacing,
-                           duration=(0.2, min(0.5, spacing - 0.1)), seed=args.seed)  # fmt: skip
+    model, surfaces = where
+    q = franka.pose()
+    pushes = surface_pushes(args.sim_pushes, model, surfaces, q, start=start, spacing=spacing,
+                            duration=(0.2, min(0.5, spacing - 0.1)), seed=args.seed)  # fmt: skip
     server.schedule(pushes)
     for push in pushes:
         force = sum(v * v for v in push.force) ** 0.5
-        print(f"  franky-sim will push {push.body} with {force:.1f} N at {push.start:.3f} s"
-              f" for {push.duration:.2f} s", flush=True)  # fmt: skip
+        x, y, z = world_point(model, surfaces, q, push)
+        print(f"  franky-sim will push {push.body} at ({x:.3f}, {y:.3f}, {z:.3f}) m with"
+              f" {force:.1f} N at {push.start:.3f} s for {push.duration:.2f} s",
+              flush=True)  # fmt: skip
 
 
 def _finish(args, out, staging, model, estimator, interrupted) -> int:
@@ -228,26 +247,28 @@ def _finish(args, out, staging, model, estimator, interrupted) -> int:
     contacts = result.contacts
     written = _write(args, staging, out, model, result, contacts)
     log = result.log
+    from ndo_pin.residual.localized import where_text
+
     state = "interrupted" if interrupted else "done"
     print(f"{state}: {len(log)} samples over {log.duration:.3f} s, {len(contacts)} contacts")
     for c in contacts:
         print(f"  {c.start:9.3f} – {c.end:9.3f} s  {c.joint_name:<8}  peak"
               f" {c.peak[c.joint]:+7.2f} N·m")  # fmt: skip
+        if c.localization is not None:
+            print(f"    {where_text(c)}")
     print(f"wrote {', '.join(written)} to {out}")
     return 130 if interrupted else 0
 
 
 def _write(args, staging: Path, out: Path, model, result, contacts) -> list[str]:
     from ndo_pin.estimation.figure import estimate_figure
+    from ndo_pin.residual.contacts_csv import write_contacts_csv
 
     log, estimate = result.log, result.estimate
     log.write_parquet(staging / "log.parquet")  # first: the record itself
     estimate.write_parquet(staging / "estimate.parquet")
     estimate.write_csv(staging / "estimate.csv")
-    with open(staging / "contacts.csv", "w", encoding="utf-8", newline="") as stream:
-        stream.write("start [s],end [s],joint,peak [N·m]\n")
-        for c in contacts:
-            stream.write(f"{c.start!r},{c.end!r},{c.joint_name},{float(c.peak[c.joint])!r}\n")
+    write_contacts_csv(staging / "contacts.csv", contacts)
     estimate_figure(estimate, log).savefig(staging / "estimate.png", dpi=110)
     if not args.no_page:
         from ndo_pin.viz.log_page import log_page

@@ -6,7 +6,10 @@ and centre of mass of a load at FRAME (``estimate_payload``, from ``--payload-st
 the estimate's lag ``--payload-delay``: by default, as the function's, 1/K of a momentum
 observer); ``--contacts`` prints the contact events (``detect_contacts`` with its defaults:
 tare and thresholds from the ``--quiet`` segment, default the estimate's first second as in
-the API) and draws them into contacts.png.
+the API), writes them to contacts.csv (``ndo_pin.residual.contacts_csv``, as ``live`` does)
+and draws them into contacts.png; ``--localize`` adds where on the arm each one was
+(``detect_contacts(localize=...)``: the link, the point and the force, on the surfaces of
+the URDF's collision meshes, ``--package-dir`` resolving them).
 """
 
 from __future__ import annotations
@@ -15,8 +18,15 @@ import argparse
 import math
 
 from ndo_pin.cli.args import fail, non_negative_float
+from ndo_pin.residual.localized import where_text
 
-__all__ = ["add_arguments", "apply_identified", "interpret", "report", "write_figures"]
+__all__ = [
+    "add_arguments",
+    "apply_identified",
+    "interpret",
+    "report",
+    "write_figures",
+]
 
 from ndo_pin.residual.thresholds import QUIET  # [s]: the API's default quiet window
 
@@ -42,8 +52,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         " the momentum observer, 0 for the NDO)",
     )
     parser.add_argument(
-        "--contacts", action="store_true", help="print the contact events, plot contacts.png"
-    )
+        "--contacts", action="store_true",
+        help="print the contact events, write contacts.csv, plot contacts.png",
+    )  # fmt: skip
+    parser.add_argument(
+        "--localize", action="store_true",
+        help="with --contacts: the link, point and force of each contact (contacts.csv)",
+    )  # fmt: skip
     parser.add_argument(
         "--quiet",
         nargs=2,
@@ -79,22 +94,41 @@ def interpret(args: argparse.Namespace, model, log, estimate) -> dict:
             start=args.payload_start,
             delay=args.payload_delay,
         )
+    if args.localize and not args.contacts:
+        fail("--localize: needs --contacts (it localizes the contact events)")
     if args.contacts:
         quiet = tuple(args.quiet) if args.quiet is not None else QUIET
         thresholds = contact_thresholds(estimate, quiet)
-        found["contacts"] = (detect_contacts(estimate, quiet=quiet), thresholds)
+        where = {}
+        if args.localize:
+            where = {"model": model, "log": log, "localize": _surfaces(args, model)}
+        found["contacts"] = (detect_contacts(estimate, quiet=quiet, **where), thresholds)
     return found
 
 
+def _surfaces(args: argparse.Namespace, model):
+    """The candidate points of --robot's collision geometry (its URDF's, if a path)."""
+    import os
+
+    from ndo_pin.contact import contact_surfaces
+
+    if os.path.exists(args.robot):
+        return contact_surfaces(model, urdf=args.robot, package_dirs=args.package_dir)
+    return contact_surfaces(args.robot)
+
+
 def write_figures(found: dict, estimate, folder) -> list[str]:
-    """Draw contacts.png into ``folder`` if contacts were asked for; the files written."""
+    """Write contacts.csv and draw contacts.png into ``folder`` if contacts were asked for;
+    the files written."""
     if "contacts" not in found:
         return []
+    from ndo_pin.residual.contacts_csv import write_contacts_csv
     from ndo_pin.residual.figure import contacts_figure
 
     events, thresholds = found["contacts"]
+    write_contacts_csv(folder / "contacts.csv", events)
     contacts_figure(estimate, events, thresholds).savefig(folder / "contacts.png", dpi=110)
-    return ["contacts.png"]
+    return ["contacts.csv", "contacts.png"]
 
 
 def report(found: dict) -> None:
@@ -122,3 +156,5 @@ def report(found: dict) -> None:
                 f"  {e.start:9.3f} – {e.end:9.3f} s: on the link of {e.joint_name} or beyond,"
                 f" peak {abs(e.peak[e.joint]):.2f} N·m there"
             )
+            if e.localization is not None:
+                print(f"    {where_text(e)}")

@@ -14,12 +14,11 @@ result's log gives the live estimate (tested to 1e-12 N·m for the NDO, the mome
 and the DOB, with friction too).
 
 Steady state: inputs are copied into the recorder's preallocated rows (``ring``), the
-observer runs its unchecked fast path on those rows (``SampledObserver.update_unchecked``:
-the arrays it keeps are the recorder's, which stay untouched until the ring comes round), the
-estimate is written into one preallocated array that ``step`` returns as a read-only view.
-Nothing grows; the only allocations are the small temporaries of NumPy and Pinocchio calls,
-freed before ``step`` returns (tests/test_live_estimator.py measures it with tracemalloc).
-Run the loop inside ``with est.running():`` to keep the garbage collector off (``gc_hold``).
+observer runs its unchecked fast path on them (``SampledObserver.update_unchecked``), the
+estimate goes into one preallocated array that ``step`` returns as a read-only view; the
+only allocations are the small temporaries of NumPy and Pinocchio calls, freed before
+``step`` returns (tests/test_live_estimator.py measures it with tracemalloc). Run the loop
+inside ``with est.running():`` to keep the garbage collector off (``gc_hold``).
 """
 
 from __future__ import annotations
@@ -37,6 +36,7 @@ from ndo_pin.errors import InvalidInputError, NdoWarning
 from ndo_pin.estimation.result import Estimate, observer_settings
 from ndo_pin.live.cost import StepTiming
 from ndo_pin.live.gc_hold import gc_held
+from ndo_pin.live.localizing import localizing
 from ndo_pin.live.result import LiveResult, StreamingDetector
 from ndo_pin.live.ring import RingRecorder
 from ndo_pin.live.samples import copy_into, refuse_non_finite
@@ -47,7 +47,6 @@ from ndo_pin.observers.base import DisturbanceObserver
 from ndo_pin.residual.contacts import Contact
 
 __all__ = ["LiveEstimator"]
-
 
 _FLOAT64 = np.dtype(np.float64)
 
@@ -65,10 +64,11 @@ class LiveEstimator:
         velocity_filter: a ``CausalVelocityFilter`` the observer's q̇ goes through, or ``None``.
         on_contact: called as ``on_contact(code, t)`` when the detector's ``update``
             returns a nonzero code at t [s] (``ContactDetector``'s ``STARTED`` or ``ENDED``;
-            the detector's own ``on_start``/``on_end`` callbacks give the joint and the
-            ``Contact``). It runs in the control loop's thread, inside ``step``: keep it
-            short (set a flag, hand the event to a queue), never block or print.
+            the detector's ``on_start``/``on_end`` give the joint and the ``Contact``). It runs
+            in the loop's thread, inside ``step``: keep it short, never block or print.
         timed: measure each step's cost into ``LiveResult.timing``.
+        localize: True (the model's surfaces) or ``ContactSurfaces``: the detector's events
+            localized (``ndo_pin.live.localizing``; ``detector.on_end`` gives them).
 
     Raises:
         InvalidInputError: an object that is not an observer, a model with nq ≠ nv, a
@@ -84,11 +84,11 @@ class LiveEstimator:
         velocity_filter: CausalVelocityFilter | None = None,
         on_contact: Callable[[int, float], None] | None = None,
         timed: bool = False,
+        localize: bool | object = False,
     ) -> None:
         if not isinstance(observer, DisturbanceObserver):
-            raise InvalidInputError(
-                f"expected an observer with model, estimate, update and reset, got {observer!r:.80}"
-            )
+            raise InvalidInputError("expected an observer with model, estimate, update and"
+                                    f" reset, got {observer!r:.80}")  # fmt: skip
         model = observer.model
         if model.nq != model.nv:
             raise InvalidInputError(
@@ -101,9 +101,8 @@ class LiveEstimator:
                 f" ContactDetector), got {detector!r:.80}"
             )
         if velocity_filter is not None and not isinstance(velocity_filter, CausalVelocityFilter):
-            raise InvalidInputError(
-                f"expected velocity_filter as a CausalVelocityFilter, got {velocity_filter!r:.80}"
-            )
+            raise InvalidInputError("expected velocity_filter as a CausalVelocityFilter,"
+                                    f" got {velocity_filter!r:.80}")  # fmt: skip
         if on_contact is not None and not callable(on_contact):
             raise InvalidInputError(f"expected on_contact as a callable, got {on_contact!r:.80}")
         self._observer, self._nq, self._nv = observer, model.nq, model.nv
@@ -119,6 +118,8 @@ class LiveEstimator:
         self.ring = RingRecorder(
             capacity, model.nq, model.nv, measured=velocity_filter is not None, timed=self._timed
         )
+        if localize is not False:  # the detector wrapped (ndo_pin.live.localizing)
+            self._detector = localizing(detector, model, self.ring, localize)
         self._out = np.zeros(self._nv)
         self._view = self._out.view()
         self._view.flags.writeable = False
@@ -132,6 +133,11 @@ class LiveEstimator:
     def observer(self) -> DisturbanceObserver:
         """The observer (updated in place by ``step``)."""
         return self._observer
+
+    @property
+    def detector(self) -> StreamingDetector | None:
+        """The detector fed (with ``localize``, a ``LocalizingDetector`` around the given)."""
+        return self._detector
 
     @property
     def count(self) -> int:
@@ -236,8 +242,7 @@ class LiveEstimator:
     def latest(self) -> tuple[float, np.ndarray, np.ndarray] | None:
         """(t [s], q (nq,), f̂ (nv,)) of the last sample, copies; ``None`` before the first.
 
-        For a viewer in another thread: it allocates, and a step that runs meanwhile may give
-        t of one sample with f̂ of the next.
+        For a viewer in another thread: it allocates; a step meanwhile may mix two samples.
         """
         ring = self.ring
         if ring.count == 0:
@@ -246,10 +251,9 @@ class LiveEstimator:
         return float(ring.t[i]), ring.q[i].copy(), ring.f_hat[i].copy()
 
     def finish(self) -> LiveResult:
-        """End the run: the log, the estimate, the contacts (the detector closes an open
-        event at the last sample) and the timing. Later ``step`` calls are refused; a second
-        ``finish`` returns the same rows again. Call it once the loop has stopped (it reads
-        the rows the loop writes, without a lock), e.g. after a franky motion has ended.
+        """End the run: the log, the estimate, the contacts (an open event ends at the last
+        sample) and the timing. Later ``step`` calls are refused; a second ``finish`` returns
+        the same rows. Call it once the loop has stopped (it reads its rows without a lock).
 
         Raises:
             InvalidInputError: no sample was taken.

@@ -74,10 +74,15 @@ def deliver(
 
 def describe(event: ContactEvent, names: tuple[str, ...]) -> str:
     """One line for a terminal: ``contact at 12.345 s on joint4`` / ``... ended (peak ...)``,
-    the peak being f̂ − tare on that joint [N·m]."""
+    the peak being f̂ − tare on that joint [N·m], and where it was if localized."""
     name = names[event.joint] if 0 <= event.joint < len(names) else str(event.joint)
     if event.kind == "start":
         return f"contact at {event.t:.3f} s on {name}"
     contact = event.contact
     peak = float(contact.peak[event.joint]) if contact is not None else float("nan")
-    return f"contact ended at {event.t:.3f} s on {name} (peak {peak:+.2f} N·m)"
+    line = f"contact ended at {event.t:.3f} s on {name} (peak {peak:+.2f} N·m)"
+    if getattr(contact, "localization", None) is not None:
+        from ndo_pin.residual.localized import where_text
+
+        line += f": {where_text(contact)}"
+    return line

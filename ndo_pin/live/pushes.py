@@ -2,13 +2,15 @@
 
 A ``SimSpec`` is JSON-able (``to_dict``/``from_dict``): the launcher hands it to the server
 process (``ndo_pin.live.simserver``), whose pre-step callback applies each ``Push`` as a
-world-frame force at a body's centre of mass (MuJoCo's ``xfrc_applied``). The server writes
+world-frame force at a body's centre of mass, or at a point fixed in the body (``Push.point``:
+the force and its moment about the centre of mass, MuJoCo's ``xfrc_applied``). The server writes
 what it applied, step by step, to a JSON-lines truth file that :func:`read_truth` reads:
 
 * ``{"push": i, "body": ..., "force": [3], "t": [...], "t_sim": [...], "tau": [[7], ...]}``
   per finished push, ``t`` the robot's clock (``RobotState.time``) of the state that
   follows each step, ``t_sim`` MuJoCo's clock, ``tau`` = Jᵀ F at each step [N·m] (the
-  body's centre-of-mass Jacobian, ``mujoco.mj_jacBodyCom``, on the arm's 7 joints);
+  body's centre-of-mass Jacobian, ``mujoco.mj_jacBodyCom``, or the point's, ``mj_jac``, on
+  the arm's 7 joints), and ``"point"`` [3], where it pushed at its first step (world [m]);
 * ``{"contact": "start" | "end", "t": ..., "t_sim": ...}`` when MuJoCo's contact count
   leaves or returns to its resting value (the arm touching the floor or itself), so a run
   can show it stayed free.
@@ -45,12 +47,15 @@ class Push:
         force: the force at the body's centre of mass, world frame [N], (3,).
         start: when it starts, on the robot's clock [s].
         duration: how long it lasts [s], > 0.
+        point: where it pushes, in the body's frame [m], (3,) (franky-sim's FR3 bodies have
+            the frames of the URDF's links); None for the centre of mass.
     """
 
     body: str
     force: tuple[float, float, float]
     start: float
     duration: float
+    point: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         if self.body not in BODIES:
@@ -62,6 +67,9 @@ class Push:
         if duration <= 0.0:
             raise InvalidInputError(f"expected Push.duration > 0 [s], got {self.duration!r}")
         object.__setattr__(self, "duration", duration)
+        if self.point is not None:
+            point = finite_vector("Push.point", self.point, 3)
+            object.__setattr__(self, "point", tuple(float(v) for v in point))
 
     @property
     def end(self) -> float:
@@ -142,21 +150,26 @@ class SimSpec:
 
 
 def push_dict(push: Push) -> dict[str, Any]:
-    """A push as a JSON-able dict."""
-    return {"body": push.body, "force": list(push.force), "start": push.start,
-            "duration": push.duration}  # fmt: skip
+    """A push as a JSON-able dict (``point`` only when it has one)."""
+    out = {"body": push.body, "force": list(push.force), "start": push.start,
+           "duration": push.duration}  # fmt: skip
+    if push.point is not None:
+        out["point"] = list(push.point)
+    return out
 
 
 def push_from_dict(data: Any) -> Push:
     """A push from :func:`push_dict`'s dict.
 
     Raises:
-        InvalidInputError: not a dict with body, force, start and duration.
+        InvalidInputError: not a dict with body, force, start and duration (and point).
     """
     keys = {"body", "force", "start", "duration"}
-    if not isinstance(data, dict) or set(data) != keys:
+    if not isinstance(data, dict) or not keys <= set(data) <= keys | {"point"}:
         raise InvalidInputError(f"expected a push as a dict with keys {sorted(keys)}, got {data!r}")
-    return Push(data["body"], tuple(data["force"]), data["start"], data["duration"])
+    point = data.get("point")
+    return Push(data["body"], tuple(data["force"]), data["start"], data["duration"],
+                None if point is None else tuple(point))  # fmt: skip
 
 
 def random_pushes(
@@ -205,6 +218,8 @@ class AppliedPush:
         t: the robot's clock at each step it acted [s], (N,).
         t_sim: MuJoCo's clock at those steps [s], (N,).
         tau: Jᵀ F on the 7 joints at each step [N·m], (N, 7).
+        point: where it pushed at its first step, world frame [m], (3,) (the centre of mass
+            for a push without a point).
     """
 
     body: str
@@ -212,6 +227,7 @@ class AppliedPush:
     t: np.ndarray
     t_sim: np.ndarray
     tau: np.ndarray
+    point: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
 
     @property
     def start(self) -> float:
@@ -260,7 +276,8 @@ def read_truth(path: str | os.PathLike) -> SimTruth:
         row = json.loads(line)
         if "push" in row:
             pushes.append(AppliedPush(row["body"], np.array(row["force"]), np.array(row["t"]),
-                                      np.array(row["t_sim"]), np.array(row["tau"])))  # fmt: skip
+                                      np.array(row["t_sim"]), np.array(row["tau"]),
+                                      np.array(row.get("point", [np.nan] * 3))))  # fmt: skip
         elif row.get("contact") == "start":
             open_start = float(row["t"])
         elif row.get("contact") == "end" and open_start is not None:

@@ -61,6 +61,7 @@ class Push(NamedTuple):
     force: tuple[float, float, float]
     start: float
     duration: float
+    point: tuple[float, float, float] | None = None
 
     @property
     def end(self) -> float:
@@ -148,15 +149,27 @@ class _Pusher:
                     self._active.remove(entry)
                     self._write_push(push, rows)
                     continue
-                data.xfrc_applied[body, :3] = push.force
-                self._mj.mj_jacBodyCom(model, data, self._jacp, self._jacr, body)
+                point = self._apply(model, data, body, push)
                 tau = self._jacp[:, self._dofs].T @ np.asarray(push.force)
-                rows.append((t, float(data.time), tau.tolist()))
+                rows.append((t, float(data.time), tau.tolist(), point))
         touching = int(data.ncon) > self._resting_contacts
         if touching != self._touching:
             self._touching = touching
             self._write({"contact": "start" if touching else "end", "t": t,
                          "t_sim": float(data.time), "ncon": int(data.ncon)})  # fmt: skip
+
+    def _apply(self, model, data, body: int, push: Push) -> list:
+        """Apply the push's force (at its point: the moment about the centre of mass too);
+        its Jacobian into ``_jacp``; the world point it acts at."""
+        force = np.asarray(push.force)
+        data.xfrc_applied[body, :3] = force
+        if push.point is None:
+            self._mj.mj_jacBodyCom(model, data, self._jacp, self._jacr, body)
+            return data.xipos[body].tolist()
+        point = data.xpos[body] + data.xmat[body].reshape(3, 3) @ np.asarray(push.point)
+        data.xfrc_applied[body, 3:] = np.cross(point - data.xipos[body], force)
+        self._mj.mj_jac(model, data, self._jacp, self._jacr, point, body)
+        return point.tolist()
 
     def _load(self, model) -> None:
         body = self._mj.mj_name2id(model, self._mj.mjtObj.mjOBJ_BODY, "ndo_payload")
@@ -177,9 +190,10 @@ class _Pusher:
     def _write_push(self, push: Push, rows: list) -> None:
         if not rows:
             return
-        t, t_sim, tau = zip(*rows, strict=True)
+        t, t_sim, tau, point = zip(*rows, strict=True)
         self._write({"push": self._counter, "body": push.body, "force": list(push.force),
-                     "t": list(t), "t_sim": list(t_sim), "tau": list(tau)})  # fmt: skip
+                     "t": list(t), "t_sim": list(t_sim), "tau": list(tau),
+                     "point": point[0]})  # fmt: skip
 
     def _write(self, row: dict) -> None:
         self._truth.write(json.dumps(row) + "\n")

@@ -37,6 +37,7 @@ from ndo_pin.models.source import as_model
 from ndo_pin.residual import detector as _detector
 from ndo_pin.residual.detector import ContactDetector
 from ndo_pin.residual.event import Contact
+from ndo_pin.residual.localized import localize_contacts, quiet_noise, quiet_span
 from ndo_pin.residual.thresholds import (
     FLOOR,
     MIN_QUIET_SAMPLES,
@@ -146,6 +147,7 @@ def detect_contacts(
     log: JointLog | None = None,
     frame: str | None = None,
     joint_names: Sequence[str] | None = None,
+    localize: bool | Any = False,
 ) -> list[Contact]:
     """Find contact events in a residual: ``ContactDetector`` run over the estimate.
 
@@ -175,25 +177,48 @@ def detect_contacts(
             the log sample nearest the peak); all three or none. ``model`` is a
             ``pinocchio.Model``, a robot name or a URDF path.
         joint_names: names for ``joint_name``; else the estimate's, the model's or joint_j.
+        localize: where on the arm each event was (``ndo_pin.residual.localized``: link,
+            point, force, misfit and spread of each ``Contact``): True for the model's own
+            surfaces (``ndo_pin.contact.contact_surfaces``), or the ``ContactSurfaces`` to
+            use; needs ``model`` and ``log`` (``frame`` only for the wrench).
 
     Returns:
         The events, in time order (an event still open at the end ends at the last sample).
 
     Raises:
         InvalidInputError: bad values, shapes or types (the message names the argument).
+        NdoError: ``localize`` on a model whose geometry cannot be resolved.
     """
     t, f_hat = _series(estimate)
     nv = f_hat.shape[1]
     if threshold is None and quiet is None:
         quiet = QUIET
     wrench_args = (model, log, frame)
-    if any(a is not None for a in wrench_args) and any(a is None for a in wrench_args):
+    surfaces = None if isinstance(localize, bool) else localize
+    if surfaces is not None and not hasattr(surfaces, "links"):
+        raise InvalidInputError(
+            f"expected localize as True, False or ContactSurfaces, got {localize!r:.80}"
+        )
+    localize = localize is not False
+    if localize and (model is None or log is None):
+        raise InvalidInputError(
+            "expected model and log with localize=True (the contact is placed on the model's"
+            f" surfaces at the log's positions), got model={type(model).__name__},"
+            f" log={type(log).__name__}"
+        )
+    if not localize and any(a is not None for a in wrench_args) and frame is None:
+        raise InvalidInputError("expected model, log and frame together (for the wrench)")
+    if any(a is not None for a in wrench_args) and (model is None or log is None):
         raise InvalidInputError("expected model, log and frame together (for the wrench)")
     if model is not None:
+        if localize and surfaces is None and isinstance(model, str | os.PathLike):
+            from ndo_pin.contact import contact_surfaces  # of the URDF itself, meshes and all
+
+            surfaces = contact_surfaces(model)
         model = as_model(model)
         if not isinstance(log, JointLog):
             raise InvalidInputError(f"expected log as a JointLog, got {type(log).__name__}")
-        if not (isinstance(frame, str) and model.existFrame(frame)):
+        if frame is not None and not (isinstance(frame, str) and model.existFrame(frame)):
             raise InvalidInputError(f"expected frame as a frame of the model, got {frame!r}")
         if model.nv != nv:
             raise InvalidInputError(
@@ -215,6 +240,11 @@ def detect_contacts(
     if model is None:
         return events
     log = log.for_model(model)
+    if localize:
+        sigma = None if quiet is None else quiet_noise(t, f_hat, quiet_span(quiet, t))
+        events = localize_contacts(model, log, t, f_hat, events, sigma, surfaces)
+    if frame is None:
+        return events
     positions = configuration(model, log.q)
     found = []
     for event in events:

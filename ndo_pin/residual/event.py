@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -34,6 +35,14 @@ class Contact:
             hysteresis level [s]: the contact began after it (NaN if none was seen).
         tare: μ at the start [N·m], (nv,) (empty if not recorded).
         retared: whether the event ended by settling on a new level (the tare moved there).
+        link: where on the arm it was touched (``ndo_pin.contact``, when localized): the URDF
+            name of the link; None if not localized or beyond point localization.
+        point: the contact point, world frame [m], (3,) (NaN if not localized).
+        force: the force there at the residual's peak, world frame [N], (3,) (NaN if not).
+        misfit: the weighted misfit of the best candidate (χ, dimensionless; NaN if not).
+        spread: the largest distance of the candidates consistent with the noise from
+            ``point`` [m] (NaN if not localized).
+        localization: the whole ``EventLocalization`` (per sample too), or None.
     """
 
     start: float
@@ -47,10 +56,18 @@ class Contact:
     onset: float = math.nan
     tare: np.ndarray = field(default_factory=lambda: np.zeros(0))
     retared: bool = False
+    link: str | None = None
+    point: np.ndarray = field(default_factory=lambda: np.full(3, math.nan))
+    force: np.ndarray = field(default_factory=lambda: np.full(3, math.nan))
+    misfit: float = math.nan
+    spread: float = math.nan
+    localization: Any = None
 
     def __post_init__(self) -> None:
-        self.peak.flags.writeable = False
-        self.tare.flags.writeable = False
+        for name in ("point", "force"):  # given as lists by a caller, kept as arrays
+            object.__setattr__(self, name, np.array(getattr(self, name), dtype=float))
+        for name in ("peak", "tare", "point", "force"):
+            getattr(self, name).flags.writeable = False
 
     @property
     def duration(self) -> float:

@@ -1,0 +1,221 @@
+"""``LocalizingDetector``: a contact detector that also says where the arm was touched, live.
+
+It wraps a ``StreamingDetector`` (a ``ContactDetector``) inside ``LiveEstimator``'s step and
+runs ``ndo_pin.contact.ContactTracker`` during each event: seeded when the detector confirms
+the event (``STARTED``) with that sample's q and tared residual f̂ − μ, updated at every
+sample while the event lasts, summed up when it ends (``ContactTracker.summary``), the
+event's ``Contact`` then carrying link, point, force, misfit and spread
+(``ndo_pin.residual.localized.localized``). q comes from the recorder's row of the sample
+(``RingRecorder``), so ``step`` passes nothing new.
+
+The tracker's noise σ per joint [N·m] is measured once, when the detector's quiet window
+ends: f̂'s standard deviation about its trend over the last half of the rows recorded until
+then (the first half holds the observer's start; ``ndo_pin.residual.localized.quiet_noise``).
+
+Between events a sample costs the wrapped detector's update and one attribute test; during
+one, the tracker's update (≤ 1 ms on a 7-joint arm: ``python -m ndo_pin bench``); the
+summary is computed at the event's end, in the control thread.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ndo_pin.errors import InvalidInputError, NdoError
+from ndo_pin.live.result import StreamingDetector
+from ndo_pin.live.ring import RingRecorder
+from ndo_pin.residual.detector import ENDED, STARTED
+from ndo_pin.residual.event import Contact
+from ndo_pin.residual.localized import localized, quiet_noise
+
+__all__ = ["FR3_FINGERS", "LocalizingDetector", "fr3_surfaces", "localizing", "surfaces_for"]
+
+FR3_FINGERS = ("fr3_finger_joint1", "fr3_finger_joint2")
+"""The prismatic finger joints of franky-sim's fr3.urdf (locked: a 7-joint arm)."""
+_SAME = 1e-6  # [m, –]: joint placements equal to this are the same kinematics
+
+
+def fr3_surfaces():
+    """(model, surfaces) of franky-sim's FR3 (``assets/fr3.urdf``, the fingers locked).
+
+    Raises:
+        MissingDependencyError: franky-sim is not installed.
+    """
+    from ndo_pin.contact import contact_surfaces
+    from ndo_pin.contact.source import franky_sim_fr3
+    from ndo_pin.errors import MissingDependencyError
+    from ndo_pin.models.loading import load_model
+
+    path = franky_sim_fr3()
+    if path is None:
+        raise MissingDependencyError("the FR3 meshes come with franky-sim: pip install franky-sim")
+    model = load_model(path, lock_joints=list(FR3_FINGERS))
+    return model, contact_surfaces(model, urdf=path)
+
+
+def _same_kinematics(a: pin.Model, b: pin.Model) -> bool:
+    if a.njoints != b.njoints or a.nv != b.nv:
+        return False
+    return all(
+        np.allclose(a.jointPlacements[j].homogeneous, b.jointPlacements[j].homogeneous,
+                    atol=_SAME) for j in range(1, a.njoints)
+    )  # fmt: skip
+
+
+def surfaces_for(model: pin.Model):
+    """(model, surfaces): ``model`` and its own collision geometry (``contact_surfaces``),
+    else the FR3 of franky-sim and its surfaces when ``model`` has the FR3's kinematics
+    (the same joints and joint placements, e.g. franky's URDF without meshes).
+
+    Raises:
+        NdoError: neither (the message says why the model's own failed).
+    """
+    from ndo_pin.contact import contact_surfaces
+
+    try:
+        return model, contact_surfaces(model)
+    except NdoError as own:
+        try:
+            fr3, surfaces = fr3_surfaces()
+        except NdoError:
+            raise own from None
+        if not _same_kinematics(fr3, model):
+            raise own from None
+        return fr3, surfaces
+
+
+class LocalizingDetector:
+    """A ``StreamingDetector`` whose events are localized (module docstring).
+
+    Args:
+        detector: the detector to wrap (it gives the events, tare and timing).
+        model: the robot (``pinocchio.Model``) the estimator's observer uses.
+        ring: the estimator's recorder: q of the sample being detected is its last row.
+        surfaces: the candidate points (``ndo_pin.contact.ContactSurfaces``); the model's
+            own if None.
+        particles: the tracker's candidates kept during an event.
+        on_end: called as ``on_end(contact)`` with the localized ``Contact`` when an event
+            ends (in the control thread: quick, never blocking); also settable later as
+            the attribute ``on_end``.
+    """
+
+    def __init__(
+        self,
+        detector: StreamingDetector,
+        model: Any,
+        ring: RingRecorder,
+        *,
+        surfaces: Any = None,
+        particles: int = 300,
+        on_end: Callable[[Contact], None] | None = None,
+    ) -> None:
+        from ndo_pin.contact import contact_surfaces
+
+        self._detector, self._model, self._ring = detector, model, ring
+        self._surfaces = contact_surfaces(model) if surfaces is None else surfaces
+        self._particles, self.on_end = int(particles), on_end
+        self._tracker: Any = None
+        self._sigma: np.ndarray | None = None
+        self._tare = np.zeros(model.nv)
+        self._residual = np.zeros(model.nv)
+        self._events: list[Contact] = []
+        self._open = False
+        self._was_ready = bool(getattr(detector, "ready", True))
+        if self._was_ready:
+            self._make_tracker(None)
+
+    @property
+    def detector(self) -> StreamingDetector:
+        """The wrapped detector."""
+        return self._detector
+
+    @property
+    def sigma(self) -> np.ndarray | None:
+        """The noise per joint the tracker assumes [N·m], (nv,) (None before it is known)."""
+        return self._sigma
+
+    @property
+    def ready(self) -> bool:
+        """Whether the wrapped detector is ready (its quiet window is over)."""
+        return bool(getattr(self._detector, "ready", True))
+
+    @property
+    def events(self) -> Sequence[Contact]:
+        """The ended events, localized, in time order."""
+        return tuple(self._events)
+
+    def _make_tracker(self, sigma: np.ndarray | None) -> None:
+        from ndo_pin.contact import ContactTracker
+
+        self._sigma = sigma
+        self._tracker = ContactTracker(
+            self._model, surfaces=self._surfaces, sigma=sigma, particles=self._particles
+        )
+
+    def _measure_noise(self) -> None:
+        ring = self._ring
+        rows = min(ring.count, ring.capacity)
+        t, f_hat = ring.ordered("t"), ring.ordered("f_hat")
+        half = rows // 2
+        sigma = None
+        if rows - half >= 3:
+            sigma = quiet_noise(t[half:], f_hat[half:], (float(t[half]), float(t[-1])))
+        self._make_tracker(sigma)
+
+    def _q(self) -> np.ndarray:
+        ring = self._ring
+        return ring.q[(ring.count - 1) % ring.capacity]
+
+    def update(self, t: float, f_hat: np.ndarray) -> int:
+        """The wrapped detector's ``update``, and the tracker's during an event."""
+        code = self._detector.update(t, f_hat)
+        if not self._was_ready and self.ready:
+            self._was_ready = True
+            self._measure_noise()
+        if code == STARTED:
+            self._tare[:] = self._detector.tare
+            np.subtract(f_hat, self._tare, out=self._residual)
+            self._tracker.start(self._q(), self._residual)
+            self._open = True
+        elif code == ENDED:
+            self._close()
+        elif self._open:
+            np.subtract(f_hat, self._tare, out=self._residual)
+            self._tracker.update(self._q(), self._residual)
+        return code
+
+    def _close(self) -> None:
+        contact = self._detector.events[-1]
+        if self._open:
+            contact = localized(contact, self._tracker.summary())
+        self._open = False
+        self._events.append(contact)
+        if self.on_end is not None:
+            self.on_end(contact)
+
+    def finish(self, t: float | None = None) -> int:
+        """The wrapped detector's ``finish``; an event it closes is localized too."""
+        code = self._detector.finish(t)
+        if code == ENDED:
+            self._close()
+        return code
+
+
+def localizing(
+    detector: StreamingDetector | None, model: Any, ring: RingRecorder, localize: Any
+) -> LocalizingDetector:
+    """``LiveEstimator(localize=...)``'s wrapper: True for the model's surfaces (or the FR3's:
+    ``surfaces_for``), or the ``ContactSurfaces`` to use.
+
+    Raises:
+        InvalidInputError: no detector to wrap.
+    """
+    if detector is None:
+        raise InvalidInputError("expected a detector with localize= (it localizes its events)")
+    return LocalizingDetector(
+        detector, model, ring, surfaces=None if localize is True else localize
+    )
