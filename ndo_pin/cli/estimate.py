@@ -94,6 +94,24 @@ def _friction(path: str | None, nv: int):
     return friction
 
 
+def _drawn(args, model):
+    """What the page draws: a URDF with its meshes when they resolve (beside it or with
+    --package-dir), else the model (its stick figure, or the FR3's meshes for its
+    kinematics); a robot name as it is."""
+    if not os.path.exists(args.robot) or args.package_dir:
+        return args.robot
+    import xml.etree.ElementTree as ET
+
+    from ndo_pin.errors import UrdfError
+    from ndo_pin.models.meshes import resolve_meshes
+
+    try:
+        resolve_meshes(ET.parse(args.robot).getroot(), Path(args.robot), [])
+    except (UrdfError, ET.ParseError, OSError):
+        return model
+    return args.robot
+
+
 def _write(out: Path, estimate, log, args, model, known, found) -> list[str]:
     """Write every result into a fresh folder next to ``out``, then move them in and remove
     the command's files of an earlier run that this one did not write."""
@@ -110,11 +128,9 @@ def _write(out: Path, estimate, log, args, model, known, found) -> list[str]:
         if not args.no_page:
             from ndo_pin.viz.log_page import log_page
 
-            # a URDF's meshes only when --package-dir resolves them; else its stick figure
-            robot = model if os.path.exists(args.robot) and not args.package_dir else args.robot
-            log_page(
-                robot, log, estimate.f_hat, staging / "replay.html", package_dirs=args.package_dir
-            )
+            contacts = found["contacts"][0] if "contacts" in found else ()
+            log_page(_drawn(args, model), log, estimate.f_hat, staging / "replay.html",
+                     package_dirs=args.package_dir, contacts=contacts)  # fmt: skip
         residual_options.write_figures(found, estimate, staging)
         return publish(staging, out, OUTPUTS)
     finally:

@@ -273,5 +273,5 @@ def _write(args, staging: Path, out: Path, model, result, contacts) -> list[str]
     if not args.no_page:
         from ndo_pin.viz.log_page import log_page
 
-        log_page(model, log, estimate.f_hat, staging / "replay.html")
+        log_page(model, log, estimate.f_hat, staging / "replay.html", contacts=contacts)
     return publish(staging, out, OUTPUTS)

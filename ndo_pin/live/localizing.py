@@ -28,42 +28,12 @@ import pinocchio as pin
 from ndo_pin.errors import InvalidInputError, NdoError
 from ndo_pin.live.result import StreamingDetector
 from ndo_pin.live.ring import RingRecorder
+from ndo_pin.models.fr3 import fr3_urdf, load_fr3, same_kinematics
 from ndo_pin.residual.detector import ENDED, STARTED
 from ndo_pin.residual.event import Contact
 from ndo_pin.residual.localized import localized, quiet_noise
 
-__all__ = ["FR3_FINGERS", "LocalizingDetector", "fr3_surfaces", "localizing", "surfaces_for"]
-
-FR3_FINGERS = ("fr3_finger_joint1", "fr3_finger_joint2")
-"""The prismatic finger joints of franky-sim's fr3.urdf (locked: a 7-joint arm)."""
-_SAME = 1e-6  # [m, –]: joint placements equal to this are the same kinematics
-
-
-def fr3_surfaces():
-    """(model, surfaces) of franky-sim's FR3 (``assets/fr3.urdf``, the fingers locked).
-
-    Raises:
-        MissingDependencyError: franky-sim is not installed.
-    """
-    from ndo_pin.contact import contact_surfaces
-    from ndo_pin.contact.source import franky_sim_fr3
-    from ndo_pin.errors import MissingDependencyError
-    from ndo_pin.models.loading import load_model
-
-    path = franky_sim_fr3()
-    if path is None:
-        raise MissingDependencyError("the FR3 meshes come with franky-sim: pip install franky-sim")
-    model = load_model(path, lock_joints=list(FR3_FINGERS))
-    return model, contact_surfaces(model, urdf=path)
-
-
-def _same_kinematics(a: pin.Model, b: pin.Model) -> bool:
-    if a.njoints != b.njoints or a.nv != b.nv:
-        return False
-    return all(
-        np.allclose(a.jointPlacements[j].homogeneous, b.jointPlacements[j].homogeneous,
-                    atol=_SAME) for j in range(1, a.njoints)
-    )  # fmt: skip
+__all__ = ["LocalizingDetector", "localizing", "surfaces_for"]
 
 
 def surfaces_for(model: pin.Model):
@@ -80,12 +50,12 @@ def surfaces_for(model: pin.Model):
         return model, contact_surfaces(model)
     except NdoError as own:
         try:
-            fr3, surfaces = fr3_surfaces()
+            fr3 = load_fr3()
         except NdoError:
             raise own from None
-        if not _same_kinematics(fr3, model):
+        if not same_kinematics(fr3, model):
             raise own from None
-        return fr3, surfaces
+        return fr3, contact_surfaces(fr3, urdf=fr3_urdf())
 
 
 class LocalizingDetector:

@@ -7,7 +7,9 @@ as :func:`ndo_pin.load_model` and returns both together:
 * the bundled arm or a URDF file: ``<visual>`` elements through ``pin.buildGeomFromUrdf``;
 * an example-robot-data name (``"ur5"``, ``"panda"``): that package's visual model (meshes);
 * a bare ``pinocchio.Model``: the visuals of the robot of the same name if one is known and
-  matches joint for joint, otherwise a stick figure (a sphere per joint, a rod per link).
+  matches joint for joint, otherwise a stick figure (a sphere per joint, a rod per link);
+* a model (or a URDF without ``<visual>``) placed as the Franka FR3: the FR3's meshes of
+  franky-sim (``ndo_pin.viz.fr3``).
 """
 
 from __future__ import annotations
@@ -144,6 +146,12 @@ def _known_names() -> set[str]:
     return set(ROBOTS) | set(BUNDLED_MODELS)
 
 
+def _fr3_meshes(model: pin.Model) -> VisualRobot | None:
+    from ndo_pin.viz.fr3 import fr3_visual  # it builds on this module
+
+    return fr3_visual(model)
+
+
 def load_visual(
     source: str | os.PathLike | pin.Model | VisualRobot = "arm3r",
     package_dirs: Sequence[str | os.PathLike] = (),
@@ -174,9 +182,12 @@ def load_visual(
             known = load_visual(name)
             if _same_joints(known.model, model):
                 return VisualRobot(model, known.visual_model, name)
-        return VisualRobot(model, stick_figure(model), name or "robot")
+        return _fr3_meshes(model) or VisualRobot(model, stick_figure(model), name or "robot")
     if _looks_like_path(source):
-        return _from_urdf(Path(source), package_dirs=package_dirs or ())
+        found = _from_urdf(Path(source), package_dirs=package_dirs or ())
+        if len(found.visual_model.geometryObjects) == 0:  # franky's URDF has no <visual>
+            return _fr3_meshes(found.model) or found
+        return found
     name = robot_name(str(source))  # "Panda" is "panda"; an unknown name raises here
     if name in BUNDLED_MODELS:
         return _from_urdf(bundled_urdf_path(name))

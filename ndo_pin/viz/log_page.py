@@ -1,10 +1,13 @@
-"""A joint log replayed in meshcat: the arm moving as logged, f̂ as a force at its tip."""
+"""A joint log replayed in meshcat: the arm moving as logged, f̂ as a force at its tip, and
+each localized contact's force at its point with the candidates around it
+(``ndo_pin.viz.contact_marks``)."""
 
 from __future__ import annotations
 
 import os
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -13,6 +16,7 @@ from ndo_pin.errors import InvalidInputError, NdoError
 from ndo_pin.logs import JointLog, configuration
 from ndo_pin.models.frames import tip_frame
 from ndo_pin.models.loading import REDUCED_MODELS, robot_name
+from ndo_pin.viz.contact_marks import CONTACT_FORCE, contact_arrows, draw_contacts
 from ndo_pin.viz.forces import equivalent_tip_force
 from ndo_pin.viz.geometry import VisualRobot, load_visual, locked_visual
 from ndo_pin.viz.scene import Scene
@@ -59,6 +63,7 @@ def log_page(
     title: str = "ndo_pin: estimate on a joint log",
     fps: float = 30.0,
     package_dirs: Sequence[str | os.PathLike] | None = None,
+    contacts: Sequence[Any] = (),
 ) -> Path:
     """Write an offline page replaying ``log`` with f̂ drawn as the equivalent tip force.
 
@@ -71,6 +76,8 @@ def log_page(
         frame: where the force is drawn; :func:`tip_frame` if omitted.
         fps: key frames per second [Hz]; only those samples are drawn.
         package_dirs: folders of a URDF's ``package://`` meshes (``load_visual``).
+        contacts: ``Contact``s; the localized ones are drawn (force at the point, the
+            consistent candidates as dots).
 
     Returns:
         The path written.
@@ -94,8 +101,12 @@ def log_page(
     arrows = {"f̂ as a tip force": (tips, equivalent_tip_force(model, q, f_hat[picked], frame))}
     if log.f_ext is not None:
         arrows["true f_ext"] = (tips, equivalent_tip_force(model, q, log.f_ext[picked], frame))
+    at_point = contact_arrows(log.t[picked], contacts)
+    if at_point is not None:
+        arrows[CONTACT_FORCE] = at_point
     scene = Scene()
     scene.add_robot(visual, "arm", label=model.name or "robot")
+    draw_contacts(scene, contacts)
     scene.add_path("tip", tips)
     scene.animate(log.t[picked], q, markers={"tip": tips}, arrows=arrows, fps=fps)
     return scene.save_html(path, title=title)

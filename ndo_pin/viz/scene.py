@@ -63,6 +63,7 @@ class Scene(SceneOutput):
         self._robots: dict[str, tuple[MeshcatVisualizer, VisualRobot]] = {}
         self._legend: dict[str, LegendEntry] = {}
         self._extent: list[np.ndarray] = []
+        self._clouds = 0
         self._camera: tuple[list[float], list[float]] | None = None
         self._t0 = 0.0
         # meshcat's gradient texture renders black with this three.js build and SwiftShader;
@@ -184,6 +185,34 @@ class Scene(SceneOutput):
             mg.TriangularMeshGeometry(vertices, faces), material
         )
         self._legend[f"path:{name}"] = LegendEntry(name, shown, "path")
+        self._extent.append(array)
+        return shown
+
+    def add_points(
+        self, name: str, points: ArrayLike, color: str | None = None, size: float = 0.012
+    ) -> str:
+        """Draw ``points`` (N, 3) [m] as dots ``size`` [m] across (e.g. contact candidates).
+
+        Args:
+            name: legend label; points added under one name share its entry.
+            color: "#rrggbb" (default: :func:`default_color` of ``name``).
+
+        Returns:
+            The colour used ("#rrggbb").
+        """
+        array = shapes.as_points(points, f"points {name!r}")
+        if not (np.isfinite(size) and size > 0.0):
+            raise InvalidInputError(f"expected a point size > 0 [m], got {size!r}")
+        entry = self._legend.get(f"points:{name}")
+        shown = entry.color if entry else shapes.color_hex(
+            color or default_color(name, len(self._legend)))  # fmt: skip
+        rgb = np.tile(np.array(shapes.color_rgba(shown)[:3], dtype=np.float32), (len(array), 1))
+        node = f"points/{shapes.node_name(name)}/{self._clouds}"
+        self._clouds += 1
+        self.viewer[node].set_object(
+            mg.PointCloud(array.T.astype(np.float32), rgb.T, size=float(size))
+        )
+        self._legend[f"points:{name}"] = LegendEntry(name, shown, "marker")
         self._extent.append(array)
         return shown
 
