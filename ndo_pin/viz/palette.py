@@ -12,10 +12,11 @@ PALETTE = {
     "without NDO": "#d62728",
     "true": "#222222",
     "estimated": "#17becf",
+    "contact": "#ff7f0e",  # a localized contact's force (ndo_pin.viz.contact_marks)
 }
 _CYCLE = ("#00a651", "#e6007e", "#d62728", "#17becf", "#8c564b", "#bcbd22", "#ff7f0e")
 # Longest key first: "without NDO" contains "with NDO".
-_KEYS = ("without NDO", "with NDO", "desired", "estimated", "true")
+_KEYS = ("without NDO", "with NDO", "desired", "estimated", "contact", "true")
 
 
 def default_color(name: str, index: int = 0) -> str:
