@@ -36,8 +36,16 @@ def point_jacobian(model, data, q, joint: int, world: np.ndarray) -> np.ndarray:
     return J[:3] - pin.skew(offset) @ J[3:]
 
 
-def surface_push(model, surfaces, q, candidate: int, magnitude: float, start: float, end: float,
-                 tilt: float = 0.2) -> Pushed:
+def surface_push(
+    model,
+    surfaces,
+    q,
+    candidate: int,
+    magnitude: float,
+    start: float,
+    end: float,
+    tilt: float = 0.2,
+) -> Pushed:
     """A push at ``candidate`` into the surface (inward normal, tilted by ``tilt`` rad)."""
     data = model.createData()
     pin.forwardKinematics(model, data, q)
@@ -52,8 +60,9 @@ def surface_push(model, surfaces, q, candidate: int, magnitude: float, start: fl
     return Pushed(start, end, candidate, link, world, magnitude * direction)
 
 
-def held_log(model, q, pushes, *, duration: float, rate: float = 1000.0, noise: float = 0.01,
-             seed: int = 0) -> JointLog:
+def held_log(
+    model, q, pushes, *, duration: float, rate: float = 1000.0, noise: float = 0.01, seed: int = 0
+) -> JointLog:
     """The log of the held arm (module docstring), ``rate`` [Hz] for ``duration`` [s]."""
     q = np.asarray(q, dtype=float)
     t = np.arange(int(duration * rate)) / rate
@@ -67,8 +76,9 @@ def held_log(model, q, pushes, *, duration: float, rate: float = 1000.0, noise: 
         tau[inside] -= J.T @ push.force
     tau += np.random.default_rng(seed).normal(0.0, noise, tau.shape)
     zeros = np.zeros((len(t), model.nv))
-    return JointLog(t=t, q=np.tile(q, (len(t), 1)), dq=zeros, tau=tau,
-                    joint_names=tuple(model.names[1:]))
+    return JointLog(
+        t=t, q=np.tile(q, (len(t), 1)), dq=zeros, tau=tau, joint_names=tuple(model.names[1:])
+    )
 
 
 def _joint_of(model, push) -> int:

@@ -77,7 +77,7 @@ def test_each_push_is_found_on_its_link_near_its_point(pushed):
 
 
 def test_localizing_keeps_the_events_of_the_detector(pushed):
-    _, log, estimate, found = pushed
+    _, _, estimate, found = pushed
     plain = detect_contacts(estimate)
     assert [(c.start, c.end, c.joint) for c in plain] == [(c.start, c.end, c.joint) for c in found]
 

@@ -111,9 +111,12 @@ def _surfaces(args: argparse.Namespace, model):
     import os
 
     from ndo_pin.contact import contact_surfaces
+    from ndo_pin.models.loading import BUNDLED_MODELS, bundled_urdf_path
 
     if os.path.exists(args.robot):
         return contact_surfaces(model, urdf=args.robot, package_dirs=args.package_dir)
+    if args.robot in BUNDLED_MODELS:
+        return contact_surfaces(model, urdf=bundled_urdf_path(args.robot))
     return contact_surfaces(args.robot)
 
 
