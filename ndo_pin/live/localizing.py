@@ -186,6 +186,8 @@ def localizing(
     """
     if detector is None:
         raise InvalidInputError("expected a detector with localize= (it localizes its events)")
-    return LocalizingDetector(
-        detector, model, ring, surfaces=None if localize is True else localize
-    )
+    if localize is True:
+        model, surfaces = surfaces_for(model)
+    else:
+        surfaces = localize
+    return LocalizingDetector(detector, model, ring, surfaces=surfaces)
