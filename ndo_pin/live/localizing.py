@@ -91,7 +91,6 @@ class LocalizingDetector:
         self._tracker: Any = None
         self._sigma: np.ndarray | None = None
         self._tare = np.zeros(model.nv)
-        self._residual = np.zeros(model.nv)
         self._events: list[Contact] = []
         self._open = False
         self._was_ready = bool(getattr(detector, "ready", True))
@@ -138,7 +137,7 @@ class LocalizingDetector:
 
     def _q(self) -> np.ndarray:
         ring = self._ring
-        return ring.q[(ring.count - 1) % ring.capacity]
+        return ring.q[(ring.count - 1) % ring.capacity].copy()
 
     def update(self, t: float, f_hat: np.ndarray) -> int:
         """The wrapped detector's ``update``, and the tracker's during an event."""
@@ -146,16 +145,15 @@ class LocalizingDetector:
         if not self._was_ready and self.ready:
             self._was_ready = True
             self._measure_noise()
+        # fresh arrays for the tracker, which keeps every sample of the event for its summary
         if code == STARTED:
             self._tare[:] = self._detector.tare
-            np.subtract(f_hat, self._tare, out=self._residual)
-            self._tracker.start(self._q(), self._residual)
+            self._tracker.start(self._q(), f_hat - self._tare, t)
             self._open = True
         elif code == ENDED:
             self._close()
         elif self._open:
-            np.subtract(f_hat, self._tare, out=self._residual)
-            self._tracker.update(self._q(), self._residual)
+            self._tracker.update(self._q(), f_hat - self._tare, t)
         return code
 
     def _close(self) -> None:

@@ -31,9 +31,10 @@ __all__ = [
     "where_text",
 ]
 
-NOISE_FLOOR = 1e-3
-"""[N·m]: the least noise per joint assumed (a simulated residual can be smoother than any
-real one; a zero σ would make every candidate inconsistent)."""
+NOISE_FLOOR = 0.01
+"""[N·m]: the least noise per joint assumed: a torque sensor's resolution (a simulated
+residual can be smoother than any real one, and a σ near zero would make every candidate
+inconsistent with the model error a push brings out)."""
 
 
 def quiet_noise(t: np.ndarray, f_hat: np.ndarray, window: tuple[float, float]) -> np.ndarray:
