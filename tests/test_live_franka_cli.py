@@ -23,6 +23,7 @@ from _procs import gone as _gone
 
 from ndo_pin.cli import main
 from ndo_pin.logs import read_log
+from ndo_pin.residual.contacts_csv import COLUMNS
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -33,8 +34,10 @@ REPO = Path(__file__).resolve().parents[1]
         (["live", "--out", "x"], "one of the arguments --franka --sim is required"),
         (["live", "--sim", "--franka", "h", "--out", "x"], "not allowed with argument"),
         (["live", "--franka", "h", "--sim-pushes", "2", "--out", "x"], "need --sim"),
-        (["live", "--sim", "--quiet", "5", "--duration", "3", "--out", "x"],
-         "--quiet: expected less than --duration 3 s, got 5"),
+        (
+            ["live", "--sim", "--quiet", "5", "--duration", "3", "--out", "x"],
+            "--quiet: expected less than --duration 3 s, got 5",
+        ),
         (["live", "--sim", "--duration", "0", "--out", "x"], "--duration: expected a finite"),
         (["live", "--sim", "--identified", "none.json", "--out", "x"], "no such file none.json"),
     ],
@@ -121,7 +124,7 @@ def test_ctrl_c_halfway_writes_everything_recorded(tmp_path):
     table = pq.read_table(out / "estimate.parquet")
     assert table.num_rows == samples and table.column_names[0] == "t"
     header = (out / "contacts.csv").read_text(encoding="utf-8").splitlines()[0]
-    assert header == "start [s],end [s],joint,peak [N·m]"
+    assert header == ",".join(COLUMNS)  # the columns estimate --contacts writes too
     for name in ("estimate.csv", "estimate.png", "replay.html", "robot.urdf"):
         assert (out / name).stat().st_size > 0
     assert _gone(server)  # franky-sim stopped with the command
