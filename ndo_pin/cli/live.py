@@ -193,6 +193,8 @@ def _session(args, out: Path, staging: Path, server) -> int:
         _schedule(server, franka, args, where)
 
     def show(event, _franka) -> None:
+        if args.localize and event.kind == "end":  # localized here, outside the loop
+            event = event._replace(contact=estimator.detector.resolve(event.contact))
         print(describe(event, names), flush=True)
 
     interrupted = False

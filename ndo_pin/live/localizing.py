@@ -3,18 +3,25 @@
 It wraps a ``StreamingDetector`` (a ``ContactDetector``) inside ``LiveEstimator``'s step and
 runs ``ndo_pin.contact.ContactTracker`` during each event: seeded when the detector confirms
 the event (``STARTED``) with that sample's q and tared residual f̂ − μ, updated at every
-sample while the event lasts, summed up when it ends (``ContactTracker.summary``), the
-event's ``Contact`` then carrying link, point, force, misfit and spread
-(``ndo_pin.residual.localized.localized``). q comes from the recorder's row of the sample
-(``RingRecorder``), so ``step`` passes nothing new.
+sample while the event lasts (``current``: the estimate at the latest sample, for a live
+view). q comes from the recorder's row of the sample (``RingRecorder``), so ``step`` passes
+nothing new.
 
-The tracker's noise σ per joint [N·m] is measured once, when the detector's quiet window
-ends: f̂'s standard deviation about its trend over the last half of the rows recorded until
-then (the first half holds the observer's start; ``ndo_pin.residual.localized.quiet_noise``).
+The event's summary (link, point, force at the residual's peak, misfit, spread: the fields
+``ndo_pin.residual.localized.localized`` puts into its ``Contact``) is the one a log gets,
+``ndo_pin.contact.localize_event`` over the event's rows in the recorder (start to end,
+tared), and it is computed outside the control thread: when the event's ``Contact`` is
+asked for through ``resolve`` or ``events`` (the waiting thread, ``LiveEstimator.finish``),
+so no cycle waits for it. ``on_end`` (in the control thread) gets the event's ``Contact``
+before that, unlocalized. An event longer than the recorder holds falls back to the
+tracker's own summary (``ContactTracker.summary``).
+
+The noise σ per joint [N·m] is measured once, when the detector's quiet window ends: f̂'s
+standard deviation about its trend over the last half of the rows recorded until then (the
+first half holds the observer's start; ``ndo_pin.residual.localized.quiet_noise``).
 
 Between events a sample costs the wrapped detector's update and one attribute test; during
-one, the tracker's update (≤ 1 ms on a 7-joint arm: ``python -m ndo_pin bench``); the
-summary is computed at the event's end, in the control thread.
+one, the tracker's update (``python -m ndo_pin bench`` times it).
 """
 
 from __future__ import annotations
@@ -63,14 +70,15 @@ class LocalizingDetector:
 
     Args:
         detector: the detector to wrap (it gives the events, tare and timing).
-        model: the robot (``pinocchio.Model``) the estimator's observer uses.
+        model: the robot (``pinocchio.Model``) the surfaces belong to (its kinematics are
+            the observer's model's).
         ring: the estimator's recorder: q of the sample being detected is its last row.
         surfaces: the candidate points (``ndo_pin.contact.ContactSurfaces``); the model's
             own if None.
         particles: the tracker's candidates kept during an event.
-        on_end: called as ``on_end(contact)`` with the localized ``Contact`` when an event
-            ends (in the control thread: quick, never blocking); also settable later as
-            the attribute ``on_end``.
+        on_end: called as ``on_end(contact)`` when an event ends, in the control thread
+            (quick, never blocking), with the ``Contact`` not yet localized (``resolve``
+            it in another thread); also settable later as the attribute ``on_end``.
     """
 
     def __init__(
@@ -91,8 +99,10 @@ class LocalizingDetector:
         self._tracker: Any = None
         self._sigma: np.ndarray | None = None
         self._tare = np.zeros(model.nv)
-        self._events: list[Contact] = []
+        self._ended: list[tuple[Contact, Any]] = []  # (contact, tracker or None)
+        self._done: dict[int, Contact] = {}  # id of an ended contact -> localized
         self._open = False
+        self.current: Any = None
         self._was_ready = bool(getattr(detector, "ready", True))
         if self._was_ready:
             self._make_tracker(None)
@@ -104,7 +114,7 @@ class LocalizingDetector:
 
     @property
     def sigma(self) -> np.ndarray | None:
-        """The noise per joint the tracker assumes [N·m], (nv,) (None before it is known)."""
+        """The noise per joint assumed [N·m], (nv,) (None before it is known)."""
         return self._sigma
 
     @property
@@ -114,8 +124,35 @@ class LocalizingDetector:
 
     @property
     def events(self) -> Sequence[Contact]:
-        """The ended events, localized, in time order."""
-        return tuple(self._events)
+        """The ended events, localized (computed now if not yet), in time order."""
+        return tuple(self.resolve(contact) for contact, _ in list(self._ended))
+
+    def resolve(self, contact: Contact) -> Contact:
+        """The localized ``Contact`` of an ended event (``on_end``'s), computed once, outside
+        the control thread; a contact this detector did not see end is returned as it is."""
+        key = id(contact)
+        if key in self._done:
+            return self._done[key]
+        mine = [tracker for c, tracker in list(self._ended) if c is contact]
+        if not mine:
+            return contact
+        found = self._summary(contact, mine[0])
+        self._done[key] = out = contact if found is None else localized(contact, found)
+        return out
+
+    def _summary(self, contact: Contact, tracker: Any) -> Any:
+        from ndo_pin.contact import localize_event
+
+        ring = self._ring
+        t = ring.ordered("t")
+        rows = np.flatnonzero((t >= contact.start) & (t <= contact.end))
+        lost = ring.dropped and (len(rows) == 0 or rows[0] == 0)
+        if lost or len(rows) == 0:  # the event's start has left the recorder
+            return None if tracker is None else tracker.summary()
+        q = ring.ordered("q")[rows]
+        residual = ring.ordered("f_hat")[rows] - contact.tare
+        return localize_event(self._model, q, residual, sigma=self._sigma,
+                              surfaces=self._surfaces, t=t[rows])  # fmt: skip
 
     def _make_tracker(self, sigma: np.ndarray | None) -> None:
         from ndo_pin.contact import ContactTracker
@@ -148,25 +185,27 @@ class LocalizingDetector:
         # fresh arrays for the tracker, which keeps every sample of the event for its summary
         if code == STARTED:
             self._tare[:] = self._detector.tare
-            self._tracker.start(self._q(), f_hat - self._tare, t)
+            self.current = self._tracker.start(self._q(), f_hat - self._tare, t)
             self._open = True
         elif code == ENDED:
             self._close()
         elif self._open:
-            self._tracker.update(self._q(), f_hat - self._tare, t)
+            self.current = self._tracker.update(self._q(), f_hat - self._tare, t)
         return code
 
     def _close(self) -> None:
         contact = self._detector.events[-1]
-        if self._open:
-            contact = localized(contact, self._tracker.summary())
+        tracker = self._tracker if self._open else None
+        if self._open:  # the next event gets a tracker of its own (made now: no cycle waits)
+            self._make_tracker(self._sigma)
         self._open = False
-        self._events.append(contact)
+        self.current = None
+        self._ended.append((contact, tracker))
         if self.on_end is not None:
             self.on_end(contact)
 
     def finish(self, t: float | None = None) -> int:
-        """The wrapped detector's ``finish``; an event it closes is localized too."""
+        """The wrapped detector's ``finish`` (an event it closes is localized too)."""
         code = self._detector.finish(t)
         if code == ENDED:
             self._close()
