@@ -192,14 +192,41 @@ def test_the_viewer_draws_at_20_hz_or_more(view):
 def test_the_page_shows_the_arm_and_the_force_arrow(view, tmp_path):
     from PIL import Image
 
-    png = screenshot(view.url, tmp_path / "live.png", size=(800, 600))
+    # the FR3's meshes (3 MB) reach the page through the server: a longer budget
+    png = screenshot(view.url, tmp_path / "live.png", size=(800, 600), budget_ms=10_000)
     image = np.asarray(Image.open(png).convert("RGB"), dtype=float)
     r, g, b = image[..., 0], image[..., 1], image[..., 2]
-    arm = int(((b > r + 60) & (b > g + 30)).sum())  # the blue (#3366cc) stick figure
+    arm = int(((b > r + 60) & (b > g + 30)).sum())  # the FR3's meshes, all blue (#3366cc)
     arrow = int(((r > 180) & (g < 80) & (b > 80) & (b < 190)).sum())  # magenta (#e6007e)
     # Measured: 6925 arm px, 785 arrow px (with f̂ = 0 the arrow is a point: 0 px).
     assert arm > 2000, arm
     assert arrow > 200, arrow
+
+
+@pytest.mark.skipif(find_chromium() is None, reason="no Chromium on PATH or $NDO_CHROMIUM")
+def test_a_localized_contact_is_drawn_at_its_point_while_it_lasts(view, tmp_path):
+    from types import SimpleNamespace
+
+    from PIL import Image
+
+    zeros = np.zeros(7)
+    pushed = SimpleNamespace(link="fr3_link5", point=np.array([0.4, 0.0, 0.6]),
+                             force=np.array([0.0, 0.0, -20.0]))  # fmt: skip
+    tracker = SimpleNamespace(current=pushed)  # a LocalizingDetector's estimate
+    watched = view.watch(SimpleNamespace(step=lambda *_: zeros, detector=tracker))
+    orange = []
+    for k, current in enumerate((pushed, None)):
+        tracker.current = current
+        start = time.monotonic()
+        while (now := time.monotonic()) - start < 1.0:  # real time: the viewer's frames
+            watched.step(100.0 + 10 * k + now - start, Q0, zeros, zeros)
+            time.sleep(0.001)
+        png = screenshot(view.url, tmp_path / f"contact{k}.png", size=(800, 600),
+                         budget_ms=10_000, timeout=90)  # fmt: skip
+        image = np.asarray(Image.open(png).convert("RGB"), dtype=float)
+        near = np.linalg.norm(image - np.array([255.0, 127.0, 14.0]), axis=2) < 40.0
+        orange.append(int(near.sum()))  # the contact arrow's #ff7f0e
+    assert orange[0] > 200 and orange[1] < 0.1 * orange[0], orange
 
 
 def test_close_stops_the_viewer_and_its_server(view):

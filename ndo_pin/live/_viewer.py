@@ -40,7 +40,9 @@ from ndo_pin.viz.scene import Scene
 
 ARM_COLOR = "#3366cc"  # the bundled arm's blue, for every shape (a browser test finds it)
 ARROW_COLOR = "#e6007e"  # the "with NDO" magenta of the case pages
+CONTACT_COLOR = "#ff7f0e"  # a localized contact's force, as on the replay pages
 _ARROW = "arrows/estimate"
+_CONTACT = "arrows/contact"
 _VIEW = (0.55, -1.0, 0.45)  # the camera's direction from the arm, as ``Scene.fitted_camera``
 
 
@@ -94,11 +96,15 @@ def run(args: argparse.Namespace) -> int:
         joints = robot.display(pin.neutral(model))
         create_arrow(scene.viewer, _ARROW, ARROW_COLOR)
         place_arrow(scene.viewer, _ARROW, np.zeros(3), np.zeros(3), args.scale)
+        contact = None if args.contact_slot is None else SharedSlot(3, 3, args.contact_slot)
+        create_arrow(scene.viewer, _CONTACT, CONTACT_COLOR)
+        place_arrow(scene.viewer, _CONTACT, np.zeros(3), np.zeros(3), args.scale)
+        pushed = [scene.viewer[f"{_CONTACT}/shaft"], scene.viewer[f"{_CONTACT}/head"]]
         reach = 0.6 * np.linalg.norm(joints, axis=1).max()  # where a working arm reaches
         around = np.vstack([joints, [[reach, reach, 0.0], [-reach, -reach, 0.0]]])
         scene.set_camera(*fit_camera(around, _VIEW))
         arrow = [scene.viewer[f"{_ARROW}/shaft"], scene.viewer[f"{_ARROW}/head"]]
-        batch = _Batch(scene.server.zmq_url, len(robot.transforms(pin.neutral(model))) + 2)
+        batch = _Batch(scene.server.zmq_url, len(robot.transforms(pin.neutral(model))) + 4)
         print(f"web_url={scene.url}", flush=True)
         drawn, tick = 0, time.monotonic()
         while slot.path.exists():
@@ -109,7 +115,12 @@ def run(args: argparse.Namespace) -> int:
                 tip = data.oMf[frame].translation.copy()
                 force = equivalent_tip_force(model, sample.q[None], sample.f_hat[None], args.frame)
                 shaft_head = arrow_transforms(tip, force[0], args.scale)
-                batch.send(transforms + list(zip(arrow, shaft_head, strict=True)))
+                transforms += list(zip(arrow, shaft_head, strict=True))
+                at = None if contact is None else contact.read()
+                if at is not None:  # point and force of the localized contact (zero: none)
+                    placed = arrow_transforms(at.q, at.f_hat, args.scale)
+                    transforms += list(zip(pushed, placed, strict=True))
+                batch.send(transforms)
                 drawn = sample.seq
                 slot.record_frame(time.monotonic(), drawn)
             tick = max(tick + period, time.monotonic())
@@ -125,6 +136,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rate", type=float, default=30.0, help="drawing rate [Hz]")
     parser.add_argument("--scale", type=float, default=0.02, help="arrow length [m/N]")
     parser.add_argument("--port", type=int, default=None, help="HTTP port of the page")
+    parser.add_argument("--contact-slot", default=None, help="the localized contact's slot")
     parser.add_argument("--parent", type=int, default=None, help="exit when this process dies")
     parser.add_argument("--pdeathsig", action="store_true", help="also ask Linux for SIGTERM")
     args = parser.parse_args(argv)

@@ -4,7 +4,10 @@ The control loop calls :meth:`LiveView.publish` with its latest (t, q, f̂) once
 that is a seqlock write into shared memory (:class:`~ndo_pin.live.slot.SharedSlot`): no
 allocation, no lock, no system call, a few µs. A viewer process (``ndo_pin/live/_viewer.py``)
 samples the slot on its own clock (30 Hz by default) and moves the arm and the tip-force arrow
-on the page at :attr:`LiveView.url`. Nothing the viewer does can delay the loop: it holds
+on the page at :attr:`LiveView.url`. With a localizing estimator (``LiveEstimator(localize=
+True)``), a second slot carries the tracker's estimate during an event (the point [m] and
+the force there [N], world frame), drawn as an orange arrow at the point. Nothing the viewer
+does can delay the loop: it holds
 another interpreter's GIL, and a slow browser or server only makes it skip samples.
 
 The viewer process and its meshcat server are stopped by :meth:`LiveView.close` (also at the
@@ -27,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from ndo_pin.errors import InvalidInputError
-from ndo_pin.live._viewer import ARROW_COLOR
+from ndo_pin.live._viewer import ARROW_COLOR, CONTACT_COLOR
 from ndo_pin.live.slot import FrameCounters, SharedSlot
 from ndo_pin.models.frames import tip_frame
 from ndo_pin.models.loading import load_model
@@ -45,7 +48,7 @@ end_frame = tip_frame
 """Where a tip force is drawn by default (FR3's ``link8``, the flange): the models' tip."""
 
 
-def _stop(process: subprocess.Popen, slot: SharedSlot) -> None:
+def _stop(process: subprocess.Popen, slot: SharedSlot, contact: SharedSlot) -> None:
     if process.poll() is None:
         process.send_signal(signal.SIGTERM)  # the viewer stops its meshcat server, then exits
         try:
@@ -56,6 +59,7 @@ def _stop(process: subprocess.Popen, slot: SharedSlot) -> None:
     if process.stdout is not None:
         process.stdout.close()
     slot.close()
+    contact.close()
 
 
 def _first_line(process: subprocess.Popen, timeout: float) -> str:
@@ -119,8 +123,10 @@ class LiveView:
             raise InvalidInputError(f"expected arrow_scale > 0 [m/N], got {arrow_scale!r}")
         self.frame, self.nq, self.nv = frame, model.nq, model.nv
         self._slot = SharedSlot(model.nq, model.nv)
+        self._contact = SharedSlot(3, 3)  # the localized contact: point [m], force [N]
         command = [sys.executable, "-u", "-m", "ndo_pin.live._viewer", "--robot", os.fspath(robot)]
         command += ["--frame", frame, "--slot", str(self._slot.path), "--rate", repr(float(rate))]
+        command += ["--contact-slot", str(self._contact.path)]
         command += ["--scale", repr(float(arrow_scale)), "--parent", str(os.getpid())]
         if threading.current_thread() is threading.main_thread():
             command.append("--pdeathsig")  # fires when the creating THREAD ends
@@ -129,7 +135,7 @@ class LiveView:
         self._process = subprocess.Popen(
             command, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, start_new_session=True
         )
-        self._finalizer = weakref.finalize(self, _stop, self._process, self._slot)
+        self._finalizer = weakref.finalize(self, _stop, self._process, self._slot, self._contact)
         try:
             line = _first_line(self._process, _START_TIMEOUT)
             key, _, value = line.partition("=")
@@ -179,15 +185,17 @@ class LiveView:
         return self._slot.frames()
 
     def watch(self, estimator: Any) -> Watched:
-        """``estimator`` (a ``LiveEstimator``) with every step's (t, q, f̂) published here."""
-        return Watched(estimator, self._publish)
+        """``estimator`` (a ``LiveEstimator``) with every step's (t, q, f̂) published here,
+        and, if it localizes, the contact's point and force during an event."""
+        return Watched(estimator, self._publish, self._contact.publish)
 
     def jupyter_cell(self, height: int = 480):
         """The live page inline in Jupyter (the browser must reach 127.0.0.1)."""
         from IPython.display import HTML
 
         arrow = LegendEntry("f̂ as a tip force", ARROW_COLOR, "arrow")
-        return HTML(live_iframe(self.url, [arrow], height))
+        contact = LegendEntry("contact force (localized)", CONTACT_COLOR, "arrow")
+        return HTML(live_iframe(self.url, [arrow, contact], height))
 
     def close(self) -> None:
         """Stop the viewer and its meshcat server and delete the slot (idempotent)."""
@@ -204,16 +212,30 @@ class Watched:
     Args:
         estimator: anything with ``step(t, q, dq, tau) -> f_hat``.
         publish: ``(t, q, f_hat) -> None`` (:attr:`LiveView.publisher`).
+        contact: ``(t, point, force) -> None`` for the localized contact (its detector's
+            ``current``, a ``LocalizingDetector``'s), or None.
     """
 
-    def __init__(self, estimator: Any, publish) -> None:
+    def __init__(self, estimator: Any, publish, contact=None) -> None:
         self.estimator = estimator
         self._step, self._publish = estimator.step, publish
+        detector = getattr(estimator, "detector", None)
+        self._tracked = detector if hasattr(detector, "current") else None
+        self._contact, self._shown = contact, False
+        self._none = np.zeros(3)
 
     def step(self, t, q, dq, tau) -> np.ndarray:
         """``estimator.step``, then the sample to the view; returns f̂ [N·m] (nv,)."""
         f_hat = self._step(t, q, dq, tau)
         self._publish(t, q, f_hat)
+        if self._tracked is not None and self._contact is not None:
+            found = self._tracked.current
+            if found is not None and found.link is not None:
+                self._contact(t, found.point, found.force)
+                self._shown = True
+            elif self._shown:  # the event ended: the arrow goes
+                self._contact(t, self._none, self._none)
+                self._shown = False
         return f_hat
 
     def __getattr__(self, name: str) -> Any:
