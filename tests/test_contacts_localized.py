@@ -15,11 +15,12 @@ from _pushed import held_log, surface_push
 from numpy.testing import assert_allclose
 
 import ndo_pin
+from ndo_pin.contact.results import SIGMA_FLOOR
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.residual import detect_contacts
 from ndo_pin.residual.contacts_csv import COLUMNS, read_contacts_csv, write_contacts_csv
 from ndo_pin.residual.event import Contact
-from ndo_pin.residual.localized import NOISE_FLOOR, quiet_noise, where_text
+from ndo_pin.residual.localized import quiet_noise, where_text
 
 POSE = np.array([0.0, -0.6, 0.0, -2.2, 0.0, 1.7, 0.8])
 LINKS = ("panda_link5", "panda_link6", "panda_link7", "panda_hand")
@@ -110,7 +111,7 @@ def test_the_quiet_noise_is_the_spread_about_the_trend():
     sigma = quiet_noise(t, f_hat, (0.0, 5.0))
     # the sample standard deviation of 5000 draws: within 3 % (≈ 3/√(2·5000) = 2.1 %)
     assert_allclose(sigma, [0.05, 0.002], rtol=0.03)
-    assert_allclose(quiet_noise(t, np.outer(t, [1.0, 2.0]), (0.0, 5.0)), NOISE_FLOOR, rtol=0)
+    assert_allclose(quiet_noise(t, np.outer(t, [1.0, 2.0]), (0.0, 5.0)), SIGMA_FLOOR, rtol=0)
     with pytest.raises(InvalidInputError, match="expected at least 3 samples in the quiet"):
         quiet_noise(t, f_hat, (9.0, 10.0))
 

@@ -3,8 +3,8 @@
 ``detect_contacts(..., localize=True)`` hands every event here: the samples from the event's
 start to its end, q from the log (the sample nearest each estimate's time), the residual
 tared as the detector tared it (f̂ − μ), and the residual's noise per joint measured in the
-quiet window (its standard deviation about the window's trend line, the spread the
-thresholds are k times of). The event's ``Contact`` then carries the link, the point, the
+quiet window (its standard deviation about the window's trend line, at least 0.01 N·m:
+``ndo_pin.contact.residual_sigma``). The event's ``Contact`` then carries the link, the point, the
 force at the residual's peak, the misfit and the spread (``localized``); the live loop's
 tracker (``ndo_pin.live.localizing``) fills the same fields through ``localized``.
 """
@@ -23,7 +23,6 @@ from ndo_pin.logs import JointLog, configuration
 from ndo_pin.residual.event import Contact
 
 __all__ = [
-    "NOISE_FLOOR",
     "localize_contacts",
     "localized",
     "quiet_noise",
@@ -31,19 +30,17 @@ __all__ = [
     "where_text",
 ]
 
-NOISE_FLOOR = 0.01
-"""[N·m]: the least noise per joint assumed: a torque sensor's resolution (a simulated
-residual can be smoother than any real one, and a σ near zero would make every candidate
-inconsistent with the model error a push brings out)."""
-
 
 def quiet_noise(t: np.ndarray, f_hat: np.ndarray, window: tuple[float, float]) -> np.ndarray:
     """σ per joint [N·m], (nv,): f̂'s standard deviation about its trend line over
-    ``window`` (t0, t1) [s], at least ``NOISE_FLOOR``.
+    ``window`` (t0, t1) [s] (a slow drift is no noise), at least the contact package's floor
+    (``ndo_pin.contact.residual_sigma``: 0.01 N·m).
 
     Raises:
         InvalidInputError: fewer than 3 samples in the window.
     """
+    from ndo_pin.contact import residual_sigma
+
     inside = (t >= window[0]) & (t <= window[1])
     if np.count_nonzero(inside) < 3:
         raise InvalidInputError(
@@ -53,8 +50,7 @@ def quiet_noise(t: np.ndarray, f_hat: np.ndarray, window: tuple[float, float]) -
     u, x = t[inside] - t[inside][0], f_hat[inside]
     design = np.column_stack([np.ones_like(u), u])
     coefficients, *_ = np.linalg.lstsq(design, x, rcond=None)
-    residual = x - design @ coefficients
-    return np.maximum(np.sqrt(np.mean(residual**2, axis=0)), NOISE_FLOOR)
+    return residual_sigma(x - design @ coefficients)
 
 
 def localized(contact: Contact, found: Any) -> Contact:
