@@ -106,11 +106,11 @@ def test_bad_localize_arguments_are_refused(pushed, options, message):
 def test_the_quiet_noise_is_the_spread_about_the_trend():
     rng = np.random.default_rng(0)
     t = np.arange(5000) * 1e-3
-    noise = rng.normal(0.0, [0.05, 0.002], (len(t), 2))
+    noise = rng.normal(0.0, [0.05, 0.02], (len(t), 2))
     f_hat = np.array([1.0, -3.0]) + np.outer(t, [0.4, -2.0]) + noise  # a drift is no noise
     sigma = quiet_noise(t, f_hat, (0.0, 5.0))
     # the sample standard deviation of 5000 draws: within 3 % (≈ 3/√(2·5000) = 2.1 %)
-    assert_allclose(sigma, [0.05, 0.002], rtol=0.03)
+    assert_allclose(sigma, [0.05, 0.02], rtol=0.03)
     assert_allclose(quiet_noise(t, np.outer(t, [1.0, 2.0]), (0.0, 5.0)), SIGMA_FLOOR, rtol=0)
     with pytest.raises(InvalidInputError, match="expected at least 3 samples in the quiet"):
         quiet_noise(t, f_hat, (9.0, 10.0))
