@@ -139,8 +139,8 @@ def test_localize_needs_a_detector(panda):
         LiveEstimator(ndo_pin.MomentumObserver(panda[0], 45.0), capacity=10, localize=True)
 
 
-_PUSHED = re.compile(r"franky-sim will push (\w+) at \(([-\d.]+), ([-\d.]+), ([-\d.]+)\) m with"
-                     r" ([\d.]+) N at ([\d.]+) s for ([\d.]+) s")  # fmt: skip
+_PUSHED = re.compile(r"franky-sim will push (\w+) with ([\d.]+) N at ([\d.]+) s for ([\d.]+) s,"
+                     r" at \(([-\d.]+), ([-\d.]+), ([-\d.]+)\) m")  # fmt: skip
 
 
 def test_live_sim_pushes_are_reported_on_their_links(tmp_path):
@@ -171,7 +171,7 @@ def test_live_sim_pushes_are_reported_on_their_links(tmp_path):
     assert len(pushes) == 3, done.stdout
     rows = read_contacts_csv(out / "contacts.csv")
     right = 0
-    for body, x, y, z, _, start, duration in pushes:
+    for body, _, start, duration, x, y, z in pushes:
         start, end = float(start), float(start) + float(duration)
         found = [r for r in rows if start - 0.01 <= r.start <= end]
         assert len(found) == 1, (body, start, rows)

@@ -236,10 +236,12 @@ def _schedule(server, franka, args, where) -> None:
     server.schedule(pushes)
     for push in pushes:
         force = sum(v * v for v in push.force) ** 0.5
-        x, y, z = world_point(model, surfaces, q, push)
-        print(f"  franky-sim will push {push.body} at ({x:.3f}, {y:.3f}, {z:.3f}) m with"
-              f" {force:.1f} N at {push.start:.3f} s for {push.duration:.2f} s",
-              flush=True)  # fmt: skip
+        line = (f"  franky-sim will push {push.body} with {force:.1f} N at {push.start:.3f} s"
+                f" for {push.duration:.2f} s")  # fmt: skip
+        if args.localize:  # where, to compare with what is found
+            x, y, z = world_point(model, surfaces, q, push)
+            line += f", at ({x:.3f}, {y:.3f}, {z:.3f}) m"
+        print(line, flush=True)
 
 
 def _finish(args, out, staging, model, estimator, interrupted) -> int:
