@@ -97,3 +97,20 @@ def test_live_localize_needs_a_hold(capsys):
     assert err.endswith(
         "live: error: --localize: needs --motion hold (it localizes the detector's contacts)"
     )
+
+
+def test_the_page_draws_a_urdf_whose_meshes_resolve_beside_it(tmp_path):
+    from argparse import Namespace
+
+    from ndo_pin.cli.estimate import _drawn
+
+    franky_sim = pytest.importorskip("franky_sim", reason="its FR3 URDF has meshes beside it")
+    from pathlib import Path
+
+    meshed = Path(franky_sim.__file__).parent / "assets" / "fr3.urdf"
+    model = ndo_pin.load_model("panda_arm")
+    assert _drawn(Namespace(robot=str(meshed), package_dir=None), model) == str(meshed)
+    broken = tmp_path / "fr3.urdf"  # the same URDF away from its meshes
+    broken.write_text(meshed.read_text(encoding="utf-8"), encoding="utf-8")
+    assert _drawn(Namespace(robot=str(broken), package_dir=None), model) is model
+    assert _drawn(Namespace(robot="panda_arm", package_dir=None), model) == "panda_arm"

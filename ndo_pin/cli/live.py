@@ -152,6 +152,7 @@ def _start_sim(args):
 
 def _session(args, out: Path, staging: Path, server) -> int:
     import ndo_pin
+    from ndo_pin.errors import NdoError
     from ndo_pin.live import LiveEstimator
     from ndo_pin.live.events import ContactQueue, describe
     from ndo_pin.live.franka import Franka
@@ -177,7 +178,12 @@ def _session(args, out: Path, staging: Path, server) -> int:
     observer.compile()
     compiled_quiet_step()
     pushing = server is not None and args.sim_pushes
-    where = surfaces_for(model) if pushing else None  # (FR3's model, its surface points)
+    where = None  # (the model of the surfaces, its candidate points)
+    if pushing or args.localize:
+        try:
+            where = surfaces_for(model)
+        except NdoError as error:
+            fail(f"--localize: the robot's surfaces: {error}" if args.localize else str(error))
     detector = None
     if args.motion == "hold":
         start = franka.robot.state.time.to_msec() * 1e-3 + SETTLE  # on the robot's clock
