@@ -13,8 +13,8 @@ The event's summary (link, point, force at the residual's peak, misfit, spread: 
 tared), and it is computed outside the control thread: when the event's ``Contact`` is
 asked for through ``resolve`` or ``events`` (the waiting thread, ``LiveEstimator.finish``),
 so no cycle waits for it. ``on_end`` (in the control thread) gets the event's ``Contact``
-before that, unlocalized. An event longer than the recorder holds falls back to the
-tracker's own summary (``ContactTracker.summary``).
+before that, unlocalized. An event whose start has left the recorder (a run longer than its
+capacity) stays unlocalized.
 
 The noise σ per joint [N·m] is measured once, when the detector's quiet window ends: f̂'s
 standard deviation about its trend over the last half of the rows recorded until then (the
@@ -99,7 +99,7 @@ class LocalizingDetector:
         self._tracker: Any = None
         self._sigma: np.ndarray | None = None
         self._tare = np.zeros(model.nv)
-        self._ended: list[tuple[Contact, Any]] = []  # (contact, tracker or None)
+        self._ended: list[Contact] = []
         self._done: dict[int, Contact] = {}  # id of an ended contact -> localized
         self._open = False
         self.current: Any = None
@@ -125,7 +125,7 @@ class LocalizingDetector:
     @property
     def events(self) -> Sequence[Contact]:
         """The ended events, localized (computed now if not yet), in time order."""
-        return tuple(self.resolve(contact) for contact, _ in list(self._ended))
+        return tuple(self.resolve(contact) for contact in list(self._ended))
 
     def resolve(self, contact: Contact) -> Contact:
         """The localized ``Contact`` of an ended event (``on_end``'s), computed once, outside
@@ -133,22 +133,21 @@ class LocalizingDetector:
         key = id(contact)
         if key in self._done:
             return self._done[key]
-        mine = [tracker for c, tracker in list(self._ended) if c is contact]
-        if not mine:
+        if not any(c is contact for c in list(self._ended)):
             return contact
-        found = self._summary(contact, mine[0])
+        found = self._summary(contact)
         self._done[key] = out = contact if found is None else localized(contact, found)
         return out
 
-    def _summary(self, contact: Contact, tracker: Any) -> Any:
+    def _summary(self, contact: Contact) -> Any:
         from ndo_pin.contact import localize_event
 
         ring = self._ring
         t = ring.ordered("t")
         rows = np.flatnonzero((t >= contact.start) & (t <= contact.end))
         lost = ring.dropped and (len(rows) == 0 or rows[0] == 0)
-        if lost or len(rows) == 0:  # the event's start has left the recorder
-            return None if tracker is None else tracker.summary()
+        if lost or len(rows) == 0:  # the event's start has left the recorder: not localized
+            return None
         q = ring.ordered("q")[rows]
         residual = ring.ordered("f_hat")[rows] - contact.tare
         return localize_event(self._model, q, residual, sigma=self._sigma,
@@ -182,7 +181,8 @@ class LocalizingDetector:
         if not self._was_ready and self.ready:
             self._was_ready = True
             self._measure_noise()
-        # fresh arrays for the tracker, which keeps every sample of the event for its summary
+        # fresh arrays for the tracker, which keeps every sample of the event; start() resets
+        # it (one tracker for every event: making one costs 6-10 ms, a cycle's budget or more)
         if code == STARTED:
             self._tare[:] = self._detector.tare
             self.current = self._tracker.start(self._q(), f_hat - self._tare, t)
@@ -195,12 +195,9 @@ class LocalizingDetector:
 
     def _close(self) -> None:
         contact = self._detector.events[-1]
-        tracker = self._tracker if self._open else None
-        if self._open:  # the next event gets a tracker of its own (made now: no cycle waits)
-            self._make_tracker(self._sigma)
         self._open = False
         self.current = None
-        self._ended.append((contact, tracker))
+        self._ended.append(contact)
         if self.on_end is not None:
             self.on_end(contact)
 
