@@ -189,14 +189,29 @@ def test_the_viewer_draws_at_20_hz_or_more(view):
     reason="no Chromium on PATH (chromium, chromium-browser, google-chrome) or $NDO_CHROMIUM;"
     " Debian: apt-get install chromium (.ci/run does)",
 )
-def test_the_page_shows_the_arm_and_the_force_arrow(view, tmp_path):
+def _arm_pixels(image: np.ndarray) -> int:
+    r, g, b = image[..., 0], image[..., 1], image[..., 2]
+    return int(((b > r + 60) & (b > g + 30)).sum())  # the FR3's meshes, all blue (#3366cc)
+
+
+def _loaded_shot(view, png) -> np.ndarray:
+    """A screenshot of the live page once it shows the posed arm: the FR3's meshes (3 MB)
+    reach a new page through the server, which a busy machine can make outlast the shot's
+    budget (the page then shows the arm unposed, from meshcat's default camera, ~400 px)."""
     from PIL import Image
 
-    # the FR3's meshes (3 MB) reach the page through the server: a longer budget
-    png = screenshot(view.url, tmp_path / "live.png", size=(800, 600), budget_ms=10_000)
-    image = np.asarray(Image.open(png).convert("RGB"), dtype=float)
+    for _ in range(3):
+        shot = screenshot(view.url, png, size=(800, 600), budget_ms=10_000, timeout=90)
+        image = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
+        if _arm_pixels(image) > 2000:
+            break
+    return image
+
+
+def test_the_page_shows_the_arm_and_the_force_arrow(view, tmp_path):
+    image = _loaded_shot(view, tmp_path / "live.png")
     r, g, b = image[..., 0], image[..., 1], image[..., 2]
-    arm = int(((b > r + 60) & (b > g + 30)).sum())  # the FR3's meshes, all blue (#3366cc)
+    arm = _arm_pixels(image)
     arrow = int(((r > 180) & (g < 80) & (b > 80) & (b < 190)).sum())  # magenta (#e6007e)
     # Measured: 6925 arm px, 785 arrow px (with f̂ = 0 the arrow is a point: 0 px).
     assert arm > 2000, arm
@@ -206,8 +221,6 @@ def test_the_page_shows_the_arm_and_the_force_arrow(view, tmp_path):
 @pytest.mark.skipif(find_chromium() is None, reason="no Chromium on PATH or $NDO_CHROMIUM")
 def test_a_localized_contact_is_drawn_at_its_point_while_it_lasts(view, tmp_path):
     from types import SimpleNamespace
-
-    from PIL import Image
 
     zeros = np.zeros(7)
     pushed = SimpleNamespace(link="fr3_link5", point=np.array([0.4, 0.0, 0.6]),
@@ -221,9 +234,7 @@ def test_a_localized_contact_is_drawn_at_its_point_while_it_lasts(view, tmp_path
         while (now := time.monotonic()) - start < 1.0:  # real time: the viewer's frames
             watched.step(100.0 + 10 * k + now - start, Q0, zeros, zeros)
             time.sleep(0.001)
-        png = screenshot(view.url, tmp_path / f"contact{k}.png", size=(800, 600),
-                         budget_ms=10_000, timeout=90)  # fmt: skip
-        image = np.asarray(Image.open(png).convert("RGB"), dtype=float)
+        image = _loaded_shot(view, tmp_path / f"contact{k}.png")
         near = np.linalg.norm(image - np.array([255.0, 127.0, 14.0]), axis=2) < 40.0
         orange.append(int(near.sum()))  # the contact arrow's #ff7f0e
     assert orange[0] > 200 and orange[1] < 0.1 * orange[0], orange
