@@ -7,9 +7,12 @@ event as it happens); --motion excite moves through seeded waypoints within half
 ranges at a reduced speed, a log for identify. The model is the robot's own URDF (franky's
 model_urdf, also written as robot.urdf) unless --robot is given. At the end, or on Ctrl-C
 or SIGTERM, --out receives log.parquet (a JointLog: t on the robot's clock),
-estimate.parquet and estimate.csv, contacts.csv (start [s], end [s], joint, peak [N·m]),
-estimate.png and replay.html. Needs franky-control (pip install "ndo_pin[franka]"); --sim
-also franky-sim.
+estimate.parquet and estimate.csv, contacts.csv (start [s], end [s], joint, peak [N·m], and
+with --localize the link, point [m] and force [N] in world axes, misfit and spread [m]),
+estimate.png and replay.html. --localize follows each contact on the arm's surface
+(ndo_pin.contact.ContactTracker, during the event) and prints its link; --sim-pushes push at
+points of the FR3's collision surface. Needs franky-control (pip install
+"ndo_pin[franka]"); --sim also franky-sim.
 """
 
 from __future__ import annotations
@@ -22,13 +25,10 @@ import tempfile
 from pathlib import Path
 
 from ndo_pin.cli.args import fail, non_negative_float, planned_output_dir, positive_float
-from ndo_pin.cli.staging import publish
+from ndo_pin.cli.live_outputs import finish
 
 __all__ = ["add_arguments", "run"]
 
-OUTPUTS = ("contacts.csv", "estimate.csv", "estimate.parquet", "estimate.png", "log.parquet",
-           "replay.html", "robot.urdf")  # fmt: skip
-"""The command's own names in ``--out``: one of them this run does not write is removed."""
 OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # as ``estimate``: observer -> default gain
 OBSERVERS |= {"smo": 45.0, "kalman": 10.0, "fdo": 45.0}  # ω [rad/s], r [N·m/s], ω (registry)
 EXCITE_PER_WAYPOINT = 1.5  # [s]: about what one waypoint takes at the excite speed
@@ -74,6 +74,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="--sim: a mass at the hand that the model does not know [kg] (0)",
     )  # fmt: skip
     parser.add_argument("--seed", type=int, default=0, help="seed of pushes and waypoints (0)")
+    parser.add_argument(
+        "--localize", action="store_true",
+        help="--motion hold: where on the arm each contact was (link, point, force)",
+    )  # fmt: skip
 
 
 def _check(args: argparse.Namespace) -> Path:
@@ -82,6 +86,8 @@ def _check(args: argparse.Namespace) -> Path:
         fail("--sim-pushes and --sim-payload need --sim")
     if args.sim_pushes < 0:
         fail(f"--sim-pushes: expected an integer >= 0, got {args.sim_pushes}")
+    if args.localize and args.motion != "hold":
+        fail("--localize: needs --motion hold (it localizes the detector's contacts)")
     if args.motion == "hold" and args.quiet >= args.duration:
         fail(f"--quiet: expected less than --duration {args.duration:g} s, got {args.quiet:g}")
     if args.identified is not None and not os.path.isfile(args.identified):
@@ -147,9 +153,11 @@ def _start_sim(args):
 
 def _session(args, out: Path, staging: Path, server) -> int:
     import ndo_pin
+    from ndo_pin.errors import NdoError
     from ndo_pin.live import LiveEstimator
     from ndo_pin.live.events import ContactQueue, describe
     from ndo_pin.live.franka import Franka
+    from ndo_pin.live.localizing import surfaces_for
     from ndo_pin.observers.registry import FAMILY, family_observer
     from ndo_pin.residual.detector import ContactDetector
     from ndo_pin.residual.detector_settings import TRACK
@@ -176,6 +184,13 @@ def _session(args, out: Path, staging: Path, server) -> int:
         observer = kind(model, gain, friction=friction)
     observer.compile()
     compiled_quiet_step()
+    pushing = server is not None and args.sim_pushes
+    where = None  # (the model of the surfaces, its candidate points)
+    if pushing or args.localize:
+        try:
+            where = surfaces_for(model)
+        except NdoError as error:
+            fail(f"--localize: the robot's surfaces: {error}" if args.localize else str(error))
     detector = None
     if args.motion == "hold":
         start = franka.robot.state.time.to_msec() * 1e-3 + SETTLE  # on the robot's clock
@@ -183,14 +198,20 @@ def _session(args, out: Path, staging: Path, server) -> int:
         # for about a second after a push, which the tracking follows (docs/live.md)
         detector = ContactDetector(model.nv, quiet=(start, start + args.quiet), joint_names=names,
                                    threshold=_threshold(args), smooth=SMOOTH, track=TRACK,
-                                   on_start=queue.started, on_end=queue.ended)  # fmt: skip
+                                   on_start=queue.started,
+                                   on_end=None if args.localize else queue.ended)  # fmt: skip
     capacity = int((args.duration + 5.0) * 1500)  # 1 kHz with room: nothing is dropped
-    estimator = LiveEstimator(observer, capacity=capacity, detector=detector)
+    estimator = LiveEstimator(observer, capacity=capacity, detector=detector,
+                              localize=args.localize)  # fmt: skip
+    if args.localize:
+        estimator.detector.on_end = queue.ended  # the localized Contact
     pushes = []  # the truth a simulation knows: what it was told to push
-    if server is not None and args.sim_pushes:
-        pushes = _schedule(server, franka, args)
+    if pushing:
+        pushes = _schedule(server, franka, args, where)
 
     def show(event, _franka) -> None:
+        if args.localize and event.kind == "end":  # localized here, outside the loop
+            event = event._replace(contact=estimator.detector.resolve(event.contact))
         print(describe(event, names), flush=True)
 
     interrupted = False
@@ -213,7 +234,7 @@ def _session(args, out: Path, staging: Path, server) -> int:
         interrupted = True
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the results are written whatever comes
     try:
-        return _finish(args, out, staging, model, estimator, interrupted, pushes)
+        return finish(args, out, staging, model, estimator, interrupted, pushes)
     finally:
         signal.signal(signal.SIGINT, signal.default_int_handler)
 
@@ -222,54 +243,23 @@ def _threshold(args) -> float | None:
     return SIM_THRESHOLD if args.threshold is None and args.sim else args.threshold
 
 
-def _schedule(server, franka, args) -> list:
-    from ndo_pin.live.pushes import random_pushes
+def _schedule(server, franka, args, where) -> list:
+    from ndo_pin.live.surface_pushes import surface_pushes, world_point
 
     now = franka.robot.state.time.to_msec() * 1e-3
     start = now + SETTLE + args.quiet + 1.0  # after the quiet window, on the robot's clock
     spacing = max((args.duration - args.quiet - 1.5) / max(args.sim_pushes, 1), 0.6)
-    pushes = random_pushes(args.sim_pushes, start=start, spacing=spacing,
-                           duration=(0.2, min(0.5, spacing - 0.1)), seed=args.seed)  # fmt: skip
+    model, surfaces = where
+    q = franka.pose()
+    pushes = surface_pushes(args.sim_pushes, model, surfaces, q, start=start, spacing=spacing,
+                            duration=(0.2, min(0.5, spacing - 0.1)), seed=args.seed)  # fmt: skip
     server.schedule(pushes)
     for push in pushes:
         force = sum(v * v for v in push.force) ** 0.5
-        print(f"  franky-sim will push {push.body} with {force:.1f} N at {push.start:.3f} s"
-              f" for {push.duration:.2f} s", flush=True)  # fmt: skip
+        line = (f"  franky-sim will push {push.body} with {force:.1f} N at {push.start:.3f} s"
+                f" for {push.duration:.2f} s")  # fmt: skip
+        if args.localize:  # where, to compare with what is found
+            x, y, z = world_point(model, surfaces, q, push)
+            line += f", at ({x:.3f}, {y:.3f}, {z:.3f}) m"
+        print(line, flush=True)
     return pushes
-
-
-def _finish(args, out, staging, model, estimator, interrupted, pushes=()) -> int:
-    if estimator.count < 2:
-        fail("the robot sent fewer than two samples: nothing to write")
-    result = estimator.finish()  # closes an event still open at the last sample
-    contacts = result.contacts
-    truth = [(p.start, p.start + p.duration) for p in pushes]
-    written = _write(args, staging, out, model, result, contacts, truth)
-    log = result.log
-    state = "interrupted" if interrupted else "done"
-    print(f"{state}: {len(log)} samples over {log.duration:.3f} s, {len(contacts)} contacts")
-    for c in contacts:
-        print(f"  {c.start:9.3f} – {c.end:9.3f} s  {c.joint_name:<8}  peak"
-              f" {c.peak[c.joint]:+7.2f} N·m")  # fmt: skip
-    print(f"wrote {', '.join(written)} to {out}")
-    return 130 if interrupted else 0
-
-
-def _write(args, staging: Path, out: Path, model, result, contacts, truth) -> list[str]:
-    from ndo_pin.estimation.figure import estimate_figure
-
-    log, estimate = result.log, result.estimate
-    log.write_parquet(staging / "log.parquet")  # first: the record itself
-    estimate.write_parquet(staging / "estimate.parquet")
-    estimate.write_csv(staging / "estimate.csv")
-    with open(staging / "contacts.csv", "w", encoding="utf-8", newline="") as stream:
-        stream.write("start [s],end [s],joint,peak [N·m]\n")
-        for c in contacts:
-            stream.write(f"{c.start!r},{c.end!r},{c.joint_name},{float(c.peak[c.joint])!r}\n")
-    figure = estimate_figure(estimate, log, contacts=contacts, truth=truth or None)
-    figure.savefig(staging / "estimate.png", dpi=110)
-    if not args.no_page:
-        from ndo_pin.viz.log_page import log_page
-
-        log_page(model, log, estimate.f_hat, staging / "replay.html")
-    return publish(staging, out, OUTPUTS)

@@ -7,7 +7,11 @@ the estimate's lag ``--payload-delay``: by default, as the function's, 1/K of a 
 observer; ``--payload-baseline LOG``, an unloaded run of the same trajectory, subtracted
 after aligning it in time); ``--contacts`` prints the contact events (``detect_contacts``
 with its defaults: tare and thresholds from the ``--quiet`` segment, default the
-estimate's first second as in the API) and draws them into contacts.png.
+estimate's first second as in the API), writes them to contacts.csv
+(``ndo_pin.residual.contacts_csv``, as ``live`` does) and draws them into contacts.png;
+``--localize`` adds where on the arm each one was (``detect_contacts(localize=...)``: the
+link, the point and the force, on the surfaces of the URDF's collision meshes,
+``--package-dir`` resolving them).
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import argparse
 import math
 
 from ndo_pin.cli.args import fail, non_negative_float
+from ndo_pin.residual.localized import where_text
 
 __all__ = [
     "add_arguments",
@@ -56,8 +61,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         " the momentum observer, 0 for the NDO)",
     )
     parser.add_argument(
-        "--contacts", action="store_true", help="print the contact events, plot contacts.png"
-    )
+        "--contacts", action="store_true",
+        help="print the contact events, write contacts.csv, plot contacts.png",
+    )  # fmt: skip
+    parser.add_argument(
+        "--localize", action="store_true",
+        help="with --contacts: the link, point and force of each contact (contacts.csv)",
+    )  # fmt: skip
     parser.add_argument(
         "--quiet",
         nargs=2,
@@ -104,22 +114,44 @@ def interpret(args: argparse.Namespace, model, log, estimate, baseline=None) -> 
             delay=args.payload_delay,
             baseline=baseline,
         )
+    if args.localize and not args.contacts:
+        fail("--localize: needs --contacts (it localizes the contact events)")
     if args.contacts:
         quiet = tuple(args.quiet) if args.quiet is not None else QUIET
         thresholds = contact_thresholds(estimate, quiet)
-        found["contacts"] = (detect_contacts(estimate, quiet=quiet), thresholds)
+        where = {}
+        if args.localize:
+            where = {"model": model, "log": log, "localize": _surfaces(args, model)}
+        found["contacts"] = (detect_contacts(estimate, quiet=quiet, **where), thresholds)
     return found
 
 
+def _surfaces(args: argparse.Namespace, model):
+    """The candidate points of --robot's collision geometry (its URDF's, if a path)."""
+    import os
+
+    from ndo_pin.contact import contact_surfaces
+    from ndo_pin.models.loading import BUNDLED_MODELS, bundled_urdf_path
+
+    if os.path.exists(args.robot):
+        return contact_surfaces(model, urdf=args.robot, package_dirs=args.package_dir)
+    if args.robot in BUNDLED_MODELS:
+        return contact_surfaces(model, urdf=bundled_urdf_path(args.robot))
+    return contact_surfaces(args.robot)
+
+
 def write_figures(found: dict, estimate, folder) -> list[str]:
-    """Draw contacts.png into ``folder`` if contacts were asked for; the files written."""
+    """Write contacts.csv and draw contacts.png into ``folder`` if contacts were asked for;
+    the files written."""
     if "contacts" not in found:
         return []
+    from ndo_pin.residual.contacts_csv import write_contacts_csv
     from ndo_pin.residual.figure import contacts_figure
 
     events, thresholds = found["contacts"]
+    write_contacts_csv(folder / "contacts.csv", events)
     contacts_figure(estimate, events, thresholds).savefig(folder / "contacts.png", dpi=110)
-    return ["contacts.png"]
+    return ["contacts.csv", "contacts.png"]
 
 
 def report(found: dict) -> None:
@@ -147,3 +179,5 @@ def report(found: dict) -> None:
                 f"  {e.start:9.3f} – {e.end:9.3f} s: on the link of {e.joint_name} or beyond,"
                 f" peak {abs(e.peak[e.joint]):.2f} N·m there"
             )
+            if e.localization is not None:
+                print(f"    {where_text(e)}")
