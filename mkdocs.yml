@@ -53,6 +53,7 @@ nav:
   - Logs: logs.md
   - Current-driven arms: current.md
   - Identification, payload and contacts: identification.md
+  - Where it was touched: contact.md
   - Live robot: live.md
   - Gain design and the certificate:
       - Certificate and gain design: certificate.md
@@ -64,9 +65,8 @@ nav:
   - Development: development.md
   - API reference:
       - ndo_pin: api/index.md
+      - ndo_pin.contact: api/contact.md
       - ndo_pin.live: api/live.md
       - ndo_pin.sim: api/sim.md
       - ndo_pin.viz: api/viz.md
       - ndo_pin.study: api/study.md
-# merged later: contact.md
-#  - Contact localization: contact.md              (under "Identification, payload and contacts")

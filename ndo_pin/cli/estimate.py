@@ -178,6 +178,7 @@ def run(args: argparse.Namespace) -> int:
         log = log.with_velocity_from_positions()
         notes.append("no velocities in the log: made from the positions (Savitzky-Golay 11/2)")
     gain = OBSERVERS[args.observer] if args.gain is None else args.gain
+
     def observer():  # a fresh one per run: the baseline's estimate must not share its state
         if args.observer == "momentum":
             return ndo_pin.MomentumObserver(model, gain, friction=friction)
