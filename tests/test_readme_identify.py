@@ -35,3 +35,26 @@ def test_identification_section_prints_what_readme_shows(tmp_path, monkeypatch, 
     drop = np.divide(report.rms_validate_nominal, report.rms_validate)
     print("held-out drop", np.round(drop, 1))
     assert 73.5 <= drop.min() and drop.max() <= 138.0
+    # "--localize puts it on link 7's surface, on the force's vertical line through link 7's
+    # origin (within 3 mm)": the point against the origin at the residual's peak
+    import pinocchio as pin
+
+    import ndo_pin
+    from ndo_pin.logs import read_log
+
+    identified = Identification.load(tmp_path / "identified.json", "panda_arm")
+    log = read_log(tmp_path / "pushed.csv")
+    observer = ndo_pin.MomentumObserver(identified.model, 100.0, friction=identified.friction)
+    estimate = ndo_pin.estimate(observer, log)
+    (event,) = ndo_pin.detect_contacts(
+        estimate, quiet=(0.5, 5.0), model=identified.model, log=log, localize=True
+    )
+    peak = event.localization.samples.t[event.localization.peak_index]
+    model = ndo_pin.load_model("panda_arm")
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, log.q[np.searchsorted(log.t, peak)])
+    origin = data.oMf[model.getFrameId("panda_link7")].translation
+    off_line = np.linalg.norm(event.point[:2] - origin[:2])
+    print(f"link 7 push: {1000 * off_line:.1f} mm off the line of action")
+    assert event.link == "panda_link7" and off_line <= 3e-3
+    assert abs(np.linalg.norm(event.force) - 40.0) <= 2.5  # "42.0 N for the 40 pushed"

@@ -60,7 +60,7 @@ def test_the_printed_lines_have_the_format_of_a_real_run(tmp_path, capsys):
     from ndo_pin.cli import main
 
     excite, watch = _blocks("text")
-    argv = ["live", "--sim", "--duration", "3", "--quiet", "0.5", "--sim-pushes", "1",
+    argv = ["live", "--sim", "--duration", "3", "--quiet", "0.5", "--sim-pushes", "1", "--localize",
             "--out", str(tmp_path / "run")]  # fmt: skip
     assert main(argv) == 0
     printed = [_shape(line) for line in capsys.readouterr().out.splitlines() if line.strip()]

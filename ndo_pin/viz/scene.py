@@ -262,7 +262,7 @@ class Scene(SceneOutput):
             origins = frames.add_robot_frames(
                 animation, self.viewer, nodes, visual, qs[picked], key_times, fps
             )
-            self._extent.append(origins)
+            self._extent.append(np.reshape(origins, (-1, 3)))  # (0, 3): nothing drawn
         for name, points in (markers or {}).items():
             path = shapes.as_points(points, f"marker {name!r}", rows=len(t))[picked]
             node, color = shapes.node_name(name), shapes.color_int(self._series_color(name))
