@@ -184,11 +184,6 @@ def test_the_viewer_draws_at_20_hz_or_more(view):
     assert view.running
 
 
-@pytest.mark.skipif(
-    find_chromium() is None,
-    reason="no Chromium on PATH (chromium, chromium-browser, google-chrome) or $NDO_CHROMIUM;"
-    " Debian: apt-get install chromium (.ci/run does)",
-)
 def _arm_pixels(image: np.ndarray) -> int:
     r, g, b = image[..., 0], image[..., 1], image[..., 2]
     return int(((b > r + 60) & (b > g + 30)).sum())  # the FR3's meshes, all blue (#3366cc)
@@ -200,14 +195,19 @@ def _loaded_shot(view, png) -> np.ndarray:
     budget (the page then shows the arm unposed, from meshcat's default camera, ~400 px)."""
     from PIL import Image
 
-    for _ in range(3):
-        shot = screenshot(view.url, png, size=(800, 600), budget_ms=10_000, timeout=90)
+    for budget in (10_000, 15_000, 20_000, 30_000, 30_000):  # [ms] each, virtual time
+        shot = screenshot(view.url, png, size=(800, 600), budget_ms=budget, timeout=120)
         image = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
         if _arm_pixels(image) > 2000:
             break
     return image
 
 
+@pytest.mark.skipif(
+    find_chromium() is None,
+    reason="no Chromium on PATH (chromium, chromium-browser, google-chrome) or $NDO_CHROMIUM;"
+    " Debian: apt-get install chromium (.ci/run does)",
+)
 def test_the_page_shows_the_arm_and_the_force_arrow(view, tmp_path):
     image = _loaded_shot(view, tmp_path / "live.png")
     r, g, b = image[..., 0], image[..., 1], image[..., 2]
