@@ -5,6 +5,8 @@
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.8
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -124,7 +126,9 @@ display(HTML(static_iframe(page.read_text(encoding="utf-8"), height=480)))
 # quiet window.
 
 # %%
-data = Path(ndo_pin.__file__).resolve().parents[1] / "tests" / "data" / "panda_touches"
+folders = (Path.cwd(), *Path.cwd().parents)  # the notebook runs in the checkout's notebooks/
+data = next(p / "tests" / "data" / "panda_touches" for p in folders
+            if (p / "tests" / "data" / "panda_touches").is_dir())  # fmt: skip
 joints = [f"panda_joint{i}" for i in range(1, 8)]
 columns = {"t": "time", "label": "label"}
 for i, joint in enumerate(joints):

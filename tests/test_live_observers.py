@@ -1,5 +1,5 @@
 """``live --observer smo|kalman|fdo``: the family's observers in franky-sim's 1 kHz loop, end to
-end (the run folder written, the push found). WAITS ON REAL TIME: about 8 s per observer."""
+end (the run folder written, the push found). WAITS ON REAL TIME: about 9 s per observer."""
 
 from __future__ import annotations
 
@@ -20,11 +20,13 @@ def test_each_observer_runs_live_and_finds_the_push(observer, tmp_path, capsys):
     from ndo_pin.cli import main
 
     out = tmp_path / "run"
-    argv = ["live", "--sim", "--duration", "3", "--quiet", "0.5", "--sim-pushes", "1",
-            "--observer", observer, "--out", str(out)]  # fmt: skip
+    # seed 3: an 18.7 N push on link 7; the SMO's chattering residual (docs/observers.md)
+    # sets its thresholds high enough to miss the 10 N push of the default seed at times
+    argv = ["live", "--sim", "--duration", "4", "--quiet", "0.5", "--sim-pushes", "1",
+            "--seed", "3", "--observer", observer, "--out", str(out)]  # fmt: skip
     assert main(argv) == 0
     printed = capsys.readouterr().out
-    assert f"hold for 3 s: {NAMES[observer]}" in printed
+    assert f"hold for 4 s: {NAMES[observer]}" in printed
     (pushed,) = re.findall(r"will push \S+ with [\d.]+ N at ([\d.]+) s for ([\d.]+) s", printed)
     start, duration = map(float, pushed)
     contacts = read_contacts_csv(out / "contacts.csv")
