@@ -22,6 +22,7 @@ from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
+from _reach import posed_mesh, reachable
 
 import ndo_pin
 from ndo_pin.contact import contact_surfaces, localize_event, residual_sigma
@@ -103,6 +104,50 @@ def arm(robot: str = "fr3"):
     return nominal, plant, found.model, found.report
 
 
+@lru_cache(maxsize=8)
+def _world_mesh(robot: str, q0: tuple):
+    """Every collision mesh of the robot posed at q0 (world), for ``reachable``."""
+    from ndo_pin.contact.source import urdf_source
+
+    nominal = arm(robot)[0]
+    source = urdf_source(nominal, urdf=franky_sim_fr3()) if robot == "fr3" else urdf_source(
+        "panda_arm")  # fmt: skip
+    return posed_mesh(nominal, q0, source)
+
+
+def _reachable(robot: str, q0, push) -> bool:
+    """Whether a pusher can make ``push`` on the arm held at q0 (``_reach.reachable``)."""
+    import pinocchio as pin
+
+    nominal = arm(robot)[0]
+    data = nominal.createData()
+    pin.forwardKinematics(nominal, data, np.asarray(q0, float))
+    placement = data.oMi[push.joint]
+    return reachable(_world_mesh(robot, tuple(q0)), placement.act(push.point),
+                     placement.rotation @ push.force)  # fmt: skip
+
+
+def reachable_pushes(truth, links, per_link, rng, robot: str, q0) -> list:
+    """``random_pushes`` of ``per_link`` on each link, each one drawn again (up to 20
+    times) until a pusher can make it (``_reach.reachable``: a push whose pusher would
+    stand inside the arm, at a joint say, is no truth), timed one after the other."""
+    from ndo_pin.sim.surface_pushes import SurfacePush
+
+    kept = []
+    for link in links:
+        for _ in range(per_link):
+            for _attempt in range(20):
+                (push,) = random_pushes(truth, [link], 1, rng)
+                if _reachable(robot, q0, push):
+                    break
+            kept.append(push)
+    pushes, t = [], 0.5
+    for push in kept:  # random_pushes' timing: from 0.5 s, 0.25 s apart
+        pushes.append(SurfacePush(push.link, push.joint, push.point, push.force, t))
+        t = pushes[-1].end + 0.25
+    return pushes
+
+
 def _score(push, point, force, event) -> Scored:
     if event.link is None:
         errors = (np.nan, np.nan, np.nan)
@@ -132,7 +177,7 @@ def run(per_link: int, seed: int = 5, model: str = "identified", poses=POSES, ro
     rng = np.random.default_rng(seed)
     out = []
     for number, q0 in enumerate(poses):
-        pushes = random_pushes(truth, links, per_link, rng)
+        pushes = reachable_pushes(truth, links, per_link, rng, robot, q0)
         recording = record_pushes(nominal, plant, q0, pushes, seed=number)
         log = _log(nominal, recording)
         estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(used), log)

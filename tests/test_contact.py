@@ -132,11 +132,18 @@ def truth(panda):
 
 @pytest.mark.parametrize("link", ["panda_link6", "panda_hand"])
 def test_localize_finds_a_push_on_a_distal_link(panda, surfaces, truth, link):
+    from _reach import posed_mesh, reachable
+
+    from ndo_pin.contact.source import urdf_source
+
     rng = np.random.default_rng(7)
     rows = np.flatnonzero(truth.link == truth.links.index(link))
+    mesh = posed_mesh(panda, Q, urdf_source("panda_arm"))
     errors = []
     for k in rng.choice(rows, 10, replace=False):
         r, point, force = _push(panda, truth, k, Q, 20.0, rng)
+        if not reachable(mesh, point, force):
+            continue  # a pusher would stand inside the arm (1 of the 10 on the hand)
         found = localize(panda, Q, r + rng.normal(size=7) * SIGMA, sigma=SIGMA, surfaces=surfaces)
         assert isinstance(found, Localization) and found.observable
         assert found.link == link
@@ -150,7 +157,7 @@ def test_localize_finds_a_push_on_a_distal_link(panda, surfaces, truth, link):
         np.testing.assert_allclose(data.oMf[panda.getFrameId(link)].act(found.point_local),
                                    found.point, atol=1e-12)  # fmt: skip
         assert local is not None
-    assert np.median(errors) < 0.006
+    assert len(errors) >= 9 and np.median(errors) < 0.006
 
 
 def test_a_push_near_the_base_is_not_given_a_point(panda, surfaces, truth):

@@ -35,8 +35,8 @@ def test_identification_section_prints_what_readme_shows(tmp_path, monkeypatch, 
     drop = np.divide(report.rms_validate_nominal, report.rms_validate)
     print("held-out drop", np.round(drop, 1))
     assert 73.5 <= drop.min() and drop.max() <= 138.0
-    # "--localize puts it on link 7's surface, on the force's vertical line through link 7's
-    # origin (within 3 mm)": the point against the origin at the residual's peak
+    # "--localize puts it on the hand's surface, on the force's vertical line through the
+    # hand's origin (within 8 mm)": the point against the origin at the residual's peak
     import pinocchio as pin
 
     import ndo_pin
@@ -53,8 +53,8 @@ def test_identification_section_prints_what_readme_shows(tmp_path, monkeypatch, 
     model = ndo_pin.load_model("panda_arm")
     data = model.createData()
     pin.framesForwardKinematics(model, data, log.q[np.searchsorted(log.t, peak)])
-    origin = data.oMf[model.getFrameId("panda_link7")].translation
+    origin = data.oMf[model.getFrameId("panda_hand")].translation
     off_line = np.linalg.norm(event.point[:2] - origin[:2])
-    print(f"link 7 push: {1000 * off_line:.1f} mm off the line of action")
-    assert event.link == "panda_link7" and off_line <= 3e-3
-    assert abs(np.linalg.norm(event.force) - 40.0) <= 2.5  # "42.0 N for the 40 pushed"
+    print(f"hand push: {1000 * off_line:.1f} mm off the line of action")
+    assert event.link == "panda_hand" and off_line <= 8e-3  # 7.1 mm measured
+    assert abs(np.linalg.norm(event.force) - 40.0) <= 2.5  # "41.1 N for the 40 pushed"

@@ -4,33 +4,55 @@ Points of one rigid body along a force's line of action give the joints the same
 a push on link 7 whose line goes on through a finger fits a point on the finger as well
 (tests/test_contact_truth.py saw link 7 and the hand blamed on the fingers). Only one of
 them can be touched: the ray p − s·F/‖F‖ (s in (0, ``REACH``]) from the other runs through
-the arm. The test uses the candidates as the arm's surface: a ray through the arm crosses its
-surface, and so passes within about half a spacing of a candidate; the ray's first ``CLEAR``
-is not looked at (p's own surface about it, which the ray leaves at ≥ 63° for μ = 0.5).
+the arm. The test uses the candidates, with their outward normals, as the arm's surface: a
+point of the ray is inside the arm when it lies behind its nearest candidate (below the
+tangent plane there) by more than ``BEHIND`` spacings. A ray that enters a link spends
+centimetres inside it, so the test does not depend on passing near a candidate; one that
+grazes a surface stays in front of it. It looks from ``NEAR`` on: at a joint the
+neighbouring link's shell can be a few millimetres across the ray (an earlier test, "within
+0.4 spacings of a candidate from 3 cm on", let a push on link 7 be named on the hand whose
+ray crossed link 7 3 cm away; tests/test_contact_truth.py).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CLEAR", "REACH", "TOP", "occluded"]
+__all__ = ["BEHIND", "CLEAR", "DEEP", "NEAR", "REACH", "TOP", "occluded"]
 
 REACH = 0.3  # [m] how far from the point the pusher must find free space
-CLEAR = 0.03  # [m] candidates this close to the point are its own surface
+CLEAR = 0.03  # [m] without normals: candidates this close to the point are its own surface
+NEAR = 0.006  # [m] with normals: the ray is looked at from here on
+BEHIND = 0.3  # spacings behind the nearest candidate's tangent plane that count as inside
+DEEP = 0.1  # [m] farther than this from every candidate is outside the arm
 TOP = 32  # the best candidates checked
 
 
 def occluded(
-    point: np.ndarray, direction: np.ndarray, surface: np.ndarray, spacing: float
+    point: np.ndarray,
+    direction: np.ndarray,
+    surface: np.ndarray,
+    spacing: float,
+    normal: np.ndarray | None = None,
 ) -> np.ndarray:
     """(n,) bool: whether the ray from each point (n, 3) [m] against its force's direction
-    (n, 3) (unit), from ``CLEAR`` to ``REACH`` [m], passes within 0.4 ``spacing`` [m] of
-    a surface point (k, 3) [m] (the ray sampled every 0.25 spacing, a k-d tree of the
-    surface)."""
+    (n, 3) (unit), up to ``REACH`` [m], runs through the arm (sampled every 0.25 spacing,
+    a k-d tree of the surface points (k, 3) [m]).
+
+    With ``normal`` (k, 3), the surface's outward unit normals: from ``NEAR`` on, a sample
+    behind its nearest surface point by more than ``BEHIND`` spacings is inside. Without:
+    a sample within 0.4 spacings of a surface point, from ``CLEAR`` on."""
     from scipy.spatial import cKDTree
 
     step = 0.25 * spacing
-    s = np.arange(CLEAR, REACH, step)
-    samples = point[:, None, :] - s[None, :, None] * direction[:, None, :]
-    distance, _ = cKDTree(surface).query(samples.reshape(-1, 3), distance_upper_bound=0.4 * spacing)
-    return np.isfinite(distance).reshape(len(point), len(s)).any(axis=1)
+    s = np.arange(CLEAR if normal is None else NEAR, REACH, step)
+    samples = (point[:, None, :] - s[None, :, None] * direction[:, None, :]).reshape(-1, 3)
+    tree = cKDTree(surface)
+    if normal is None:
+        distance, _ = tree.query(samples, distance_upper_bound=0.4 * spacing)
+        return np.isfinite(distance).reshape(len(point), len(s)).any(axis=1)
+    distance, index = tree.query(samples, distance_upper_bound=DEEP)
+    index = np.minimum(index, len(surface) - 1)
+    depth = np.einsum("ij,ij->i", samples - surface[index], normal[index])
+    inside = np.isfinite(distance) & (depth < -BEHIND * spacing)
+    return inside.reshape(len(point), len(s)).any(axis=1)

@@ -84,8 +84,10 @@ def unoccluded(levels: list[Found], q: np.ndarray, sample: int) -> list[Found]:
     point, force = last.prep.world_points(q, last.index[order], last.force[sample, order])
     size = np.linalg.norm(force, axis=1, keepdims=True)
     direction = force / np.where(size > 0, size, 1.0)
-    surface = first.prep.world_points(q, np.arange(len(first.prep.surfaces)))
-    hidden = occluded(point, direction, surface, first.prep.surfaces.spacing) & (size[:, 0] > 0)
+    every = np.arange(len(first.prep.surfaces))
+    surface, normal = first.prep.world_points(q, every, first.prep.surfaces.normal)
+    spacing = first.prep.surfaces.spacing
+    hidden = occluded(point, direction, surface, spacing, normal) & (size[:, 0] > 0)
     if hidden.all() or not hidden.any():
         return levels
     score = last.score.copy()
