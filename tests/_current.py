@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from _robots import perturbed_inertias
 
 import ndo_pin
 from ndo_pin.logs import LogCleaningWarning, read_log
@@ -58,14 +59,7 @@ def nominal() -> pin.Model:
 def true_ur5(seed: int = 7) -> tuple[pin.Model, ndo_pin.JointFriction]:
     rng = np.random.default_rng(seed)
     model = nominal()
-    true = pin.Model(model)
-    for i in range(1, true.njoints):
-        body = model.inertias[i]
-        true.inertias[i] = pin.Inertia(
-            body.mass * (1.0 + rng.uniform(-0.15, 0.15)),
-            body.lever + rng.uniform(-0.02, 0.02, 3),
-            body.inertia * (1.0 + rng.uniform(-0.2, 0.2)),
-        )
+    true = perturbed_inertias(model, rng)
     true.armature = rng.uniform(0.05, 0.3, 6)
     friction = ndo_pin.JointFriction(
         rng.uniform(1.0, 4.0, 6),

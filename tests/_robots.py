@@ -40,10 +40,9 @@ def panda() -> pin.Model:
     return model
 
 
-def true_panda(seed: int = 7) -> tuple[pin.Model, JointFriction]:
-    """The "true" robot and its friction (module docstring)."""
-    rng = np.random.default_rng(seed)
-    nominal = panda()
+def perturbed_inertias(nominal: pin.Model, rng: np.random.Generator) -> pin.Model:
+    """A copy of ``nominal`` whose bodies are off by stated amounts: mass ±15 %, centre of
+    mass ±2 cm per axis, rotational inertia ±20 % (drawn body by body, in that order)."""
     true = pin.Model(nominal)
     for i in range(1, true.njoints):
         body = nominal.inertias[i]
@@ -51,6 +50,13 @@ def true_panda(seed: int = 7) -> tuple[pin.Model, JointFriction]:
         com = body.lever + rng.uniform(-0.02, 0.02, 3)
         rotational = body.inertia * (1.0 + rng.uniform(-0.2, 0.2))
         true.inertias[i] = pin.Inertia(mass, com, rotational)
+    return true
+
+
+def true_panda(seed: int = 7) -> tuple[pin.Model, JointFriction]:
+    """The "true" robot and its friction (module docstring)."""
+    rng = np.random.default_rng(seed)
+    true = perturbed_inertias(panda(), rng)
     nv = true.nv
     true.armature = rng.uniform(0.05, 0.3, nv)
     friction = JointFriction(

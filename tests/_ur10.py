@@ -21,6 +21,7 @@ from functools import lru_cache
 
 import numpy as np
 import pinocchio as pin
+from _robots import perturbed_inertias
 
 import ndo_pin
 from ndo_pin.logs import LogCleaningWarning
@@ -50,14 +51,7 @@ def nominal() -> pin.Model:
 def true_ur10(seed: int = 5) -> tuple[pin.Model, ndo_pin.JointFriction]:
     rng = np.random.default_rng(seed)
     model = nominal()
-    true = pin.Model(model)
-    for i in range(1, true.njoints):
-        body = model.inertias[i]
-        true.inertias[i] = pin.Inertia(
-            body.mass * (1.0 + rng.uniform(-0.15, 0.15)),
-            body.lever + rng.uniform(-0.02, 0.02, 3),
-            body.inertia * (1.0 + rng.uniform(-0.2, 0.2)),
-        )
+    true = perturbed_inertias(model, rng)
     true.armature = rng.uniform(0.1, 0.5, 6)
     friction = ndo_pin.JointFriction(
         rng.uniform(2.0, 6.0, 6),

@@ -21,7 +21,7 @@ import pinocchio as pin
 
 from ndo_pin.checks import integer
 from ndo_pin.errors import InvalidInputError, LogError
-from ndo_pin.estimation.family_batch import FAMILY_PATHS
+from ndo_pin.estimation.family_batch import FAMILY_PATHS, momentum_terms
 from ndo_pin.estimation.result import Estimate, observer_settings
 from ndo_pin.friction import friction_torque
 from ndo_pin.logs.drive_gains import require_torques
@@ -166,15 +166,7 @@ def _momentum(stream, q, dq, held, dts, out):
     RNEA(q, 0, 0) is G. Only C(q, q̇) is formed sample by sample (one Pinocchio call)."""
     from ndo_pin.estimation import kernels  # numba: imported only when used
 
-    if getattr(stream, "weightless", None) is None:
-        weightless = pin.Model(stream.model)
-        weightless.gravity = pin.Motion.Zero()
-        stream.weightless = pin.ModelPool(weightless, stream.threads)
-    zeros = np.zeros_like(dq)
-    momentum = kernels.rnea_batch(stream.weightless, stream.threads, q, zeros, dq)
-    gravity = kernels.rnea_batch(stream.pool, stream.threads, q, zeros, zeros)
-    coriolis = kernels.coriolis_matrices(stream.model, stream.data, q, dq)
-    beta = kernels.transposed_products(coriolis, dq, np.empty_like(dq)) - gravity
+    momentum, beta = momentum_terms(stream, q, dq)
     rates = np.ascontiguousarray(np.diag(stream.observer.gain))
     kernels.momentum_filter(momentum, beta, held, dts, rates, stream.observer.estimate, out)
 

@@ -18,11 +18,13 @@ from ndo_pin.observers.filtered import FilteredDynamicsObserver
 from ndo_pin.observers.kalman import KalmanDisturbanceObserver
 from ndo_pin.observers.sliding_mode import SlidingModeObserver
 
-__all__ = ["FAMILY_PATHS", "balance_rows"]
+__all__ = ["FAMILY_PATHS", "balance_rows", "momentum_terms"]
 
 
-def balance_rows(stream, q: np.ndarray, dq: np.ndarray, held: np.ndarray, dts: np.ndarray):
-    """f̄ of every interval of the chunk [N·m], (m − 1, nv)."""
+def momentum_terms(stream, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """p = M q̇ and β = Cᵀq̇ − G [N·m·s, N·m] of a chunk's samples, (m, nv) each, the RNEA
+    batched: with v = 0 and a = q̇, RNEA is M q̇ + G, so on a copy of the model without
+    gravity it is p, and RNEA(q, 0, 0) is G. Only C(q, q̇) is formed sample by sample."""
     from ndo_pin.estimation import kernels  # numba: imported only when used
 
     if getattr(stream, "weightless", None) is None:
@@ -34,6 +36,12 @@ def balance_rows(stream, q: np.ndarray, dq: np.ndarray, held: np.ndarray, dts: n
     gravity = kernels.rnea_batch(stream.pool, stream.threads, q, zeros, zeros)
     coriolis = kernels.coriolis_matrices(stream.model, stream.data, q, dq)
     beta = kernels.transposed_products(coriolis, dq, np.empty_like(dq)) - gravity
+    return momentum, beta
+
+
+def balance_rows(stream, q: np.ndarray, dq: np.ndarray, held: np.ndarray, dts: np.ndarray):
+    """f̄ of every interval of the chunk [N·m], (m − 1, nv)."""
+    momentum, beta = momentum_terms(stream, q, dq)
     inverse = (1.0 / dts)[:, None]
     return (momentum[1:] - momentum[:-1]) * inverse - held - 0.5 * (beta[:-1] + beta[1:])
 
