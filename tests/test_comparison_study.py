@@ -86,8 +86,9 @@ def test_settling_depends_on_the_arm_for_the_ndo_not_for_momentum(found):
 def test_costs_are_per_update_and_above_one_aba(result, found):
     for arm in ARMS:
         assert set(result.cost[arm]) == set(observers_for(arm))
-        assert all(result.aba_cost[arm] < c < 200.0 for c in result.cost[arm].values())
-    assert found.slowest_update < 200.0
+        # per update, not per run: µs, not ms (1 ms leaves room for a loaded machine)
+        assert all(result.aba_cost[arm] < c < 1000.0 for c in result.cost[arm].values())
+    assert found.slowest_update < 1000.0
 
 
 def test_table_and_recommendation_quote_the_numbers(result, found):
