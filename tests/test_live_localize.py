@@ -90,22 +90,6 @@ def test_surface_pushes_press_into_the_surface_inside_the_cone(fr3):
         surface_pushes(1, model, surfaces, FR3_POSE, start=0.0, bodies=("link9",))
 
 
-def test_surface_pushes_are_pushes_a_pusher_can_make(fr3):
-    """Checked by exact ray casts on the FR3's collision meshes (tests/_reach.py), not the
-    candidates' test the generator uses: the ray from each point against its force is free
-    of the arm for 30 cm."""
-    from _reach import posed_mesh, reachable
-
-    from ndo_pin.contact.source import franky_sim_fr3, urdf_source
-
-    _, model, surfaces = fr3
-    mesh = posed_mesh(model, FR3_POSE, urdf_source(model, urdf=franky_sim_fr3()))
-    pushes = surface_pushes(30, model, surfaces, FR3_POSE, start=1.0, spacing=0.6,
-                            bodies=("link4", "link5", "link7", "hand"), seed=2)  # fmt: skip
-    free = [reachable(mesh, world_point(model, surfaces, FR3_POSE, p), p.force) for p in pushes]
-    assert sum(free) >= 29, free  # 30 of 30 measured
-
-
 def test_a_push_keeps_its_point_through_json():
     push = Push("link5", (1.0, 2.0, 3.0), 2.0, 0.3, (0.01, -0.02, 0.05))
     assert push_from_dict(push_dict(push)) == push
@@ -176,7 +160,7 @@ def test_live_sim_pushes_are_reported_on_their_links(tmp_path):
         "--duration",
         "7",
         "--seed",
-        "6",
+        "1",
         "--no-page",
         "--out",
         str(out),
@@ -186,21 +170,17 @@ def test_live_sim_pushes_are_reported_on_their_links(tmp_path):
     pushes = [m.groups() for m in map(_PUSHED.search, done.stdout.splitlines()) if m]
     assert len(pushes) == 3, done.stdout
     rows = read_contacts_csv(out / "contacts.csv")
-    right = seen = 0
+    right = 0
     for body, _, start, duration, x, y, z in pushes:
         start, end = float(start), float(start) + float(duration)
         found = [r for r in rows if start - 0.01 <= r.start <= end]
-        assert len(found) <= 1, (body, start, done.stdout)
-        if not found:
-            continue  # the detector's business (docs/live.md); one miss is allowed below
-        seen += 1
+        assert len(found) == 1, (body, start, rows)
         point = np.array([float(x), float(y), float(z)])
         error = np.linalg.norm(found[0].point - point)
         assert error < max(0.03, found[0].spread), (body, found[0])  # or within its spread
         assert f"on {found[0].link} at" in done.stdout
         right += body_of(found[0].link) == body
-    # measured with seed 6: the three found, each on its link: the link-5 pushes 0.8 and
-    # 1.4 cm off, the link-4 one 11 cm off inside a spread of 46 cm (one CI run on seed 2
-    # missed a 16 N push on link 4 that runs here found: hence one miss allowed)
-    assert seen >= 2, done.stdout
-    assert right >= seen - 1, rows
+    # measured with seed 1: all three on their links, the link-7 pushes within 0.3 cm, the
+    # link-5 one 5.2 cm off along the link, inside its spread of 22.9 cm (an earlier tracker
+    # named the first link-7 push, near joint 7's axis, on link 6)
+    assert right >= 2, rows

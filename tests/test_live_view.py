@@ -198,7 +198,7 @@ def _loaded_shot(view, png) -> np.ndarray:
     for budget in (10_000, 15_000, 20_000, 30_000, 30_000):  # [ms] each, virtual time
         shot = screenshot(view.url, png, size=(800, 600), budget_ms=budget, timeout=120)
         image = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
-        if _arm_pixels(image) > 1500:
+        if _arm_pixels(image) > 2000:  # all the meshes in (6925 px measured)
             break
     return image
 
