@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ndo_pin.contact.occlusion import BEHIND, CLEAR, NEAR, occluded
+from ndo_pin.contact.occlusion import BEHIND, NEAR, occluded
+
+CLEAR = 0.03  # [m] the earlier rule looked from here on (the point's own surface before)
 
 SPACING = 0.01  # [m] the candidates' spacing
 

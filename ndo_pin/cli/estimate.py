@@ -108,12 +108,10 @@ def _drawn(args, model):
     from ndo_pin.models.meshes import resolve_meshes
 
     try:
-        root = ET.parse(args.robot).getroot()
-        resolve_meshes(root, Path(args.robot), [])
+        resolve_meshes(ET.parse(args.robot).getroot(), Path(args.robot), [])
     except (UrdfError, ET.ParseError, OSError):
         return model
-    # a URDF without visuals draws nothing of its own: the model's stick figure instead
-    return args.robot if root.find("link/visual/geometry") is not None else model
+    return args.robot
 
 
 def _write(out: Path, estimate, log, args, model, known, found) -> list[str]:

@@ -18,10 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["BEHIND", "CLEAR", "DEEP", "NEAR", "REACH", "TOP", "occluded"]
+__all__ = ["BEHIND", "DEEP", "NEAR", "REACH", "TOP", "occluded"]
 
 REACH = 0.3  # [m] how far from the point the pusher must find free space
-CLEAR = 0.03  # [m] without normals: candidates this close to the point are its own surface
 NEAR = 0.006  # [m] with normals: the ray is looked at from here on
 BEHIND = 0.3  # spacings behind the nearest candidate's tangent plane that count as inside
 DEEP = 0.1  # [m] farther than this from every candidate is outside the arm
@@ -33,25 +32,17 @@ def occluded(
     direction: np.ndarray,
     surface: np.ndarray,
     spacing: float,
-    normal: np.ndarray | None = None,
+    normal: np.ndarray,
 ) -> np.ndarray:
     """(n,) bool: whether the ray from each point (n, 3) [m] against its force's direction
-    (n, 3) (unit), up to ``REACH`` [m], runs through the arm (sampled every 0.25 spacing,
-    a k-d tree of the surface points (k, 3) [m]).
-
-    With ``normal`` (k, 3), the surface's outward unit normals: from ``NEAR`` on, a sample
-    behind its nearest surface point by more than ``BEHIND`` spacings is inside. Without:
-    a sample within 0.4 spacings of a surface point, from ``CLEAR`` on."""
+    (n, 3) (unit), from ``NEAR`` to ``REACH`` [m], runs through the arm: a sample of it
+    (every 0.25 spacing) behind its nearest surface point (k, 3) [m] by more than ``BEHIND``
+    spacings, along that point's outward unit normal (k, 3)."""
     from scipy.spatial import cKDTree
 
-    step = 0.25 * spacing
-    s = np.arange(CLEAR if normal is None else NEAR, REACH, step)
+    s = np.arange(NEAR, REACH, 0.25 * spacing)
     samples = (point[:, None, :] - s[None, :, None] * direction[:, None, :]).reshape(-1, 3)
-    tree = cKDTree(surface)
-    if normal is None:
-        distance, _ = tree.query(samples, distance_upper_bound=0.4 * spacing)
-        return np.isfinite(distance).reshape(len(point), len(s)).any(axis=1)
-    distance, index = tree.query(samples, distance_upper_bound=DEEP)
+    distance, index = cKDTree(surface).query(samples, distance_upper_bound=DEEP)
     index = np.minimum(index, len(surface) - 1)
     depth = np.einsum("ij,ij->i", samples - surface[index], normal[index])
     inside = np.isfinite(distance) & (depth < -BEHIND * spacing)

@@ -186,7 +186,8 @@ def load_visual(
     if _looks_like_path(source):
         found = _from_urdf(Path(source), package_dirs=package_dirs or ())
         if len(found.visual_model.geometryObjects) == 0:  # franky's URDF has no <visual>
-            return _fr3_meshes(found.model) or found
+            model = found.model
+            return _fr3_meshes(model) or VisualRobot(model, stick_figure(model), found.name)
         return found
     name = robot_name(str(source))  # "Panda" is "panda"; an unknown name raises here
     if name in BUNDLED_MODELS:
