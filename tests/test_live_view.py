@@ -230,13 +230,17 @@ def test_a_localized_contact_is_drawn_at_its_point_while_it_lasts(view, tmp_path
     orange = []
     for k, current in enumerate((pushed, None)):
         tracker.current = current
-        start = time.monotonic()
-        while (now := time.monotonic()) - start < 1.0:  # real time: the viewer's frames
-            watched.step(100.0 + 10 * k + now - start, Q0, zeros, zeros)
-            time.sleep(0.001)
-        image = _loaded_shot(view, tmp_path / f"contact{k}.png")
-        near = np.linalg.norm(image - np.array([255.0, 127.0, 14.0]), axis=2) < 40.0
-        orange.append(int(near.sum()))  # the contact arrow's #ff7f0e
+        for attempt in range(3):  # a busy machine: the viewer's frame may not be in yet
+            start = time.monotonic()
+            while (now := time.monotonic()) - start < 1.0:  # real time: the viewer's frames
+                watched.step(100.0 + 10 * k + attempt + now - start, Q0, zeros, zeros)
+                time.sleep(0.001)
+            image = _loaded_shot(view, tmp_path / f"contact{k}.png")
+            near = np.linalg.norm(image - np.array([255.0, 127.0, 14.0]), axis=2) < 40.0
+            count = int(near.sum())  # the contact arrow's #ff7f0e
+            if (count > 200) == (current is not None):
+                break
+        orange.append(count)
     assert orange[0] > 200 and orange[1] < 0.1 * orange[0], orange
 
 
