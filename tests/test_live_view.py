@@ -209,10 +209,13 @@ def _loaded_shot(view, png) -> np.ndarray:
     " Debian: apt-get install chromium (.ci/run does)",
 )
 def test_the_page_shows_the_arm_and_the_force_arrow(view, tmp_path):
-    image = _loaded_shot(view, tmp_path / "live.png")
-    r, g, b = image[..., 0], image[..., 1], image[..., 2]
+    for _ in range(3):  # a busy machine: the arrow's frame may not be in the first shot
+        image = _loaded_shot(view, tmp_path / "live.png")
+        r, g, b = image[..., 0], image[..., 1], image[..., 2]
+        arrow = int(((r > 180) & (g < 80) & (b > 80) & (b < 190)).sum())  # magenta (#e6007e)
+        if arrow > 200:
+            break
     arm = _arm_pixels(image)
-    arrow = int(((r > 180) & (g < 80) & (b > 80) & (b < 190)).sum())  # magenta (#e6007e)
     # Measured: 6925 arm px, 785 arrow px (with f̂ = 0 the arrow is a point: 0 px).
     assert arm > 1500, arm  # 1838-6925 seen (a busy machine: some meshes not yet in)
     assert arrow > 200, arrow

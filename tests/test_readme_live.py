@@ -21,10 +21,10 @@ def _section() -> str:
 
 
 def _shape(line: str) -> str:
-    """The line with every number a "#", spaces collapsed and the output folder dropped."""
+    """The line with every number (its sign too) a "#", spaces collapsed, no output folder."""
     if line.startswith("wrote "):
         line = line.rsplit(" to ", 1)[0]
-    return re.sub(r"\s+", " ", re.sub(r"-?\d+(?:\.\d+)?", "#", line)).strip()
+    return re.sub(r"\s+", " ", re.sub(r"[-+]?\d+(?:\.\d+)?", "#", line)).strip()
 
 
 def _blocks(kind: str) -> list[str]:
