@@ -75,6 +75,7 @@ def identified(franka, nominal, sim):
     # in lockstep no cycle is lost, however loaded the machine (``SimSpec.lockstep``)
     np.testing.assert_allclose(steps, 1e-3, atol=1e-9)
     assert sim.truth().contacts == ()  # the excitation stayed off the floor and itself
+    assert sim.truth().late == ()  # and the server never stepped without the command
     return ndo_pin.identify(nominal, log)
 
 

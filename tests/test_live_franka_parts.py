@@ -110,12 +110,12 @@ def test_lockstep_waits_for_the_command_of_the_state_just_sent():
         robot = _RobotServer(server, next_id=6)
         for message_id in (3, 4, 5):
             client.sendto(_command(message_id), server.getsockname())
-        simprocess._await_command(robot, server, timeout=1.0)
+        assert simprocess._await_command(robot, server, timeout=1.0) is True
         assert robot.handled == [3, 4]
         assert struct.unpack("<Q", server.recv(8, socket.MSG_PEEK))[0] == 5
         server.recv(65536)
         started = time.perf_counter()  # a silent client: the wait gives up after the timeout
-        simprocess._await_command(robot, server, timeout=0.05)
+        assert simprocess._await_command(robot, server, timeout=0.05) is False
         assert 0.045 <= time.perf_counter() - started < 1.0 and robot.handled == [3, 4]
     finally:
         server.close()
@@ -128,6 +128,7 @@ def test_truth_file_is_read_as_written_and_gives_the_torque_at_robot_times(tmp_p
     rows = [
         {"contact": "start", "t": 0.5, "t_sim": 0.6, "ncon": 3},
         {"contact": "end", "t": 0.7, "t_sim": 0.8, "ncon": 0},
+        {"late": 0.75},
         {
             "push": 0,
             "body": "link5",
@@ -139,12 +140,13 @@ def test_truth_file_is_read_as_written_and_gives_the_torque_at_robot_times(tmp_p
     ]
     path.write_text("".join(json.dumps(r) + "\n" for r in rows) + '{"push": 1, "bo')  # cut
     truth = read_truth(path)
-    assert truth.contacts == ((0.5, 0.7),)
+    assert truth.contacts == ((0.5, 0.7),) and truth.late == (0.75,)
     (push,) = truth.pushes
     assert (push.body, push.start, push.end) == ("link5", 1.0, 1.001)
     expected = [[0, 0], [1, 2], [1.5, 2.5], [0, 0]]
     assert_allclose(truth.torque([0.9, 1.0, 1.001, 1.2])[:, :2], expected)
-    assert read_truth(tmp_path / "none.jsonl").pushes == ()
+    empty = read_truth(tmp_path / "none.jsonl")
+    assert empty.pushes == () and empty.contacts == () and empty.late == ()
 
 
 def test_excitation_waypoints_stay_in_the_limits_off_the_floor_and_end_at_the_start(panda):

@@ -170,14 +170,16 @@ def test_live_sim_pushes_are_reported_on_their_links(tmp_path):
     pushes = [m.groups() for m in map(_PUSHED.search, done.stdout.splitlines()) if m]
     assert len(pushes) == 3, done.stdout
     rows = read_contacts_csv(out / "contacts.csv")
+    said = f"{done.stdout}\n{done.stderr}"  # the run's own account, for a failure's message
+    assert "stepped without this client's command" not in done.stderr, said
     right = 0
     for body, _, start, duration, x, y, z in pushes:
         start, end = float(start), float(start) + float(duration)
         found = [r for r in rows if start - 0.01 <= r.start <= end]
-        assert len(found) == 1, (body, start, rows)
+        assert len(found) == 1, (body, start, said)
         point = np.array([float(x), float(y), float(z)])
         error = np.linalg.norm(found[0].point - point)
-        assert error < max(0.03, found[0].spread), (body, found[0])  # or within its spread
+        assert error < max(0.03, found[0].spread), (body, found[0], said)  # or within its spread
         assert f"on {found[0].link} at" in done.stdout
         right += body_of(found[0].link) == body
     # measured with seed 1: all three on their links, the link-7 pushes within 0.3 cm, the

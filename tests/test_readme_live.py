@@ -21,9 +21,11 @@ def _section() -> str:
 
 
 def _shape(line: str) -> str:
-    """The line with every number (its sign too) a "#", spaces collapsed, no output folder."""
+    """The line with every number (its sign too) a "#", spaces collapsed, no output folder,
+    and the link a contact is placed on a "<link>" (which link depends on the seeded push)."""
     if line.startswith("wrote "):
         line = line.rsplit(" to ", 1)[0]
+    line = re.sub(r"\bon \w+ at \(", "on <link> at (", line)
     return re.sub(r"\s+", " ", re.sub(r"[-+]?\d+(?:\.\d+)?", "#", line)).strip()
 
 

@@ -21,6 +21,7 @@ import argparse
 import os
 import shutil
 import signal
+import sys
 import tempfile
 from pathlib import Path
 
@@ -137,8 +138,20 @@ def run(args: argparse.Namespace) -> int:
     finally:
         signal.signal(signal.SIGTERM, previous)
         if server is not None:
+            _warn_if_late(server)
             server.close()
         shutil.rmtree(staging, ignore_errors=True)
+
+
+def _warn_if_late(server) -> None:
+    late = server.truth().late
+    if late:  # the run is not the one an unloaded machine gives (SimSpec.lockstep)
+        print(
+            f"warning: franky-sim stepped without this client's command {len(late)} time(s),"
+            f" first at {late[0]:.3f} s (a stall of over 2 s)",
+            file=sys.stderr,
+            flush=True,
+        )
 
 
 def _start_sim(args):

@@ -87,8 +87,9 @@ class SimSpec:
         payload_com: its position in the hand's frame [m], (3,).
         initial_q: the arm's starting pose [rad], (7,), or ``None`` for franky-sim's.
         lockstep: during a motion, the server waits for the client's command of each
-            cycle before stepping (at most 50 ms: ``simprocess.LOCKSTEP_TIMEOUT``), so a
-            loaded machine slows the simulated robot instead of making it lose cycles;
+            cycle before stepping (up to 2 s, ``simprocess.LOCKSTEP_STALL``; a step taken
+            without it is in ``SimTruth.late``), so a loaded machine slows the simulated
+            robot instead of making it lose cycles;
             ``False`` is franky-sim's own loop, which steps on with the last command that
             arrived.
     """
@@ -248,10 +249,14 @@ class SimTruth:
         pushes: every finished push, in time order.
         contacts: (start, end) on the robot's clock [s] of each spell in which MuJoCo saw
             more contacts than at rest (end NaN if still open).
+        late: the robot times [s] at which a lockstepped server stepped without the command
+            of a client that had been answering it (a stall of over 2 s): from there on the
+            run is not the one a machine without load gives.
     """
 
     pushes: tuple[AppliedPush, ...] = ()
     contacts: tuple[tuple[float, float], ...] = field(default_factory=tuple)
+    late: tuple[float, ...] = ()
 
     def torque(self, t: np.ndarray) -> np.ndarray:
         """The applied Jᵀ F at the robot times ``t`` [s] (zero between pushes) [N·m], (N, 7)."""
@@ -269,7 +274,7 @@ def read_truth(path: str | os.PathLike) -> SimTruth:
     path = Path(path)
     if not path.exists():
         return SimTruth()
-    pushes, contacts, open_start = [], [], None
+    pushes, contacts, late, open_start = [], [], [], None
     for line in path.read_text(encoding="utf-8").splitlines():
         if not line.endswith("}"):  # a line the server is still writing
             continue
@@ -278,6 +283,8 @@ def read_truth(path: str | os.PathLike) -> SimTruth:
             pushes.append(AppliedPush(row["body"], np.array(row["force"]), np.array(row["t"]),
                                       np.array(row["t_sim"]), np.array(row["tau"]),
                                       np.array(row.get("point", [np.nan] * 3))))  # fmt: skip
+        elif "late" in row:
+            late.append(float(row["late"]))
         elif row.get("contact") == "start":
             open_start = float(row["t"])
         elif row.get("contact") == "end" and open_start is not None:
@@ -285,4 +292,4 @@ def read_truth(path: str | os.PathLike) -> SimTruth:
             open_start = None
     if open_start is not None:
         contacts.append((open_start, float("nan")))
-    return SimTruth(tuple(sorted(pushes, key=lambda p: p.start)), tuple(contacts))
+    return SimTruth(tuple(sorted(pushes, key=lambda p: p.start)), tuple(contacts), tuple(late))

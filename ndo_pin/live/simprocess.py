@@ -6,15 +6,16 @@ nothing of ndo_pin (the package's import costs seconds; the spec was checked by 
 MuJoCo FR3 (with the spec's payload fixed to the hand), binds the first free loopback
 address, prints ``READY <host>`` on stdout and serves at 1 kHz paced to the wall clock.
 
-Lockstep (``SimSpec.lockstep``): franky-sim's own loop processes whatever commands have
-arrived, steps and sends the next state, so a client that answers late (a loaded machine)
-has its command applied a step later or not at all, and the robot's behaviour depends on
-the machine's load. With lockstep, while a motion runs the loop first waits (select on the
-UDP socket, at most ``LOCKSTEP_TIMEOUT``) for the client's command answering the state
-just sent (libfranka numbers it so), as a real robot's
-cycle would have it in time. The robot's clock stays the step count, so a slow machine
-stretches the wall time, not the results (here franky-sim's own step costs about 0.9 ms,
-a lockstepped cycle with franky's client about 1.8 ms: ``docs/live.md``).
+Lockstep (``SimSpec.lockstep``): franky-sim's own loop steps with whatever commands have
+arrived, so a client that answers late (a loaded machine) has its command applied a step later
+or not at all. With lockstep, while a motion runs, the loop first waits (select on the UDP
+socket) for the client's command answering the state just sent (libfranka numbers it so):
+up to ``LOCKSTEP_STALL`` for a client that answered the cycle before (a loaded machine
+stalls a Python process for tens of ms), up to ``LOCKSTEP_TIMEOUT`` for one that did not
+(the motion ended, the client went away). A step without the answer of a client that was
+answering is written to the truth file (``{"late": t}``: ``SimTruth.late``). The robot's
+clock stays the step count, so a slow machine stretches the wall time, not the results
+(franky-sim's step costs ~0.9 ms, a lockstepped cycle with franky ~1.8 ms: ``docs/live.md``).
 
 Its stdin is the owner's pipe: each line is JSON, ``{"pushes": [...]}`` adds pushes
 (``ndo_pin.live.pushes``), ``{"payload": m}`` sets the mass at the hand [kg]; end of file
@@ -51,6 +52,7 @@ _UDP_SOCKET = "_FrankaServer__udp_socket"  # franky-sim 1.0.4's names
 _UDP_RECEIVER = "_FrankaServer__udp_receiver"
 _COMMAND_SIZE = 8 + 7 * 8 + 7 * 8 + 16 * 8 + 6 * 8 + 2 * 8 + 1 + 1 + 7 * 8 + 1  # libfranka's
 LOCKSTEP_TIMEOUT = 0.05  # [s]: a client silent this long has stopped answering
+LOCKSTEP_STALL = 2.0  # [s]: how long a client that answered the cycle before may stall
 PERIOD = 1e-3  # [s]: a step
 
 
@@ -195,6 +197,10 @@ class _Pusher:
                      "t": list(t), "t_sim": list(t_sim), "tau": list(tau),
                      "point": point[0]})  # fmt: skip
 
+    def late(self) -> None:
+        """The server stepped without the command of a client that had been answering."""
+        self._write({"late": self._prev_ms * 1e-3})
+
     def _write(self, row: dict) -> None:
         self._truth.write(json.dumps(row) + "\n")
         self._truth.flush()
@@ -211,8 +217,8 @@ def _watch_stdin(pusher: _Pusher, server) -> None:
     server.running = False  # the owner closed the pipe or died
 
 
-def _await_command(robot_server, sock, timeout: float) -> None:
-    """Wait until the client's command for the state just sent has arrived.
+def _await_command(robot_server, sock, timeout: float) -> bool:
+    """Wait until the client's command for the state just sent has arrived; whether it did.
 
     libfranka's command carries the number of the state it answers. Commands for older
     states (a client that fell behind once) are handled here in their order, as
@@ -220,34 +226,43 @@ def _await_command(robot_server, sock, timeout: float) -> None:
     receiver = getattr(robot_server, _UDP_RECEIVER, None)
     wanted = getattr(robot_server, _MESSAGE_ID, None)
     if receiver is None or wanted is None:
-        return
+        return True  # not franky-sim 1.0.4: nothing to wait on
     wanted -= 1  # franky-sim counts on after sending
     deadline = time.perf_counter() + timeout
     while True:
         left = deadline - time.perf_counter()
         if left <= 0.0 or not select.select([sock], [], [], left)[0]:
-            return
+            return False
         head = sock.recv(8, socket.MSG_PEEK)
-        if len(head) < 8 or struct.unpack("<Q", head)[0] >= wanted:
-            return
+        if len(head) < 8:
+            return False
+        if struct.unpack("<Q", head)[0] >= wanted:
+            return True
         data = receiver.receive(_COMMAND_SIZE)
         if data:
             robot_server._handle_udp_command(data)
 
 
-def _serve(server, lockstep: bool) -> None:
+def _serve(server, lockstep: bool, pusher: _Pusher) -> None:
     """franky-sim's ``run_forever`` paced to the wall clock, with lockstep (module docstring)."""
     (robot_server,) = server.robot_servers
     server.running = True
     next_step = time.perf_counter()
+    answering = False
     while server.running:
         moving = lockstep and bool(robot_server.current_motion_id)
         sock = getattr(robot_server, _UDP_SOCKET, None) if moving else None
-        if sock is not None:
+        if sock is None:
+            answering = False
+        else:
+            timeout = LOCKSTEP_STALL if answering else LOCKSTEP_TIMEOUT
             try:
-                _await_command(robot_server, sock, LOCKSTEP_TIMEOUT)
+                arrived = _await_command(robot_server, sock, timeout)
             except OSError:  # the client went away: franky-sim's step sees to it
-                pass
+                arrived = False
+            if answering and not arrived:
+                pusher.late()
+            answering = arrived
         server.run_once(realtime=False)  # franky-sim's step, without its sleep
         next_step += PERIOD
         delay = next_step - time.perf_counter()
@@ -276,7 +291,7 @@ def main(argv: list[str]) -> int:
             threading.Thread(target=_watch_stdin, args=(pusher, server), daemon=True).start()
             print(f"READY {robot.hostname}", flush=True)
             os.dup2(os.open(os.devnull, os.O_WRONLY), 1)  # nobody reads stdout from here on
-            _serve(server, spec.get("lockstep", True))
+            _serve(server, spec.get("lockstep", True), pusher)
     return 0
 
 
