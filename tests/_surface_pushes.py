@@ -46,6 +46,15 @@ POSES = (
     (-0.8, -0.2, 0.5, -2.5, -0.3, 1.3, 0.3),
 )
 QUIET = (0.05, 0.45)  # [s]: the first push starts at 0.5 s
+# [s] between a push's end and the next one's start: the held arm takes about half a second
+# to settle after a push, and 0.25 s merged three pushes on link 3 into one event (one pose,
+# seed 5), which then stood for all three
+GAP = 0.6
+# [rad/s] the recorded q̇'s noise: the quiet σ of the residual (0.05/0.10/0.07/0.06 N·m on
+# joints 1-4) is then 0.7-1.4 times that of the vendored real Panda trials
+# (0.07-0.08/0.07-0.09/0.05-0.07/0.04-0.05, tests/data/panda_touches); the library's 2e-3
+# gave 0.11/0.19/0.14/0.12, two to three times the real arm's, on the joints links 3-4 need
+DQ_NOISE = 1e-3
 
 
 class Scored(NamedTuple):
@@ -84,7 +93,7 @@ def _identified(nominal, plant, q0):
         tuple(map(tuple, phase)),
     )  # fmt: skip
     free = record_pushes(nominal, plant, reference.sample(0.0)[0], (), reference=reference,
-                         duration=20.0)  # fmt: skip
+                         duration=20.0, dq_noise=DQ_NOISE)  # fmt: skip
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # some parameters are not excited: kept near the URDF
         return ndo_pin.identify(nominal, _log(nominal, free), friction=None, armature=False)
@@ -142,9 +151,9 @@ def reachable_pushes(truth, links, per_link, rng, robot: str, q0) -> list:
                     break
             kept.append(push)
     pushes, t = [], 0.5
-    for push in kept:  # random_pushes' timing: from 0.5 s, 0.25 s apart
+    for push in kept:  # from 0.5 s, GAP apart
         pushes.append(SurfacePush(push.link, push.joint, push.point, push.force, t))
-        t = pushes[-1].end + 0.25
+        t = pushes[-1].end + GAP
     return pushes
 
 
@@ -178,7 +187,7 @@ def run(per_link: int, seed: int = 5, model: str = "identified", poses=POSES, ro
     out = []
     for number, q0 in enumerate(poses):
         pushes = reachable_pushes(truth, links, per_link, rng, robot, q0)
-        recording = record_pushes(nominal, plant, q0, pushes, seed=number)
+        recording = record_pushes(nominal, plant, q0, pushes, seed=number, dq_noise=DQ_NOISE)
         log = _log(nominal, recording)
         estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(used), log)
         quiet = (estimate.t >= QUIET[0]) & (estimate.t <= QUIET[1])
@@ -266,7 +275,9 @@ def two_at_once(pairs=PAIRS, seed: int = 3):
         other = random_pushes(truth, [b], 1, rng)[0]
         other = SurfacePush(other.link, other.joint, other.point, other.force, first.start)
         q0 = POSES[number % len(POSES)]
-        recording = record_pushes(nominal, plant, q0, [first, other], seed=number)
+        recording = record_pushes(
+            nominal, plant, q0, [first, other], seed=number, dq_noise=DQ_NOISE
+        )
         log = _log(nominal, recording)
         estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(identified), log)
         quiet = (estimate.t >= QUIET[0]) & (estimate.t <= QUIET[1])

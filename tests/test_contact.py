@@ -208,6 +208,39 @@ def test_an_event_and_the_tracker_follow_one_push(panda, surfaces, truth):
     assert len(tracker.summary().samples.t) == 1
 
 
+def test_each_tracker_estimate_is_its_own_fit_through_the_sweeps(panda, surfaces, truth):
+    """Once the first sweep is over, every sample's estimate is on the pushed link (the
+    samples that reseed the particles after a later sweep included: an earlier tracker
+    reported no link at those), and its misfit is that of its point and force on that
+    sample, computed apart: χ² = ‖w∘(r − J_pᵀF)‖² + ‖F‖²/F₀², J_p the point's Jacobian."""
+    import sys
+
+    from ndo_pin.contact import fit
+
+    first_sweep = np.ceil(len(surfaces) / sys.modules[ContactTracker.__module__].SWEEP) + 1
+    rng = np.random.default_rng(5)
+    k = int(np.flatnonzero(truth.link == truth.links.index("panda_link6"))[40])
+    r, _, _ = _push(panda, truth, k, Q, 1.0, rng)
+    N = 120  # rising from 1 % to the peak over 60 samples: the residual doubles six times
+    residual = 15.0 * np.sin(np.linspace(0.1, np.pi - 0.1, N))[:, None] ** 2 * r
+    residual += rng.normal(size=(N, 7)) * SIGMA
+    tracker = ContactTracker(panda, surfaces=surfaces, sigma=SIGMA)
+    data = panda.createData()
+    for i in range(N):
+        found = tracker.start(Q, residual[i]) if i == 0 else tracker.update(Q, residual[i])
+        if i > first_sweep:
+            assert found.link == "panda_link6", i  # from sample 30 on (measured)
+        if found.link is None:
+            continue
+        joint = panda.frames[panda.getFrameId(found.link)].parentJoint
+        pin.computeJointJacobians(panda, data, Q)
+        J = pin.getJointJacobian(panda, data, joint, pin.LOCAL_WORLD_ALIGNED)
+        Jp = J[:3] - pin.skew(found.point - data.oMi[joint].translation) @ J[3:]
+        chi2 = np.sum(((residual[i] - Jp.T @ found.force) / SIGMA) ** 2)
+        chi2 += np.sum(found.force**2) / fit.FORCE_SCALE**2
+        np.testing.assert_allclose(found.misfit**2, chi2, rtol=1e-6, atol=1e-9)
+
+
 def test_bad_inputs_say_what_was_expected(panda, surfaces):
     with pytest.raises(InvalidInputError, match=r"expected q \(7,\) and residual \(7,\)"):
         localize(panda, np.zeros(6), np.zeros(7), surfaces=surfaces)

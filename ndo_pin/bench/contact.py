@@ -7,8 +7,9 @@ on links 4 to the hand,
 J_pᵀF plus a real Panda's momentum-residual noise (σ = 0.08/0.08/0.06/0.04/0.004/0.008/0.013
 N·m). Timed per event: ``localize`` on the event's peak sample (every candidate), the whole
 ``localize_event`` (the per-event summary from a log), and a ``ContactTracker`` (300
-particles) started at the event's first sample and updated at every later one (per sample:
-median, p99, max), then its ``summary``; and the compiled cone fit alone. The surfaces are
+particles) started at the event's first sample and updated at every later one with the
+garbage collector held off, as ``LiveEstimator``'s loop runs (per sample: median, p99, max),
+then its ``summary``; and the compiled cone fit alone. The surfaces are
 made, and numba's kernel loaded, before any timing. Wall-clock times on a loaded machine are
 longer than the CPU's: both are reported.
 """
@@ -23,6 +24,7 @@ import pinocchio as pin
 
 from ndo_pin.contact import ContactTracker, contact_surfaces, localize, localize_event
 from ndo_pin.contact.cone import cone_edges
+from ndo_pin.live.gc_hold import gc_held
 from ndo_pin.models.loading import load_model
 
 __all__ = ["ContactBench", "bench_contact", "format_contact"]
@@ -102,12 +104,13 @@ def bench_contact(events: int = 20, samples: int = 500, seed: int = 0) -> Contac
         t0 = clock()
         tracker.start(q[first], r[first])
         starts.append(clock() - t0)
-        c0 = cpu()
-        for i in range(first + 1, samples - first):
-            t0 = clock()
-            tracker.update(q[i], r[i])
-            updates.append(clock() - t0)
-        cpu_update.append((cpu() - c0) / (samples - 2 * first - 1))
+        with gc_held():  # as LiveEstimator runs it: no collection inside the loop
+            c0 = cpu()
+            for i in range(first + 1, samples - first):
+                t0 = clock()
+                tracker.update(q[i], r[i])
+                updates.append(clock() - t0)
+            cpu_update.append((cpu() - c0) / (samples - 2 * first - 1))
         t0 = clock()
         tracker.summary()
         summaries.append(clock() - t0)

@@ -73,6 +73,7 @@ class Prepared:
             self._trees[link] = (members, cKDTree(surfaces.point[members]))
         self._fine = None if fine else self
         self._knn = None
+        self._placed = None  # (q's bytes, R, o) of placements
 
     def near(self, points: np.ndarray, links: np.ndarray, radius: float) -> np.ndarray:
         """The candidates within ``radius`` [m] of any of ``points`` (n, 3) (joint frames)
@@ -145,26 +146,34 @@ class Prepared:
     ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
         """(n, 3) [m] world points of the candidates ``index`` at q, and with ``F_local``
         (n, 3) their forces in the world frame (n, 3)."""
-        pin.forwardKinematics(self.model, self.data, q)
+        R, o = self.placements(q)
         joint = self.joint[index]
-        out = np.empty((len(index), 3))
-        force = None if F_local is None else np.empty((len(index), 3))
-        for j in np.unique(joint):
-            rows = joint == j
-            pose = self.data.oMi[int(j)]
-            out[rows] = self.point[index[rows]] @ pose.rotation.T + pose.translation
-            if force is not None:
-                force[rows] = F_local[rows] @ pose.rotation.T
-        return out if force is None else (out, force)
+        rotation = R[joint]
+        out = np.einsum("nab,nb->na", rotation, self.point[index]) + o[joint]
+        if F_local is None:
+            return out
+        return out, np.einsum("nab,nb->na", rotation, F_local)
+
+    def placements(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every joint's world rotation (njoints, 3, 3) and origin (njoints, 3) [m] at q
+        (those of the last q asked for are kept: a report asks several times)."""
+        key = np.asarray(q, dtype=float).tobytes()
+        if self._placed is None or self._placed[0] != key:
+            pin.forwardKinematics(self.model, self.data, q)
+            oMi = self.data.oMi
+            R = np.array([oMi[j].rotation for j in range(self.model.njoints)])
+            o = np.array([oMi[j].translation for j in range(self.model.njoints)])
+            self._placed = (key, R, o)
+        return self._placed[1], self._placed[2]
 
     def world(self, q: np.ndarray, index: int, F_local: np.ndarray):
         """(point (3,), point in the link's frame (3,), force (3,)) at configuration q."""
-        pin.forwardKinematics(self.model, self.data, q)
-        pose = self.data.oMi[int(self.joint[index])]
+        R, o = self.placements(q)
+        joint = int(self.joint[index])
         p = self.point[index]
         link = int(self.surfaces.link[index])
         local = self.link_placement[link].actInv(p)
-        return pose.act(p), np.asarray(local), pose.rotation @ F_local
+        return R[joint] @ p + o[joint], np.asarray(local), R[joint] @ F_local
 
 
 def prepared(model: pin.Model, surfaces: ContactSurfaces, mu: float) -> Prepared:

@@ -51,9 +51,10 @@ def check_samples(model: pin.Model, q: ArrayLike, residual: ArrayLike, one: bool
     except (TypeError, ValueError):
         raise InvalidInputError("expected q and residual as arrays of real numbers") from None
     if one:
-        shapes = f"q ({model.nq},) and residual ({model.nv},)"
         if q.shape != (model.nq,) or r.shape != (model.nv,):
-            raise InvalidInputError(f"expected {shapes}, got {q.shape} and {r.shape}")
+            raise InvalidInputError(
+                f"expected q ({model.nq},) and residual ({model.nv},), got {q.shape} and {r.shape}"
+            )
         q, r = q[None], r[None]
     elif q.ndim != 2 or r.ndim != 2 or q.shape[1] != model.nq or r.shape[1] != model.nv:
         raise InvalidInputError(
@@ -63,6 +64,8 @@ def check_samples(model: pin.Model, q: ArrayLike, residual: ArrayLike, one: bool
         raise InvalidInputError(
             f"expected as many rows (>= 1) in q as in residual, got {len(q)} and {len(r)}"
         )
+    if np.isfinite(q).all() and np.isfinite(r).all():  # the common case, checked once
+        return np.ascontiguousarray(q), np.ascontiguousarray(r)
     for name, x in (("q", q), ("residual", r)):
         bad = ~np.isfinite(x)
         if bad.any():
@@ -76,6 +79,20 @@ def check_samples(model: pin.Model, q: ArrayLike, residual: ArrayLike, one: bool
 def world_points(prep: Prepared, q: np.ndarray, index: np.ndarray) -> np.ndarray:
     """(n, 3) [m] world points of the candidates ``index`` at q."""
     return prep.world_points(q, index)
+
+
+def _distinct(index: np.ndarray) -> np.ndarray:
+    """The entries of ``index`` at their first occurrence, in its order (a tracker's
+    particles repeat candidates: each point once; cheaper than ``np.unique`` on a few
+    hundred)."""
+    if len(index) < 2:
+        return index
+    order = np.argsort(index, kind="stable")
+    ranked = index[order]
+    first = np.empty(len(index), dtype=bool)
+    first[0] = True
+    np.not_equal(ranked[1:], ranked[:-1], out=first[1:])
+    return index[np.sort(order[first])]
 
 
 def report(
@@ -99,15 +116,13 @@ def report(
     for level in levels[::-1]:  # the last level's links first: its scores rank them
         # a misfit above the noise (a model error, a touch that is no point force) widens
         # the set as a reduced χ² widens a least-squares interval
-        chi2 = float(level.chi2[:, int(np.argmin(level.score))].mean())
-        keep = level.score <= level.score.min() + delta * max(1.0, chi2 / len(w))
-        members = level.index[keep]
+        score = level.score
+        chi2 = float(level.chi2[:, int(np.argmin(score))].mean())
+        keep = np.flatnonzero(score <= score.min() + delta * max(1.0, chi2 / len(w)))
+        members = _distinct(level.index[keep[np.argsort(score[keep], kind="stable")]])
         points.append(world_points(level.prep, q, members))
-        order = np.argsort(level.score[keep], kind="stable")
-        link = level.prep.surfaces.link[members[order]]
-        _, first = np.unique(link, return_index=True)
         names = level.prep.surfaces.links
-        links += [names[int(link[i])] for i in np.sort(first)]
+        links += [names[i] for i in dict.fromkeys(level.prep.surfaces.link[members].tolist())]
     consistent = np.concatenate(points)
     links = tuple(dict.fromkeys(links))
     link = prep.surfaces.links[int(prep.surfaces.link[candidate])]
@@ -124,7 +139,7 @@ def report(
         return Localization(None, nan, nan.copy(), nan.copy(), misfit, math.nan, consistent,
                             links, False)  # fmt: skip
     point, local, force = prep.world(q, candidate, force_local)
-    spread = float(np.max(np.linalg.norm(consistent - point, axis=1)))
+    spread = math.sqrt(float(np.max(np.sum((consistent - point) ** 2, axis=1))))
     return Localization(link, point, local, force, misfit, spread, consistent, links, True)
 
 

@@ -9,12 +9,12 @@ by a jitter of the best ones (a random walk of two steps to one of the twelve ne
 candidates of the same link, a few millimetres each), which inherit their parent's mean.
 The onset's small residual says little, so the particles start about the best coarse
 candidates and a sweep begins: ``SWEEP`` candidates of the surfaces per sample (the whole arm
-in a few samples, in random order), each scored by its excess over the best particle's χ²
-on its sample; at the sweep's end the worse half of the particles is seeded about the
-sweep's best (and the best few of every link) and the means restart. A new sweep begins
-whenever ‖r/σ‖ has doubled since the last: a contact first blamed on the wrong link is found
-again. The estimate of a sample is the best particle (score =
-mean χ² + the depth penalty) with the force fitted at that sample.
+in about thirty samples, in random order), each scored by its excess over the best particle's χ²
+on its sample; at the next sample (one of its own) every particle is seeded anew about the
+sweep's best (and the best few of every link) and the particles' best ten, and the means
+restart. A new sweep begins (after the one running) whenever ‖r/σ‖ has doubled since the
+last: a contact first blamed on the wrong link is found again. The estimate of a sample is
+the best particle (score = mean χ² + the depth penalty) with the force fitted at that sample.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from __future__ import annotations
 import copy
 import math
 import os
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -38,22 +39,35 @@ __all__ = ["ContactTracker"]
 
 FORGET = 0.002  # the running mean's least weight on a new sample (a memory of ~0.5 s at 1 kHz)
 REPLACE = 0.15  # the fraction of the particles replaced per sample
-SWEEP = 1000  # candidates of the surfaces a sweep scores per sample
+SWEEP = 250  # candidates of the surfaces a sweep scores per sample
 RESEED = 2.0  # the particles are seeded again when ‖r/σ‖ has grown by this factor
 
 
-def _groups(link: np.ndarray) -> list[np.ndarray]:
-    """The indices of each link's entries."""
-    return [np.flatnonzero(link == i) for i in np.unique(link)]
+class _Groups(NamedTuple):
+    """Entries grouped by link: ``order`` sorts them by link, ``bounds`` (links + 1,) cut
+    the sorted entries into the links' runs."""
+
+    order: np.ndarray
+    bounds: np.ndarray
 
 
-def _best_per_link(score: np.ndarray, groups: list[np.ndarray], count: int) -> np.ndarray:
-    """Indices of the ``count`` best scores and of the ``PER_LINK`` best of every group."""
+def _groups(link: np.ndarray) -> _Groups:
+    """The entries ``link`` (n,) grouped by link."""
+    order = np.argsort(link, kind="stable")
+    bounds = np.flatnonzero(np.diff(link[order])) + 1
+    return _Groups(order, np.concatenate([[0], bounds, [len(link)]]))
+
+
+def _best_per_link(score: np.ndarray, groups: _Groups, count: int) -> np.ndarray:
+    """Indices of the ``count`` best scores and of the ``PER_LINK`` best of every group (one
+    gather and a partition of each link's contiguous run: the reseed's sample stays short)."""
     best = [np.argpartition(score, min(count, len(score) - 1))[:count]]
-    for group in groups:
-        if len(group) > PER_LINK:
-            group = group[np.argpartition(score[group], PER_LINK)[:PER_LINK]]
-        best.append(group)
+    ranked = score[groups.order]
+    for a, b in zip(groups.bounds[:-1], groups.bounds[1:], strict=True):
+        if b - a > PER_LINK:
+            best.append(groups.order[a + np.argpartition(ranked[a:b], PER_LINK)[:PER_LINK]])
+        else:
+            best.append(groups.order[a:b])
     return np.unique(np.concatenate(best))
 
 
@@ -132,6 +146,7 @@ class ContactTracker:
         self._mean, self._n = chi2.copy(), 1
         self._seed_norm = float(np.linalg.norm(r[0] * self._w))
         self._cursor = 0  # a sweep over the whole arm begins (-1: none running)
+        self._again = False  # another is to begin when this one ends
         self._excess = np.full(len(self._prep.surfaces), np.inf)
         self._t, self._q, self._r = [], [], []
         self._started = True
@@ -168,19 +183,24 @@ class ContactTracker:
         q, r = check_samples(self.model, q, residual, one=True)
         norm = float(np.linalg.norm(r[0] * self._w))
         score = self._mean + self._fine.penalty[self._particles]
-        order = np.argsort(score)
         if norm > RESEED * self._seed_norm:
             # the push has grown: what the onset's small residual said is outweighed; a
-            # new sweep over the whole arm begins
-            self._seed_norm, self._cursor = norm, 0
-        replace = max(int(REPLACE * self._count), 2)
-        worst = order[-replace:]
-        parents = order[self._rng.integers(0, max(self._count // 5, 1), replace)]
-        self._particles[worst] = self._hop(self._particles[parents])
-        self._mean[worst] = self._mean[parents]
+            # new sweep over the whole arm begins, after the one running (restarting it
+            # at every doubling of a rising push would never let one finish)
+            self._seed_norm, self._again = norm, True
+        if self._cursor < 0 and self._again:
+            self._cursor, self._again = 0, False
+        if self._cursor >= len(self._sweep):
+            self._reseed(score)  # a sample of its own: none pays for a sweep's step too
+        else:
+            order = np.argsort(score)
+            replace = max(int(REPLACE * self._count), 2)
+            worst = order[-replace:]
+            parents = order[self._rng.integers(0, max(self._count // 5, 1), replace)]
+            self._particles[worst] = self._hop(self._particles[parents])
+            self._mean[worst] = self._mean[parents]
         blocks = self._fine.blocks(q, r, self._w)
-        chi2, F = self._fine.fit(blocks, self._particles)
-        chi2, F = chi2[0], F[0]
+        chi2, F = self._fitted(blocks)
         self._n += 1
         alpha = max(1.0 / self._n, FORGET)
         self._mean = (1.0 - alpha) * self._mean + alpha * chi2
@@ -188,27 +208,32 @@ class ContactTracker:
             self._look(blocks, chi2)
         return self._record(q, r, t, chi2, F)
 
-    def _look(self, blocks: tuple, chi2: np.ndarray) -> None:
-        """One step of a sweep: the next ``SWEEP`` candidates of the surfaces scored on this
-        sample, by their excess over the best particle's χ² on it; once the sweep has seen
-        every candidate, the worse half of the particles is seeded about the best ones."""
-        prep, sweep = self._prep, self._sweep
-        chunk = sweep[self._cursor : self._cursor + SWEEP]
-        self._cursor += SWEEP
-        now, _ = prep.fit(blocks, chunk)
-        score = self._mean + self._fine.penalty[self._particles]
-        best = int(np.argmin(score))
-        bar = chi2[best] + self._fine.penalty[self._particles[best]]
-        self._excess[chunk] = now[0] + prep.penalty[chunk] - bar
-        if self._cursor < len(sweep):
-            return
+    def _fitted(self, blocks: tuple) -> tuple[np.ndarray, np.ndarray]:
+        """χ² (n,) and F (n, 3) of every particle on the sample of ``blocks``."""
+        chi2, F = self._fine.fit(blocks, self._particles)
+        return chi2[0], F[0]
+
+    def _reseed(self, score: np.ndarray) -> None:
+        """Every particle anew, about the sweep's best (and the best few of every link) and
+        the particles' best ten; the means restart at this sample."""
         seeds = _best_per_link(self._excess, self._groups, max(self._count // 6, 4))
-        # every particle anew, about the sweep's best and the particles' best ten
         kept = self._particles[np.argsort(score)[:10]]
         roots = np.concatenate([kept, self._to_fine[seeds]])
         self._particles = self._hop(np.resize(roots, self._count), hops=1)
-        self._cursor = -1  # the sweep is done; the means restart at the next sample
+        self._cursor = -1  # the sweep is done
         self._n = 0
+
+    def _look(self, blocks: tuple, chi2: np.ndarray) -> None:
+        """One step of a sweep: the next ``SWEEP`` candidates of the surfaces scored on this
+        sample, by their excess over the best particle's χ² on it (once it has seen every
+        candidate, the next sample reseeds: ``_reseed``)."""
+        prep = self._prep
+        chunk = self._sweep[self._cursor : self._cursor + SWEEP]
+        self._cursor += SWEEP
+        now, _ = prep.fit(blocks, chunk)
+        best = int(np.argmin(self._mean + self._fine.penalty[self._particles]))
+        bar = chi2[best] + self._fine.penalty[self._particles[best]]
+        self._excess[chunk] = now[0] + prep.penalty[chunk] - bar
 
     def _record(self, q, r, t, chi2, F) -> Localization:
         fine = self._fine
