@@ -40,7 +40,7 @@ from IPython.display import HTML, display
 import ndo_pin
 from ndo_pin.live import LiveEstimator
 from ndo_pin.live.franka import Franka
-from ndo_pin.live.localizing import surfaces_for
+from ndo_pin.live.localizing import prepare_localizing, surfaces_for
 from ndo_pin.live.pushes import SimSpec
 from ndo_pin.live.simserver import TORQUE_DELAY, SimServer
 from ndo_pin.live.surface_pushes import body_of, surface_pushes
@@ -68,6 +68,7 @@ print(f"{len(surfaces)} candidate points on {', '.join(surfaces.links)}")
 # is computed once the event has ended, outside the control loop.
 
 # %%
+prepare_localizing(model)  # the tracker's pieces made now, not while the quiet window runs
 now = arm.robot.state.time.to_msec() * 1e-3  # the robot's clock
 pushes = surface_pushes(6, geometry, surfaces, arm.pose(), start=now + 2.0, spacing=0.8,
                         duration=(0.3, 0.4), force=(15.0, 25.0),

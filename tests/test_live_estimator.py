@@ -421,3 +421,17 @@ def test_a_ring_filled_exactly_drops_nothing_and_does_not_warn(panda7):
         res = est.finish()
     assert res.dropped == 0
     np.testing.assert_array_equal(res.log.t, t)
+
+
+def test_missed_counts_the_robot_cycles_no_row_holds(panda7):
+    """Rows on the robot's 1 ms clock with cycles 5-7 and 20 missing (callbacks dropped):
+    four missed; the jittered clock of a whole run (0.8-1.2 ms steps) misses none."""
+    ms = np.delete(np.arange(40), [5, 6, 7, 20])
+    _, q, dq, tau = _samples(len(ms), seed=4)
+    est = LiveEstimator(ndo_pin.MomentumObserver(panda7, 45.0), capacity=100)
+    _run(est, ms * 1e-3, q, dq, tau)
+    assert est.finish().missed == 4
+    t, q, dq, tau = _samples(300, seed=1)
+    est = LiveEstimator(ndo_pin.MomentumObserver(panda7, 45.0), capacity=400)
+    _run(est, t, q, dq, tau)
+    assert est.finish().missed == 0

@@ -134,6 +134,34 @@ def test_a_replayed_log_is_localized_as_offline(panda):
     assert [(c.start, c.end) for c in plain.contacts] == [(c.start, c.end) for c in result.contacts]
 
 
+def test_nothing_is_built_in_the_loop(panda, monkeypatch):
+    """The tracker, its 3.3 mm candidates and the compiled fit are made before the first
+    cycle: in the loop (the quiet window's end, an event's start) only σ changes. A build
+    there took seconds on a fresh install, and franky drops the callbacks it cannot deliver
+    meanwhile (a CI run lost 3,325 of 7,000)."""
+    from ndo_pin.contact import ContactTracker, surfaces
+
+    model, candidates = panda
+    rng = np.random.default_rng(2)
+    link = np.flatnonzero(candidates.link == candidates.links.index("panda_link6"))
+    push = surface_push(model, candidates, POSE, int(rng.choice(link)), 16.0, 1.5, 1.9)
+    log = held_log(model, POSE, [push], duration=2.5, seed=3)
+    detector = ContactDetector(model.nv, quiet=1.0)
+    estimator = LiveEstimator(ndo_pin.MomentumObserver(model, 45.0), capacity=len(log) + 1,
+                              detector=detector, localize=candidates)  # fmt: skip
+
+    def built(*args, **kwargs):
+        raise AssertionError("built inside the loop")
+
+    monkeypatch.setattr(ContactTracker, "__init__", built)
+    monkeypatch.setattr(surfaces, "contact_surfaces", built)
+    for k in range(len(log)):
+        estimator.step(float(log.t[k]), log.q[k], log.dq[k], log.tau[k])
+    (contact,) = estimator.detector.events
+    assert contact.link == "panda_link6"
+    assert estimator.detector.sigma is not None  # measured at the quiet window's end
+
+
 def test_localize_needs_a_detector(panda):
     with pytest.raises(InvalidInputError, match="expected a detector with localize="):
         LiveEstimator(ndo_pin.MomentumObserver(panda[0], 45.0), capacity=10, localize=True)
@@ -172,6 +200,7 @@ def test_live_sim_pushes_are_reported_on_their_links(tmp_path):
     rows = read_contacts_csv(out / "contacts.csv")
     said = f"{done.stdout}\n{done.stderr}"  # the run's own account, for a failure's message
     assert "stepped without this client's command" not in done.stderr, said
+    assert "never reached the estimator" not in done.stderr, said
     right = 0
     for body, _, start, duration, x, y, z in pushes:
         start, end = float(start), float(start) + float(duration)

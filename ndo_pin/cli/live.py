@@ -170,7 +170,7 @@ def _session(args, out: Path, staging: Path, server) -> int:
     from ndo_pin.live import LiveEstimator
     from ndo_pin.live.events import ContactQueue, describe
     from ndo_pin.live.franka import Franka
-    from ndo_pin.live.localizing import surfaces_for
+    from ndo_pin.live.localizing import prepare_localizing, surfaces_for
     from ndo_pin.observers.registry import FAMILY, family_observer
     from ndo_pin.residual.detector import ContactDetector
     from ndo_pin.residual.detector_settings import TRACK
@@ -204,6 +204,8 @@ def _session(args, out: Path, staging: Path, server) -> int:
             where = surfaces_for(model)
         except NdoError as error:
             fail(f"--localize: the robot's surfaces: {error}" if args.localize else str(error))
+    if args.localize:  # its tracker made once now: seconds the first time (fresh install)
+        prepare_localizing(*where)
     detector = None
     if args.motion == "hold":
         start = franka.robot.state.time.to_msec() * 1e-3 + SETTLE  # on the robot's clock

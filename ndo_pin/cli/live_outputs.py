@@ -6,6 +6,7 @@ The run's files are written into a staging folder first and moved into ``--out``
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from ndo_pin.cli.args import fail
@@ -30,6 +31,10 @@ def finish(args, out, staging, model, estimator, interrupted, pushes=()) -> int:
     log = result.log
     state = "interrupted" if interrupted else "done"
     print(f"{state}: {len(log)} samples over {log.duration:.3f} s, {len(contacts)} contacts")
+    if result.missed:  # franky drops the callbacks a starved Python thread cannot take
+        print(f"warning: {result.missed} of the robot's 1 ms cycles never reached the estimator (a"
+              " loaded machine); a contact among them may be missed", file=sys.stderr,
+              flush=True)  # fmt: skip
     for c in contacts:
         print(f"  {c.start:9.3f} – {c.end:9.3f} s  {c.joint_name:<8}  peak"
               f" {c.peak[c.joint]:+7.2f} N·m")  # fmt: skip

@@ -29,6 +29,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ndo_pin.contact.event import track_point
+from ndo_pin.contact.fit import check_sigma
 from ndo_pin.contact.localize import check_samples, report, setup
 from ndo_pin.contact.results import EventLocalization, Localization, SampleTrack
 from ndo_pin.contact.search import PER_LINK, Found
@@ -105,9 +106,10 @@ class ContactTracker:
         self.model, shared, self._w = setup(model, surfaces, sigma, mu)
         # its own Pinocchio Data: a tracker in a robot's loop and a localize_event in
         # another thread may share the surfaces
-        self._prep, self._fine = copy.copy(shared), copy.copy(shared.fine)
+        fine = shared.fine
+        self._knn = fine.knn  # made once (a tenth of a second), kept by the shared level
+        self._prep, self._fine = copy.copy(shared), copy.copy(fine)
         self._prep.data, self._fine.data = self.model.createData(), self.model.createData()
-        self._knn = self._fine.knn
         self._to_fine = self._nearest_fine()
         self._groups = _groups(self._prep.surfaces.link)
         self._coarse_groups = _groups(self._prep.surfaces.link[self._prep.coarse])
@@ -116,6 +118,12 @@ class ContactTracker:
         self._rng = np.random.default_rng(seed)
         self._rank: dict[int, int] = {}
         self._started = False
+
+    def set_sigma(self, sigma: float | ArrayLike | None) -> None:
+        """The residual's noise per joint [N·m] (a number or (nv,); ``DEFAULT_SIGMA`` if
+        None) from the next ``start`` on: cheap, unlike a new tracker (tenths of a second)."""
+        self._w = check_sigma(sigma, self.model.nv)
+        self._rank.clear()
 
     def _nearest_fine(self) -> np.ndarray:
         """The fine candidate nearest each candidate of the surfaces, on the same link."""

@@ -4,10 +4,11 @@ The only module of ndo_pin that imports franky (``pip install "ndo_pin[franka]"`
 for CPython 3.10–3.13 on Linux x86_64), and only when a :class:`Franka` is made.
 
 Every mode registers one callback (``ndo_pin.live.cycle``) on a franky motion; franky
-calls it in its control thread at every cycle, and it hands ``state.time`` (the robot's
-clock, ms), ``state.q``, ``state.dq`` and ``state.tau_J`` (gravity included) to
-``estimator.step`` (a ``LiveEstimator``) without a copy of its own (docs/live.md, "What
-runs in the callback"). Modes:
+calls it at every cycle (franky 2.0: from a relay thread fed by a queue from its control
+thread, dropping what a starved relay cannot take: ``LiveResult.missed``), and it hands
+``state.time`` (the robot's clock, ms), ``state.q``, ``state.dq`` and ``state.tau_J``
+(gravity included) to ``estimator.step`` (a ``LiveEstimator``) without a copy of its own
+(docs/live.md, "What runs in the callback"). Modes:
 
 * :meth:`Franka.hold`: a ``JointWaypointMotion`` holding the current pose for a while;
 * :meth:`Franka.excite`: a ``JointWaypointMotion`` through given waypoints

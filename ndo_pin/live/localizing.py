@@ -26,6 +26,7 @@ one, the tracker's update (``python -m ndo_pin bench`` times it).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -40,7 +41,14 @@ from ndo_pin.residual.detector import ENDED, STARTED
 from ndo_pin.residual.event import Contact
 from ndo_pin.residual.localized import localized, quiet_noise
 
-__all__ = ["LocalizingDetector", "localizing", "surfaces_for"]
+__all__ = ["LocalizingDetector", "localizing", "prepare_localizing", "surfaces_for"]
+
+
+@functools.lru_cache(maxsize=1)
+def _fr3() -> pin.Model:
+    """One FR3 per process for the surfaces (never changed): the candidates made ready for
+    it, and their finer level, are kept per model object (``ndo_pin.contact.fit``)."""
+    return load_fr3()
 
 
 def surfaces_for(model: pin.Model):
@@ -57,7 +65,7 @@ def surfaces_for(model: pin.Model):
         return model, contact_surfaces(model)
     except NdoError as own:
         try:
-            fr3 = load_fr3()
+            fr3 = _fr3()
         except NdoError:
             raise own from None
         if not same_kinematics(fr3, model):
@@ -104,8 +112,7 @@ class LocalizingDetector:
         self._open = False
         self.current: Any = None
         self._was_ready = bool(getattr(detector, "ready", True))
-        if self._was_ready:
-            self._make_tracker(None)
+        self._make_tracker()
 
     @property
     def detector(self) -> StreamingDetector:
@@ -153,13 +160,8 @@ class LocalizingDetector:
         return localize_event(self._model, q, residual, sigma=self._sigma,
                               surfaces=self._surfaces, t=t[rows])  # fmt: skip
 
-    def _make_tracker(self, sigma: np.ndarray | None) -> None:
-        from ndo_pin.contact import ContactTracker
-
-        self._sigma = sigma
-        self._tracker = ContactTracker(
-            self._model, surfaces=self._surfaces, sigma=sigma, particles=self._particles
-        )
+    def _make_tracker(self) -> None:
+        self._tracker = _warm_tracker(self._model, self._surfaces, self._particles)
 
     def _measure_noise(self) -> None:
         ring = self._ring
@@ -169,7 +171,8 @@ class LocalizingDetector:
         sigma = None
         if rows - half >= 3:
             sigma = quiet_noise(t[half:], f_hat[half:], (float(t[half]), float(t[-1])))
-        self._make_tracker(sigma)
+        self._sigma = sigma
+        self._tracker.set_sigma(sigma)
 
     def _q(self) -> np.ndarray:
         ring = self._ring
@@ -182,7 +185,7 @@ class LocalizingDetector:
             self._was_ready = True
             self._measure_noise()
         # fresh arrays for the tracker, which keeps every sample of the event; start() resets
-        # it (one tracker for every event: making one costs 6-10 ms, a cycle's budget or more)
+        # it (one tracker for every event: making one costs a tenth of a second)
         if code == STARTED:
             self._tare[:] = self._detector.tare
             self.current = self._tracker.start(self._q(), f_hat - self._tare, t)
@@ -207,6 +210,33 @@ class LocalizingDetector:
         if code == ENDED:
             self._close()
         return code
+
+
+def _warm_tracker(model: Any, surfaces: Any, particles: int) -> Any:
+    """A tracker, made and run once on a made-up sample before any cycle: the first one of a
+    model and process builds the 3.3 mm candidates (a second or more), their neighbour table
+    (a tenth of a second) and loads the compiled fit (seconds on a fresh install), none of
+    which may happen in the control thread (franky drops the callbacks it cannot deliver);
+    later ones cost milliseconds."""
+    from ndo_pin.contact import ContactTracker
+
+    tracker = ContactTracker(model, surfaces=surfaces, particles=particles)
+    q, r = pin.neutral(model), np.full(model.nv, 0.1)
+    tracker.start(q, r)
+    tracker.update(q, r)
+    return tracker
+
+
+def prepare_localizing(model: Any, localize: Any = True) -> None:
+    """Build now what ``LiveEstimator(localize=localize)`` on ``model`` needs (once per model
+    and process: seconds the first time, see ``_warm_tracker``), so that making the
+    estimator costs milliseconds: call it before reading the robot's clock for a quiet
+    window that must not pass while the estimator is made."""
+    if localize is True:
+        model, surfaces = surfaces_for(model)
+    else:
+        surfaces = localize
+    _warm_tracker(model, surfaces, 300)
 
 
 def localizing(

@@ -65,3 +65,11 @@ class LiveResult:
     def __post_init__(self) -> None:
         if self.dq_measured is not None:
             self.dq_measured.flags.writeable = False
+
+    @property
+    def missed(self) -> int:
+        """The robot's 1 ms cycles between the log's first and last rows that no row holds:
+        callbacks the robot library dropped or never made (a starved Python thread; franky
+        drops what it cannot deliver), 0 when every cycle arrived."""
+        steps = np.round(np.diff(self.log.t) * 1e3)
+        return int(np.sum(np.maximum(steps - 1.0, 0.0)))
