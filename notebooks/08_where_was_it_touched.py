@@ -61,16 +61,17 @@ print(f"{len(surfaces)} candidate points on {', '.join(surfaces.links)}")
 # %% [markdown]
 # ## Pushed in MuJoCo, localized live
 #
-# Six pushes of 15–25 N, each at a random candidate of link 5, 6, 7 or the hand, inside the
-# friction cone (μ = 0.5) about the point's inward normal. The estimator runs the momentum
-# observer on the URDF (not identified), the detector learns its thresholds in the first
-# second, and during each event a `ContactTracker` follows the contact; the event's summary
-# is computed once the event has ended, outside the control loop.
+# Six pushes of 15–25 N, 1.2 s apart (the held arm takes about a second to settle after a
+# push), each at a random candidate of link 5, 6, 7 or the hand that a pusher can reach,
+# inside the friction cone (μ = 0.5) about the point's inward normal. The estimator runs
+# the momentum observer on the URDF (not identified), the detector learns its thresholds in
+# the first second, and during each event a `ContactTracker` follows the contact; the
+# event's summary is computed once the event has ended, outside the control loop.
 
 # %%
 prepare_localizing(model)  # the tracker's pieces made now, not while the quiet window runs
 now = arm.robot.state.time.to_msec() * 1e-3  # the robot's clock
-pushes = surface_pushes(6, geometry, surfaces, arm.pose(), start=now + 2.0, spacing=0.8,
+pushes = surface_pushes(6, geometry, surfaces, arm.pose(), start=now + 2.0, spacing=1.2,
                         duration=(0.3, 0.4), force=(15.0, 25.0),
                         bodies=("link5", "link6", "link7", "hand"), seed=2)  # fmt: skip
 sim.schedule(pushes)
@@ -78,7 +79,7 @@ detector = ContactDetector(7, quiet=(now + 0.25, now + 1.25), threshold=1.0,
                            joint_names=tuple(model.names[1:]))  # fmt: skip
 estimator = LiveEstimator(ndo_pin.MomentumObserver(model, 45.0), capacity=12_000,
                           detector=detector, localize=True)  # fmt: skip
-arm.hold(estimator, 2.0 + 6 * 0.8 + 1.0)
+arm.hold(estimator, 2.0 + 6 * 1.2 + 1.0)
 result = estimator.finish()
 truth = [p for p in sim.truth().pushes if p.start >= now]
 sim.close()

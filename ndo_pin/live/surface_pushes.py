@@ -3,7 +3,9 @@
 ``surface_pushes`` draws, seeded, for each push a body, a candidate point of that body's
 collision surface (``ndo_pin.contact.contact_surfaces``) and a force inside the friction
 cone about the point's inward normal (the angle from the normal uniform in [0, atan μ], the
-azimuth uniform), its magnitude uniform in ``force``. The force is in world axes at the pose
+azimuth uniform), its magnitude uniform in ``force``; a point and force whose pusher would
+stand inside the arm (``ndo_pin.contact.occlusion``: the ray from the point against the
+force runs through a link, at a joint say) is drawn again. The force is in world axes at the pose
 ``q`` the arm holds; the point in the body's frame (the URDF link's frame, which franky-sim's
 FR3 bodies share), so the server moves it with the body (``Push.point``).
 
@@ -17,10 +19,13 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from ndo_pin.contact.occlusion import occluded
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.live.pushes import BODIES, Push
 
-__all__ = ["body_of", "surface_pushes", "world_point"]
+__all__ = ["REDRAWS", "body_of", "surface_pushes", "world_point"]
+
+REDRAWS = 50  # draws of a push at most until its pusher can stand there
 
 
 def body_of(link: str) -> str | None:
@@ -74,22 +79,34 @@ def surface_pushes(
         )
     data = model.createData()
     pin.framesForwardKinematics(model, data, np.asarray(q, dtype=float))
+    world, normal = _posed(surfaces, data)
     rng = np.random.default_rng(seed)
     pushes = []
     for i in range(int(count)):
-        body = str(rng.choice(bodies))
-        link = by_body[body]
-        candidates = np.flatnonzero(surfaces.link == link)
-        k = int(rng.choice(candidates))
-        joint = int(surfaces.joint[k])
+        for _ in range(REDRAWS):  # a point whose pusher would stand inside the arm: again
+            body = str(rng.choice(bodies))
+            link = by_body[body]
+            k = int(rng.choice(np.flatnonzero(surfaces.link == link)))
+            direction = _in_cone(-normal[k], mu, rng)
+            if not occluded(world[k][None], direction[None], world, surfaces.spacing, normal)[0]:
+                break
         frame = model.frames[model.getFrameId(surfaces.links[link], pin.FrameType.BODY)]
         local = frame.placement.actInv(surfaces.point[k])  # joint frame -> link frame
-        inward = -(data.oMi[joint].rotation @ surfaces.normal[k])
-        direction = _in_cone(inward, mu, rng)
         magnitude = rng.uniform(*force)
         pushes.append(Push(body, tuple(magnitude * direction), start + i * spacing,
                            float(rng.uniform(*duration)), tuple(local)))  # fmt: skip
     return tuple(pushes)
+
+
+def _posed(surfaces, data) -> tuple[np.ndarray, np.ndarray]:
+    """Every candidate's world point [m] and outward unit normal, (k, 3) each."""
+    world, normal = np.empty_like(surfaces.point), np.empty_like(surfaces.normal)
+    for joint in np.unique(surfaces.joint):
+        rows = surfaces.joint == joint
+        pose = data.oMi[int(joint)]
+        world[rows] = surfaces.point[rows] @ pose.rotation.T + pose.translation
+        normal[rows] = surfaces.normal[rows] @ pose.rotation.T
+    return world, normal
 
 
 def _in_cone(axis: np.ndarray, mu: float, rng: np.random.Generator) -> np.ndarray:
