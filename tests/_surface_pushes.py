@@ -9,7 +9,7 @@ inertia, the recorded torque is link side) on 20 s of the plant tracking a multi
 the first pose, which brings that to ≤ 0.02 N·m. Pushes: on each link 10–25 N inside a cone of
 0.45 (the candidates' is 0.5) about the inward normal, ramped over 80 ms, held 0.3 s, at
 points sampled from the meshes apart from the candidates (4.3 mm spacing against 1 cm),
-while a joint impedance holds the pose. The residual: a momentum observer (K = 45) on the
+while a joint impedance holds the pose. The residual: a momentum observer (K = 20) on the
 identified model; events: ``detect_contacts`` with the first 0.45 s as the quiet window;
 σ per joint: the window's standard deviation (at least 0.01 N·m, ``residual_sigma``); each event is
 ``localize_event``'d between its start and end, tared by the detector's tare.
@@ -55,6 +55,10 @@ GAP = 0.6
 # (0.07-0.08/0.07-0.09/0.05-0.07/0.04-0.05, tests/data/panda_touches); the library's 2e-3
 # gave 0.11/0.19/0.14/0.12, two to three times the real arm's, on the joints links 3-4 need
 DQ_NOISE = 1e-3
+# [1/s] the momentum observer's gain: its residual's noise grows as √K, and a push held
+# 0.3 s needs no faster residual than 1/K = 50 ms; at the library's K = 45 links 3 and 4
+# are named less often (docs/contact.md gives both)
+GAIN = 20.0
 
 
 class Scored(NamedTuple):
@@ -175,9 +179,10 @@ def _score(push, point, force, event) -> Scored:
 
 
 def run(per_link: int, seed: int = 5, model: str = "identified", poses=POSES, robot="fr3",
-        links=None):  # fmt: skip
+        links=None, gain: float = GAIN):  # fmt: skip
     """[(Scored, EventLocalization or None, (t, q, residual, sigma) of the event)] for
-    ``per_link`` pushes per link (``links``: the robot's ``LINKS`` if None) at every pose."""
+    ``per_link`` pushes per link (``links``: the robot's ``LINKS`` if None) at every pose,
+    the residual from a momentum observer of gain ``gain`` [1/s]."""
     nominal, plant, identified, _ = arm(robot)
     links = (LINKS if robot == "fr3" else PANDA_LINKS) if links is None else links
     used = identified if model == "identified" else nominal
@@ -189,7 +194,7 @@ def run(per_link: int, seed: int = 5, model: str = "identified", poses=POSES, ro
         pushes = reachable_pushes(truth, links, per_link, rng, robot, q0)
         recording = record_pushes(nominal, plant, q0, pushes, seed=number, dq_noise=DQ_NOISE)
         log = _log(nominal, recording)
-        estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(used), log)
+        estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(used, gain), log)
         quiet = (estimate.t >= QUIET[0]) & (estimate.t <= QUIET[1])
         sigma = residual_sigma(estimate.f_hat[quiet])
         events = detect_contacts(estimate, quiet=QUIET)
@@ -279,7 +284,7 @@ def two_at_once(pairs=PAIRS, seed: int = 3):
             nominal, plant, q0, [first, other], seed=number, dq_noise=DQ_NOISE
         )
         log = _log(nominal, recording)
-        estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(identified), log)
+        estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(identified, GAIN), log)
         quiet = (estimate.t >= QUIET[0]) & (estimate.t <= QUIET[1])
         event = max(detect_contacts(estimate, quiet=QUIET), key=lambda e: e.end - e.start)
         rows = (estimate.t >= event.start) & (estimate.t <= event.end)

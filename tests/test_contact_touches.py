@@ -8,9 +8,11 @@ Measured (penalty 2 per joint, σ floor 0.01 N·m; each touch scored by the even
 largest peak that overlaps it): the touched link is the top link in 58 of 61 touches on
 links 4–7 (95 %: link 7 14/15, link 6 13/15, link 5 16/16, link 4 15/15) and inside the
 consistent set in 60 of 61 (98 %); the 16 touches on link 2 are all reported without a point
-(unobservable), 15 of them with link 2 first in the consistent set. The settings were chosen
-on the MuJoCo truth and looked at here once, then once more for the σ floor (0.005 N·m
-left 7 of 15 link-6 touches on link 5): tuned on these trials, not held out.
+(unobservable), all with link 2 first in the consistent set. With K = 20 (the gain
+docs/contact.md chooses for locating touches): top link 55 of 61 (90 %), in the set 60 of
+61. The settings were chosen on the MuJoCo truth and looked at here once, then once more
+for the σ floor (0.005 N·m left 7 of 15 link-6 touches on link 5): tuned on these trials,
+not held out.
 """
 
 from __future__ import annotations
@@ -24,16 +26,18 @@ from ndo_pin.contact import contact_surfaces, localize_event, residual_sigma
 from ndo_pin.residual import detect_contacts
 
 
-@pytest.fixture(scope="module")
-def localized():
-    """{trial: [(touched link, EventLocalization or None)]}."""
+@pytest.fixture(scope="module", params=[45.0, 20.0], ids=["K45", "K20"])
+def localized(request):
+    """{trial: [(touched link, EventLocalization or None)]}, with the momentum observer at
+    the library's gain and at the gain docs/contact.md chooses for locating touches."""
+    gain = request.param
     model = ndo_pin.load_model("panda_arm")
     surfaces = contact_surfaces(model)
     out = {}
     for name, link in TRIALS.items():
         touched = trial(name)
         log = touched.log
-        estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(model), log)
+        estimate = ndo_pin.estimate(ndo_pin.MomentumObserver(model, gain), log)
         quiet = (estimate.t[0] + 0.2, touched.touches[0, 0] - 0.3)
         window = (estimate.t >= quiet[0]) & (estimate.t <= quiet[1])
         sigma = residual_sigma(estimate.f_hat[window])
@@ -67,8 +71,8 @@ def test_touches_on_links_4_to_7_are_on_the_top_link(localized):
     print(f"\ntop link {sum(top)}/{len(top)}, in the consistent set {sum(in_set)}/{len(top)},"
           f" per trial {per_trial}, misfit {min(misfit):.1f}-{max(misfit):.1f}")  # fmt: skip
     assert len(rows) == 61
-    assert np.mean(top) >= 0.8  # issue 23's goal; 95 % measured
-    assert np.mean(in_set) >= 0.95  # issue 23's goal; 98 % measured
+    assert np.mean(top) >= 0.8  # issue 23's goal; 95 % measured (K = 45), 90 % (K = 20)
+    assert np.mean(in_set) >= 0.95  # issue 23's goal; 98 % measured at both gains
 
 
 def test_touches_on_link_2_get_no_point(localized):
@@ -76,8 +80,8 @@ def test_touches_on_link_2_get_no_point(localized):
     assert all(e is not None for _, e in rows)
     unobservable = [not e.observable and e.link is None for _, e in rows]
     named = [e.consistent_links[0] == "panda_link2" for _, e in rows]
-    assert np.mean(unobservable) >= 0.85  # 15 of 16 measured (one said link 3, spread 43 cm)
-    assert np.mean(named) >= 0.8  # 15 of 16 measured
+    assert np.mean(unobservable) >= 0.85  # 16 of 16 measured
+    assert np.mean(named) >= 0.8  # 16 of 16 measured
     for _, e in rows:
         if e.link is not None:
             assert e.spread > 0.2  # a point, but said to be anywhere within 20 cm or more

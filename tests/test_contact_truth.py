@@ -4,14 +4,15 @@ how). Three pushes per link at each of three poses (72 pushes, about 30 s with t
 identification); the table is printed (``pytest -s``) and quoted in docs/contact.md.
 
 Every push is one a pusher can make: the ray from its point against its force meets no
-collision mesh within 30 cm (``reachable``, exact ray casts). Measured (seed 5; issue 23's
-goals in brackets): links 5–7 and the hand 36 of 36 right link [≥ 97 %], point error median
-0.1–0.9 cm [≤ 1 cm, ≤ 5 mm on 6–hand], force magnitude 0.4–1.9 % [≤ 5 %], direction
-0.5–0.9° [≤ 3°]; link 4 9 of 9 [≥ 90 %], 1.8 cm [≤ 3 cm]; link 3 7 of 9 [≥ 75 %]; links
-3–hand p90 6.5 cm [≤ 5 cm]; the truth within 1 cm of the consistent set 100 % [≥ 90 %]; of
-the 11 pushes on links 1–2 detected, none given a point. The thresholds below are those
-numbers with a margin of about one push in nine. docs/contact.md has three such runs with
-eight pushes per link (seeds 5–7, 576 pushes).
+collision mesh within 30 cm (``reachable``, exact ray casts). Measured (seed 5, momentum
+observer K = 20; issue 23's goals in brackets): links 5–7 and the hand 36 of 36 right link
+[≥ 97 %], point error median 0.1–0.6 cm [≤ 1 cm, ≤ 5 mm on 6–hand], force magnitude
+2.2–3.0 % [≤ 5 %], direction 0.2–0.5° [≤ 3°]; link 4 9 of 9 [≥ 90 %], 1.2 cm [≤ 3 cm];
+link 3 8 of 9 [≥ 75 %]; links 3–hand p90 5.4 cm [≤ 5 cm]; the truth within 1 cm of the
+consistent set 100 % [≥ 90 %]; of the 11 pushes on links 1–2 detected, none given a point.
+The thresholds below are those numbers with a margin of about one push in nine.
+docs/contact.md has three such runs with eight pushes per link (seeds 5–7, 576 pushes),
+at K = 20 and at the library's K = 45.
 """
 
 from __future__ import annotations
@@ -44,22 +45,22 @@ def test_pushes_on_links_5_to_the_hand_are_found_to_millimetres(scores, link):
     s = scores[link]
     assert s["found"] == 1.0
     assert s["right"] >= 0.88  # 9 of 9 measured on each
-    assert s["point"] <= (0.012 if link == "fr3_link5" else 0.005)  # 0.1-0.9 cm measured
-    assert s["magnitude"] <= 0.05  # 0.4-1.9 % measured (issue 23's goal)
-    assert s["direction"] <= 3.0  # 0.5-0.9 deg measured
+    assert s["point"] <= (0.012 if link == "fr3_link5" else 0.005)  # 0.1-0.6 cm measured
+    assert s["magnitude"] <= 0.05  # 2.2-3.0 % measured (issue 23's goal)
+    assert s["direction"] <= 3.0  # 0.2-0.5 deg measured
 
 
 def test_pushes_on_links_3_and_4_are_named(scores):
     assert scores["fr3_link4"]["right"] >= 0.88  # 9 of 9 measured
-    assert scores["fr3_link4"]["point"] <= 0.03  # 1.8 cm measured
-    assert scores["fr3_link3"]["right"] >= 0.66  # 7 of 9 measured (to link 2: no point)
-    assert scores["3-hand"]["p90"] <= 0.08  # 6.5 cm measured
+    assert scores["fr3_link4"]["point"] <= 0.03  # 1.2 cm measured
+    assert scores["fr3_link3"]["right"] >= 0.77  # 8 of 9 measured (to link 2: no point)
+    assert scores["3-hand"]["p90"] <= 0.07  # 5.4 cm measured
     assert scores["3-hand"]["in_set"] >= 0.9  # 100 % measured
 
 
 def test_pushes_near_the_base_get_no_point(pushed):
     """Links 1-2: no point, named at most in ``consistent_links``; the exception is the
-    next observable link (docs/contact.md: 1 of 82 in three runs of eight pushes per link)."""
+    next observable link (docs/contact.md: 2 of 73 in three runs of eight pushes per link)."""
     near = [s for s, _, _ in pushed if s.link in LINKS[:2] and s.found]
     assert len(near) >= 6  # 11 of 18 detected (most others move the joints too little)
     pointed = [s for s in near if s.named is not None]
@@ -95,7 +96,7 @@ def test_the_tracker_follows_the_pushes_sample_by_sample(pushed):
         assert len(summary.samples.t) == len(t)
     print(f"tracker: {agree} of {len(rows)} right, point error median {np.median(errors):.4f} m")
     assert agree >= len(rows) - 2  # 12 of 12 measured
-    assert np.median(errors) <= 0.01  # 3.8 mm measured
+    assert np.median(errors) <= 0.01  # 2.0 mm measured
 
 
 def test_two_pushes_at_once_are_one_bad_fit(pushed):
@@ -115,8 +116,8 @@ def test_two_pushes_at_once_are_one_bad_fit(pushed):
         " the nearer push"
         f" {np.round(nearer, 3)} m from the estimate; one of them in the set {sum(held)}/6"
     )
-    assert np.median(misfit) > 2.0 * np.percentile(single, 90)  # 42 against 2.5 measured
-    assert sum(held) >= 3  # 4 of 6 measured (the more distal push, mostly)
+    assert np.median(misfit) > 2.0 * np.percentile(single, 90)  # 60 against 2.6 measured
+    assert sum(held) >= 2  # 3 of 6 measured (the more distal push, mostly)
 
 
 def test_the_residual_comes_from_an_identified_model():
@@ -134,8 +135,8 @@ def test_the_panda_of_example_robot_data_too():
     """The same on example-robot-data's Panda (its URDF in MuJoCo, ``urdf_mujoco``; masses
     and centres of mass perturbed as the FR3's, the model identified on the plant): two
     pushes per link on links 4 to the hand at the first two poses (20 pushes). Measured:
-    links 5-hand 16 of 16 right, point median 0.1-0.3 cm, force 0.4-1.2 %; link 4 3 of 4,
-    6.2 cm; the truth within 1 cm of the consistent set 20 of 20."""
+    links 5-hand 16 of 16 right, point median 0.1-0.3 cm, force 1.6-2.7 %; link 4 4 of 4,
+    4.0 cm; the truth within 1 cm of the consistent set 20 of 20."""
     from _surface_pushes import PANDA_LINKS, POSES
 
     rows = run(per_link=2, seed=9, poses=POSES[:2], robot="panda", links=PANDA_LINKS[3:])
