@@ -213,11 +213,10 @@ def test_each_tracker_estimate_is_its_own_fit_through_the_sweeps(panda, surfaces
     samples that reseed the particles after a later sweep included: an earlier tracker
     reported no link at those), and its misfit is that of its point and force on that
     sample, computed apart: χ² = ‖w∘(r − J_pᵀF)‖² + ‖F‖²/F₀², J_p the point's Jacobian."""
-    import sys
-
     from ndo_pin.contact import fit
+    from ndo_pin.contact.tracker import SWEEP
 
-    first_sweep = np.ceil(len(surfaces) / sys.modules[ContactTracker.__module__].SWEEP) + 1
+    first_sweep = np.ceil(len(surfaces) / SWEEP) + 1
     rng = np.random.default_rng(5)
     k = int(np.flatnonzero(truth.link == truth.links.index("panda_link6"))[40])
     r, _, _ = _push(panda, truth, k, Q, 1.0, rng)
@@ -239,6 +238,28 @@ def test_each_tracker_estimate_is_its_own_fit_through_the_sweeps(panda, surfaces
         chi2 = np.sum(((residual[i] - Jp.T @ found.force) / SIGMA) ** 2)
         chi2 += np.sum(found.force**2) / fit.FORCE_SCALE**2
         np.testing.assert_allclose(found.misfit**2, chi2, rtol=1e-6, atol=1e-9)
+
+
+def test_set_sigma_is_a_tracker_made_with_that_sigma(panda, surfaces, truth):
+    """A tracker given σ later (the live detector's quiet window) estimates as one made with
+    it, sample for sample; a bad σ is refused with its message."""
+    rng = np.random.default_rng(9)
+    k = int(np.flatnonzero(truth.link == truth.links.index("panda_link7"))[17])
+    r, _, _ = _push(panda, truth, k, Q, 12.0, rng)
+    residual = r + rng.normal(size=(40, 7)) * SIGMA
+    made = ContactTracker(panda, surfaces=surfaces, sigma=SIGMA, seed=3)
+    later = ContactTracker(panda, surfaces=surfaces, seed=3)
+    later.set_sigma(SIGMA)
+    runs = []
+    for tracker in (made, later):
+        runs.append([tracker.start(Q, residual[0])])
+        runs[-1] += [tracker.update(Q, row) for row in residual[1:]]
+    for a, b in zip(*runs, strict=True):
+        assert a.link == b.link
+        np.testing.assert_allclose(b.point, a.point, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(b.misfit, a.misfit, rtol=1e-12)
+    with pytest.raises(InvalidInputError, match="sigma > 0"):
+        later.set_sigma([1, 1, 1, 0, 1, 1, 1])
 
 
 def test_bad_inputs_say_what_was_expected(panda, surfaces):

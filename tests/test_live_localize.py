@@ -178,6 +178,27 @@ def test_nothing_is_built_in_the_loop(panda, monkeypatch):
     assert estimator.detector.sigma is not None  # measured at the quiet window's end
 
 
+def test_prepare_localizing_builds_what_the_estimator_needs(panda, monkeypatch):
+    """After ``prepare_localizing`` a localizing estimator is made without building
+    candidates or preparing them again: what lets ``live`` read the robot's clock first."""
+    from ndo_pin.contact import fit, surfaces
+    from ndo_pin.live.localizing import prepare_localizing
+
+    model = panda[0]
+    candidates = surfaces.contact_surfaces(model, spacing=0.012)  # none of the others' levels
+    prepare_localizing(model, candidates)
+
+    def built(*args, **kwargs):
+        raise AssertionError("built when the estimator was made")
+
+    monkeypatch.setattr(surfaces, "contact_surfaces", built)
+    monkeypatch.setattr(fit.Prepared, "__init__", built)
+    estimator = LiveEstimator(ndo_pin.MomentumObserver(model, 45.0), capacity=10,
+                              detector=ContactDetector(model.nv, quiet=1.0),
+                              localize=candidates)  # fmt: skip
+    assert estimator.detector.sigma is None  # measured later, at the quiet window's end
+
+
 def test_localize_needs_a_detector(panda):
     with pytest.raises(InvalidInputError, match="expected a detector with localize="):
         LiveEstimator(ndo_pin.MomentumObserver(panda[0], 45.0), capacity=10, localize=True)

@@ -205,7 +205,7 @@ def _session(args, out: Path, staging: Path, server) -> int:
         except NdoError as error:
             fail(f"--localize: the robot's surfaces: {error}" if args.localize else str(error))
     if args.localize:  # its tracker made once now: seconds the first time (fresh install)
-        prepare_localizing(*where)
+        prepare_localizing(model)  # as LiveEstimator(localize=True) resolves it
     detector = None
     if args.motion == "hold":
         start = franka.robot.state.time.to_msec() * 1e-3 + SETTLE  # on the robot's clock

@@ -208,18 +208,14 @@ class ContactTracker:
             self._particles[worst] = self._hop(self._particles[parents])
             self._mean[worst] = self._mean[parents]
         blocks = self._fine.blocks(q, r, self._w)
-        chi2, F = self._fitted(blocks)
+        chi2, F = self._fine.fit(blocks, self._particles)
+        chi2, F = chi2[0], F[0]
         self._n += 1
         alpha = max(1.0 / self._n, FORGET)
         self._mean = (1.0 - alpha) * self._mean + alpha * chi2
         if self._cursor >= 0:
             self._look(blocks, chi2)
         return self._record(q, r, t, chi2, F)
-
-    def _fitted(self, blocks: tuple) -> tuple[np.ndarray, np.ndarray]:
-        """χ² (n,) and F (n, 3) of every particle on the sample of ``blocks``."""
-        chi2, F = self._fine.fit(blocks, self._particles)
-        return chi2[0], F[0]
 
     def _reseed(self, score: np.ndarray) -> None:
         """Every particle anew, about the sweep's best (and the best few of every link) and

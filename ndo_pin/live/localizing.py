@@ -104,7 +104,6 @@ class LocalizingDetector:
         self._detector, self._model, self._ring = detector, model, ring
         self._surfaces = contact_surfaces(model) if surfaces is None else surfaces
         self._particles, self.on_end = int(particles), on_end
-        self._tracker: Any = None
         self._sigma: np.ndarray | None = None
         self._tare = np.zeros(model.nv)
         self._ended: list[Contact] = []
@@ -112,7 +111,7 @@ class LocalizingDetector:
         self._open = False
         self.current: Any = None
         self._was_ready = bool(getattr(detector, "ready", True))
-        self._make_tracker()
+        self._tracker = _warm_tracker(model, self._surfaces, self._particles)
 
     @property
     def detector(self) -> StreamingDetector:
@@ -159,9 +158,6 @@ class LocalizingDetector:
         residual = ring.ordered("f_hat")[rows] - contact.tare
         return localize_event(self._model, q, residual, sigma=self._sigma,
                               surfaces=self._surfaces, t=t[rows])  # fmt: skip
-
-    def _make_tracker(self) -> None:
-        self._tracker = _warm_tracker(self._model, self._surfaces, self._particles)
 
     def _measure_noise(self) -> None:
         ring = self._ring
@@ -232,11 +228,13 @@ def prepare_localizing(model: Any, localize: Any = True) -> None:
     and process: seconds the first time, see ``_warm_tracker``), so that making the
     estimator costs milliseconds: call it before reading the robot's clock for a quiet
     window that must not pass while the estimator is made."""
-    if localize is True:
-        model, surfaces = surfaces_for(model)
-    else:
-        surfaces = localize
-    _warm_tracker(model, surfaces, 300)
+    _warm_tracker(*_surfaces_of(model, localize), 300)
+
+
+def _surfaces_of(model: Any, localize: Any) -> tuple[Any, Any]:
+    """(model, surfaces) of ``localize=``: True for ``surfaces_for(model)``, else the given
+    ``ContactSurfaces`` (checked by the tracker)."""
+    return surfaces_for(model) if localize is True else (model, localize)
 
 
 def localizing(
@@ -250,8 +248,5 @@ def localizing(
     """
     if detector is None:
         raise InvalidInputError("expected a detector with localize= (it localizes its events)")
-    if localize is True:
-        model, surfaces = surfaces_for(model)
-    else:
-        surfaces = localize
+    model, surfaces = _surfaces_of(model, localize)
     return LocalizingDetector(detector, model, ring, surfaces=surfaces)

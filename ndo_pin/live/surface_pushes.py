@@ -19,6 +19,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from ndo_pin.contact.fit import prepared
 from ndo_pin.contact.occlusion import occluded
 from ndo_pin.errors import InvalidInputError
 from ndo_pin.live.pushes import BODIES, Push
@@ -77,9 +78,11 @@ def surface_pushes(
         raise InvalidInputError(
             f"expected bodies with surface points {sorted(k for k in by_body if k)}, got {missing}"
         )
-    data = model.createData()
-    pin.framesForwardKinematics(model, data, np.asarray(q, dtype=float))
-    world, normal = _posed(surfaces, data)
+    # every candidate's world point and outward normal, as the localizer's occlusion test
+    # poses them (ndo_pin.contact.search.unoccluded)
+    every = np.arange(len(surfaces))
+    posed = prepared(model, surfaces, mu)
+    world, normal = posed.world_points(np.asarray(q, dtype=float), every, surfaces.normal)
     rng = np.random.default_rng(seed)
     pushes = []
     for i in range(int(count)):
@@ -96,17 +99,6 @@ def surface_pushes(
         pushes.append(Push(body, tuple(magnitude * direction), start + i * spacing,
                            float(rng.uniform(*duration)), tuple(local)))  # fmt: skip
     return tuple(pushes)
-
-
-def _posed(surfaces, data) -> tuple[np.ndarray, np.ndarray]:
-    """Every candidate's world point [m] and outward unit normal, (k, 3) each."""
-    world, normal = np.empty_like(surfaces.point), np.empty_like(surfaces.normal)
-    for joint in np.unique(surfaces.joint):
-        rows = surfaces.joint == joint
-        pose = data.oMi[int(joint)]
-        world[rows] = surfaces.point[rows] @ pose.rotation.T + pose.translation
-        normal[rows] = surfaces.normal[rows] @ pose.rotation.T
-    return world, normal
 
 
 def _in_cone(axis: np.ndarray, mu: float, rng: np.random.Generator) -> np.ndarray:
