@@ -53,6 +53,31 @@ def test_localize_writes_the_link_point_and_force_of_each_contact(pushed_csv, tm
         assert f"    on {push.link} at ({x:.3f}, {y:.3f}, {z:.3f}) m, " in printed
     assert "2 contact event(s)" in printed
     assert {"contacts.csv", "contacts.png"} <= {p.name for p in (tmp_path / "out").iterdir()}
+    assert "momentum observer, K = 20, " in printed  # the gain --localize takes (gains.py)
+
+
+@pytest.mark.parametrize(
+    ("extra", "said"),
+    [
+        (["--contacts"], "momentum observer, K = 45, "),  # the detector's default
+        (["--contacts", "--localize", "--gain", "30"], "momentum observer, K = 30, "),
+        (["--contacts", "--localize", "--observer", "ndo"], "NDO, c = 50, "),
+    ],
+)
+def test_localize_runs_the_momentum_observer_at_20_unless_told(pushed_csv, tmp_path, capsys,
+                                                               extra, said):  # fmt: skip
+    path, _ = pushed_csv
+    assert _estimate(path, tmp_path / "out", *extra) == 0
+    assert said in capsys.readouterr().out
+
+
+def test_the_default_gains_of_estimate_and_live():
+    from ndo_pin.cli.gains import LOCALIZING, OBSERVERS, default_gain
+
+    assert default_gain("momentum", None, localize=False) == OBSERVERS["momentum"] == 45.0
+    assert default_gain("momentum", None, localize=True) == LOCALIZING == 20.0
+    assert default_gain("momentum", 70.0, localize=True) == 70.0
+    assert default_gain("fdo", None, localize=True) == OBSERVERS["fdo"]
 
 
 def test_contacts_alone_write_the_same_columns_unlocalized(pushed_csv, tmp_path, capsys):

@@ -27,12 +27,11 @@ from pathlib import Path
 
 from ndo_pin.cli import log_options, residual_options
 from ndo_pin.cli.args import fail, planned_output_dir, positive_float
+from ndo_pin.cli.gains import OBSERVERS, default_gain
 from ndo_pin.cli.staging import publish, signals_held
 
-__all__ = ["OBSERVERS", "add_arguments", "run"]
+__all__ = ["add_arguments", "run"]
 
-OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # observer -> default gain (K [1/s], c)
-OBSERVERS |= {"smo": 45.0, "kalman": 10.0, "fdo": 45.0}  # ω [rad/s], r [N·m/s], ω (registry)
 OUTPUTS = ("estimate.csv", "estimate.parquet", "estimate.png", "replay.html", "contacts.png",
            "contacts.csv")  # fmt: skip
 """Every name the command may write into --out: a rerun removes those it did not write."""
@@ -55,8 +54,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--gain",
         type=positive_float,
-        help="K [1/s] of the momentum observer (default 45), c of the NDO (50), ω [rad/s] of smo"
-        " and fdo (45), r [N·m/s] of kalman (10)",
+        help="K [1/s] of the momentum observer (default 45; 20 with --localize), c of the NDO (50),"
+        " ω [rad/s] of smo and fdo (45), r [N·m/s] of kalman (10)",
     )
     parser.add_argument("--friction", metavar="FILE", help="known friction, JSON (JointFriction)")
     parser.add_argument(
@@ -177,7 +176,7 @@ def run(args: argparse.Namespace) -> int:
     if log.dq is None:
         log = log.with_velocity_from_positions()
         notes.append("no velocities in the log: made from the positions (Savitzky-Golay 11/2)")
-    gain = OBSERVERS[args.observer] if args.gain is None else args.gain
+    gain = default_gain(args.observer, args.gain, args.localize)
 
     def observer():  # a fresh one per run: the baseline's estimate must not share its state
         if args.observer == "momentum":

@@ -26,12 +26,11 @@ import tempfile
 from pathlib import Path
 
 from ndo_pin.cli.args import fail, non_negative_float, planned_output_dir, positive_float
+from ndo_pin.cli.gains import OBSERVERS, default_gain
 from ndo_pin.cli.live_outputs import finish
 
 __all__ = ["add_arguments", "run"]
 
-OBSERVERS = {"momentum": 45.0, "ndo": 50.0}  # as ``estimate``: observer -> default gain
-OBSERVERS |= {"smo": 45.0, "kalman": 10.0, "fdo": 45.0}  # ω [rad/s], r [N·m/s], ω (registry)
 EXCITE_PER_WAYPOINT = 1.5  # [s]: about what one waypoint takes at the excite speed
 SIM_THRESHOLD = 1.0  # [N·m]: franky-sim's held arm creeps back after a push (docs/live.md)
 SETTLE = 0.25  # [s] before the quiet window: the observer's start (5/K at K = 45), the arm's
@@ -50,8 +49,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--gain",
         type=positive_float,
-        help="K [1/s] (default 45), the NDO's c (50), ω [rad/s] of smo and fdo (45), r [N·m/s]"
-        " of kalman (10)",
+        help="K [1/s] (default 45; 20 with --localize), the NDO's c (50), ω [rad/s] of smo and"
+        " fdo (45), r [N·m/s] of kalman (10)",
     )
     parser.add_argument("--motion", choices=("hold", "excite"), default="hold", help="default hold")
     parser.add_argument(
@@ -184,7 +183,7 @@ def _session(args, out: Path, staging: Path, server) -> int:
     else:
         franka = Franka(args.franka)
     model, friction = _model(args, franka, staging)
-    gain = OBSERVERS[args.observer] if args.gain is None else args.gain
+    gain = default_gain(args.observer, args.gain, args.localize)
     kind = ndo_pin.MomentumObserver if args.observer == "momentum" else (
         ndo_pin.NonlinearDisturbanceObserver)  # fmt: skip
     names = tuple(model.names[1:])
