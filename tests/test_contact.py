@@ -228,7 +228,7 @@ def test_each_tracker_estimate_is_its_own_fit_through_the_sweeps(panda, surfaces
     for i in range(N):
         found = tracker.start(Q, residual[i]) if i == 0 else tracker.update(Q, residual[i])
         if i > first_sweep:
-            assert found.link == "panda_link6", i  # from sample 30 on (measured)
+            assert found.link == "panda_link6", i  # once the first sweep has seen the arm
         if found.link is None:
             continue
         joint = panda.frames[panda.getFrameId(found.link)].parentJoint
@@ -238,6 +238,23 @@ def test_each_tracker_estimate_is_its_own_fit_through_the_sweeps(panda, surfaces
         chi2 = np.sum(((residual[i] - Jp.T @ found.force) / SIGMA) ** 2)
         chi2 += np.sum(found.force**2) / fit.FORCE_SCALE**2
         np.testing.assert_allclose(found.misfit**2, chi2, rtol=1e-6, atol=1e-9)
+
+
+def test_the_ranks_at_an_onset_are_each_joint_s_rank(panda, surfaces):
+    """``Prepared.ranks`` (one batched SVD, at a tracker's start) gives every joint the rank
+    ``Prepared.rank`` gives it alone, at random poses and at a singular one (the Panda
+    stretched out, q = 0: joints 1, 3, 5 and 7 aligned)."""
+    from ndo_pin.contact.localize import setup
+
+    _, prep, w = setup(panda, surfaces, SIGMA, 0.5)
+    rng = np.random.default_rng(2)
+    low, high = panda.lowerPositionLimit, panda.upperPositionLimit
+    poses = [*(rng.uniform(low, high) for _ in range(10)), np.zeros(panda.nq)]
+    for q in poses:
+        ranks = prep.ranks(q, w)
+        assert sorted(ranks) == sorted(int(j) for j in prep.joints)
+        assert ranks == {j: prep.rank(q, j, w) for j in ranks}
+    assert prep.ranks(np.zeros(panda.nq), w)[3] < prep.ranks(poses[0], w)[3]  # aligned axes
 
 
 def test_set_sigma_is_a_tracker_made_with_that_sigma(panda, surfaces, truth):

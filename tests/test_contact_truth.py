@@ -96,7 +96,7 @@ def test_the_tracker_follows_the_pushes_sample_by_sample(pushed):
         assert len(summary.samples.t) == len(t)
     print(f"tracker: {agree} of {len(rows)} right, point error median {np.median(errors):.4f} m")
     assert agree >= len(rows) - 2  # 12 of 12 measured
-    assert np.median(errors) <= 0.01  # 2.0 mm measured
+    assert np.median(errors) <= 0.01  # 2.4 mm measured
 
 
 def test_two_pushes_at_once_are_one_bad_fit(pushed):

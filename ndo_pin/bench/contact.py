@@ -6,10 +6,11 @@ on links 4 to the hand,
 10–25 N inside the friction cone, rising and falling over 0.5 s at 1 kHz, as residual
 J_pᵀF plus a real Panda's momentum-residual noise (σ = 0.08/0.08/0.06/0.04/0.004/0.008/0.013
 N·m). Timed per event: ``localize`` on the event's peak sample (every candidate), the whole
-``localize_event`` (the per-event summary from a log), and a ``ContactTracker`` (300
-particles) started at the event's first sample and updated at every later one with the
-garbage collector held off, as ``LiveEstimator``'s loop runs (per sample: median, p99, max),
-then its ``summary``; and the compiled cone fit alone. The surfaces are
+``localize_event`` (the per-event summary from a log); one ``ContactTracker`` (300
+particles) for all events, as ``LiveEstimator``'s detector keeps one, started at each event's
+first sample and updated at every later one with the garbage collector held off over all of
+them, as a live run holds it (per sample: median, p99, max), and its ``summary``; and the
+compiled cone fit alone. The surfaces are
 made, and numba's kernel loaded, before any timing. Wall-clock times on a loaded machine are
 longer than the CPU's: both are reported.
 """
@@ -34,7 +35,9 @@ POSE = np.array([0.0, -0.4, 0.0, -2.0, 0.0, 1.8, 0.8])
 
 
 class ContactBench(NamedTuple):
-    """Costs [s] (wall clock; ``cpu`` the process's CPU time for the same calls)."""
+    """Costs [s] (wall clock; ``cpu`` CPU time for the same calls: ``cpu_event_s`` the
+    process's per event, ``cpu_update_*`` the calling thread's per sample, median, p99, max,
+    which a stall of the machine does not lengthen)."""
 
     events: int
     samples: int
@@ -47,9 +50,12 @@ class ContactBench(NamedTuple):
     update_p99_s: float
     update_max_s: float
     start_s: float
+    start_max_s: float
     summary_s: float
     cpu_event_s: float
     cpu_update_s: float
+    cpu_update_p99_s: float
+    cpu_update_max_s: float
     right: float
     fit_s: float
 
@@ -86,9 +92,7 @@ def bench_contact(events: int = 20, samples: int = 500, seed: int = 0) -> Contac
     pushes = _events(model, truth, events, samples, rng)
     q, r, _ = pushes[0]
     localize_event(model, q, r, sigma=SIGMA, surfaces=surfaces)  # warm-up: numba, fine level
-    ContactTracker(model, surfaces=surfaces, sigma=SIGMA).start(q[0], r[0])
-    single, whole, updates, starts, summaries, right = [], [], [], [], [], 0
-    cpu_event, cpu_update = [], []
+    single, whole, right, cpu_event = [], [], 0, []
     for q, r, link in pushes:
         peak = int(np.argmax(np.linalg.norm(r / SIGMA, axis=1)))
         t0 = clock()
@@ -99,29 +103,45 @@ def bench_contact(events: int = 20, samples: int = 500, seed: int = 0) -> Contac
         whole.append(clock() - t0)
         cpu_event.append(cpu() - c0)
         right += found.link == link
-        tracker = ContactTracker(model, surfaces=surfaces, sigma=SIGMA)
-        first = samples // 20  # the detector's onset: a few percent of the peak
-        t0 = clock()
-        tracker.start(q[first], r[first])
-        starts.append(clock() - t0)
-        with gc_held():  # as LiveEstimator runs it: no collection inside the loop
-            c0 = cpu()
-            for i in range(first + 1, samples - first):
-                t0 = clock()
-                tracker.update(q[i], r[i])
-                updates.append(clock() - t0)
-            cpu_update.append((cpu() - c0) / (samples - 2 * first - 1))
-        t0 = clock()
-        tracker.summary()
-        summaries.append(clock() - t0)
+    starts, updates, cpu_updates, summaries = _track(model, surfaces, pushes, samples)
     fit_s = _fit_cost(model, surfaces, pushes[0])
-    u = np.array(updates)
+    u, c = np.array(updates), np.array(cpu_updates)
     return ContactBench(
         events, samples, len(surfaces), made, float(np.median(single)), float(np.median(whole)),
         float(np.max(whole)), float(np.median(u)), float(np.percentile(u, 99)), float(u.max()),
-        float(np.median(starts)), float(np.median(summaries)), float(np.median(cpu_event)),
-        float(np.median(cpu_update)), right / events, fit_s,
+        float(np.median(starts)), float(np.max(starts)), float(np.median(summaries)),
+        float(np.median(cpu_event)), float(np.median(c)), float(np.percentile(c, 99)),
+        float(c.max()), right / events, fit_s,
     )  # fmt: skip
+
+
+def _track(model, surfaces, pushes, samples: int):
+    """One ``ContactTracker`` through every event, as a ``LocalizingDetector`` runs it: made
+    and run once before the timing, then started at each event's onset and updated at every
+    later sample, all inside one ``gc_held`` (a live run holds the collector off for the
+    whole run; a collection just before an event would leave its first samples cold). Per
+    sample: wall-clock and this thread's CPU time [s]; ``summary`` per event."""
+    thread = time.thread_time
+    tracker = ContactTracker(model, surfaces=surfaces, sigma=SIGMA)
+    q, r, _ = pushes[0]
+    tracker.start(q[0], r[0])
+    tracker.update(q[1], r[1])
+    first = samples // 20  # the detector's onset: a few percent of the peak
+    starts, updates, cpu_updates, summaries = [], [], [], []
+    with gc_held():
+        for q, r, _ in pushes:
+            t0 = time.perf_counter()
+            tracker.start(q[first], r[first])
+            starts.append(time.perf_counter() - t0)
+            for i in range(first + 1, samples - first):
+                t0, c0 = time.perf_counter(), thread()
+                tracker.update(q[i], r[i])
+                cpu_updates.append(thread() - c0)
+                updates.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            tracker.summary()
+            summaries.append(time.perf_counter() - t0)
+    return starts, updates, cpu_updates, summaries
 
 
 def _fit_cost(model, surfaces, push, repeat: int = 5) -> float:
@@ -155,6 +175,8 @@ def format_contact(b: ContactBench) -> str:
         f" {100 * b.right:.0f} %",
         f"  ContactTracker per sample median {b.update_s * ms:.2f} ms, p99"
         f" {b.update_p99_s * ms:.2f} ms, max {b.update_max_s * ms:.2f} ms (CPU"
-        f" {b.cpu_update_s * ms:.2f} ms) | start {b.start_s * ms:.2f} ms | summary"
-        f" {b.summary_s * ms:.1f} ms",
+        f" {b.cpu_update_s * ms:.2f} / {b.cpu_update_p99_s * ms:.2f} /"
+        f" {b.cpu_update_max_s * ms:.2f} ms)",
+        f"  ContactTracker start median {b.start_s * ms:.2f} ms, max {b.start_max_s * ms:.2f}"
+        f" ms | summary {b.summary_s * ms:.1f} ms",
     ])  # fmt: skip

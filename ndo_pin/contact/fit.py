@@ -115,19 +115,26 @@ class Prepared:
             self._fine = Prepared(self.model, surfaces, self.mu, fine=False)
         return self._fine
 
-    def blocks(self, q: np.ndarray, r: np.ndarray, w: np.ndarray) -> tuple:
-        """The weighted blocks (S, njoints, ...) of samples q (S, nq), r (S, nv)."""
+    def jacobians(self, q: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """(S, njoints, 6, nv) every joint's Jacobian (its own frame) at the samples q
+        (S, nq), columns weighted by w (zero for the joints without candidates)."""
         model, data = self.model, self.data
-        S, nj = len(q), model.njoints
-        J = np.zeros((S, nj, 6, model.nv))
-        for s in range(S):
+        J = np.zeros((len(q), model.njoints, 6, model.nv))
+        for s in range(len(q)):
             pin.computeJointJacobians(model, data, q[s])
             for j in self.joints:
                 J[s, j] = pin.getJointJacobian(model, data, int(j), pin.LOCAL)
         J *= w
+        return J
+
+    def blocks(
+        self, q: np.ndarray, r: np.ndarray, w: np.ndarray, J: np.ndarray | None = None
+    ) -> tuple:
+        """The weighted blocks (S, njoints, ...) of samples q (S, nq), r (S, nv) (``J``:
+        their ``jacobians``, if made already)."""
         from ndo_pin.contact import kernel
 
-        return kernel.blocks(J, r * w)
+        return kernel.blocks(self.jacobians(q, w) if J is None else J, r * w)
 
     def fit(self, blocks: tuple, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(χ² (S, n), F (S, n, 3) in the joints' frames) for the candidates ``index``."""
@@ -140,6 +147,15 @@ class Prepared:
         J = pin.computeJointJacobian(self.model, self.data, q, int(joint)) * w
         s = np.linalg.svd(J, compute_uv=False)
         return int(np.sum(s > 1e-6 * max(s[0], 1e-300)))
+
+    def ranks(self, q: np.ndarray, w: np.ndarray, J: np.ndarray | None = None) -> dict[int, int]:
+        """{joint: ``rank(q, joint, w)``} for every joint with candidates, in one batched SVD
+        (a tracker's onset asks for all; ``J``: (njoints, 6, nv) the ``jacobians`` at q)."""
+        if J is None:
+            J = self.jacobians(np.asarray(q, dtype=float)[None], w)[0]
+        s = np.linalg.svd(J[self.joints], compute_uv=False)
+        seen = np.sum(s > 1e-6 * np.maximum(s[:, :1], 1e-300), axis=1)
+        return dict(zip(self.joints.tolist(), seen.tolist(), strict=True))
 
     def world_points(
         self, q: np.ndarray, index: np.ndarray, F_local: np.ndarray | None = None

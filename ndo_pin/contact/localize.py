@@ -117,13 +117,15 @@ def report(
         # a misfit above the noise (a model error, a touch that is no point force) widens
         # the set as a reduced χ² widens a least-squares interval
         score = level.score
-        chi2 = float(level.chi2[:, int(np.argmin(score))].mean())
-        keep = np.flatnonzero(score <= score.min() + delta * max(1.0, chi2 / len(w)))
+        at = best if level is last else int(np.argmin(score))
+        chi2 = level.chi2[0, at] if len(level.chi2) == 1 else level.chi2[:, at].mean()
+        bar = score[at] + delta * max(1.0, float(chi2) / len(w))
+        keep = np.flatnonzero(score <= bar)
         members = _distinct(level.index[keep[np.argsort(score[keep], kind="stable")]])
         points.append(world_points(level.prep, q, members))
         names = level.prep.surfaces.links
         links += [names[i] for i in dict.fromkeys(level.prep.surfaces.link[members].tolist())]
-    consistent = np.concatenate(points)
+    consistent = points[0] if len(points) == 1 else np.concatenate(points)
     links = tuple(dict.fromkeys(links))
     link = prep.surfaces.links[int(prep.surfaces.link[candidate])]
     joint = int(prep.joint[candidate])
@@ -139,7 +141,8 @@ def report(
         return Localization(None, nan, nan.copy(), nan.copy(), misfit, math.nan, consistent,
                             links, False)  # fmt: skip
     point, local, force = prep.world(q, candidate, force_local)
-    spread = math.sqrt(float(np.max(np.sum((consistent - point) ** 2, axis=1))))
+    apart = consistent - point
+    spread = math.sqrt(float(np.einsum("ij,ij->i", apart, apart).max()))
     return Localization(link, point, local, force, misfit, spread, consistent, links, True)
 
 

@@ -7,10 +7,12 @@ so that the early samples of a rising push do not dominate). At every sample all
 are fitted (``ndo_pin.contact.kernel``); the worst ``REPLACE`` of them are replaced: most
 by a jitter of the best ones (a random walk of two steps to one of the twelve nearest
 candidates of the same link, a few millimetres each), which inherit their parent's mean.
-The onset's small residual says little, so the particles start about the best coarse
-candidates and a sweep begins: ``SWEEP`` candidates of the surfaces per sample (the whole arm
-in about thirty samples, in random order), each scored by its excess over the best particle's χ²
-on its sample; at the next sample (one of its own) every particle is seeded anew about the
+The onset's small residual says little, so the particles start spread evenly over the
+links, at random on each (seeding them about the best coarse candidates cost the onset's
+sample half a millisecond; over 214 MuJoCo pushes its summaries named one more link right),
+and a sweep begins: ``SWEEP`` candidates of the surfaces per sample (the whole arm in about
+fifty samples, in random order), each scored by its excess over the best particle's χ² on
+its sample; at the next sample (one of its own) every particle is seeded anew about the
 sweep's best (and the best few of every link) and the particles' best ten, and the means
 restart. A new sweep begins (after the one running) whenever ‖r/σ‖ has doubled since the
 last: a contact first blamed on the wrong link is found again. The estimate of a sample is
@@ -40,7 +42,7 @@ __all__ = ["ContactTracker"]
 
 FORGET = 0.002  # the running mean's least weight on a new sample (a memory of ~0.5 s at 1 kHz)
 REPLACE = 0.15  # the fraction of the particles replaced per sample
-SWEEP = 250  # candidates of the surfaces a sweep scores per sample
+SWEEP = 150  # candidates of the surfaces a sweep scores per sample (docs/contact.md: cost)
 RESEED = 2.0  # the particles are seeded again when ‖r/σ‖ has grown by this factor
 
 
@@ -112,7 +114,7 @@ class ContactTracker:
         self._prep.data, self._fine.data = self.model.createData(), self.model.createData()
         self._to_fine = self._nearest_fine()
         self._groups = _groups(self._prep.surfaces.link)
-        self._coarse_groups = _groups(self._prep.surfaces.link[self._prep.coarse])
+        self._fine_groups = _groups(self._fine.surfaces.link)
         self._sweep = np.random.default_rng(seed).permutation(len(self._prep.surfaces))
         self._count = particles
         self._rng = np.random.default_rng(seed)
@@ -137,10 +139,6 @@ class ContactTracker:
             nearest[rows] = members[tree.query(prep.point[rows])[1]]
         return nearest
 
-    def _fit(self, q: np.ndarray, r: np.ndarray, index: np.ndarray):
-        chi2, F = self._fine.fit(self._fine.blocks(q, r, self._w), index)
-        return chi2[0], F[0]
-
     def start(self, q: ArrayLike, residual: ArrayLike, t: float | None = None) -> Localization:
         """Seed the particles on the first sample of an event (the detector's onset).
 
@@ -148,9 +146,12 @@ class ContactTracker:
             q: (nq,) [rad]. residual: (nv,) [N·m], tared. t: the sample's time [s].
         """
         q, r = check_samples(self.model, q, residual, one=True)
-        self._rank.clear()  # the joints' ranks at this event's pose
-        self._particles = self._seeded(q, r, self._count)
-        chi2, F = self._fit(q, r, self._particles)
+        J = self._fine.jacobians(q, self._w)
+        blocks = self._fine.blocks(q, r, self._w, J)
+        self._rank = self._fine.ranks(q[0], self._w, J[0])  # the joints' ranks at this pose
+        self._particles = self._seeded(self._count)
+        chi2, F = self._fine.fit(blocks, self._particles)
+        chi2, F = chi2[0], F[0]
         self._mean, self._n = chi2.copy(), 1
         self._seed_norm = float(np.linalg.norm(r[0] * self._w))
         self._cursor = 0  # a sweep over the whole arm begins (-1: none running)
@@ -160,13 +161,13 @@ class ContactTracker:
         self._started = True
         return self._record(q, r, t, chi2, F)
 
-    def _seeded(self, q: np.ndarray, r: np.ndarray, count: int) -> np.ndarray:
-        """``count`` fine candidates about the best coarse candidates of the whole arm."""
-        prep = self._prep
-        chi2, _ = prep.fit(prep.blocks(q, r, self._w), prep.coarse)
-        score = chi2[0] + prep.penalty[prep.coarse]
-        seeds = _best_per_link(score, self._coarse_groups, max(count // 6, 4))
-        return self._around(prep.coarse[np.resize(seeds, count)])
+    def _seeded(self, count: int) -> np.ndarray:
+        """``count`` fine candidates spread evenly over the links, at random on each."""
+        groups = self._fine_groups
+        start, size = groups.bounds[:-1], np.diff(groups.bounds)
+        link = np.arange(count) % len(size)
+        at = start[link] + (self._rng.random(count) * size[link]).astype(np.int64)
+        return groups.order[at]
 
     def _around(self, seeds: np.ndarray) -> np.ndarray:
         """Fine candidates about the candidates ``seeds`` of the surfaces: two random steps
