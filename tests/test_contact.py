@@ -208,6 +208,34 @@ def test_an_event_and_the_tracker_follow_one_push(panda, surfaces, truth):
     assert len(tracker.summary().samples.t) == 1
 
 
+def test_an_event_longer_than_the_tracker_s_history_keeps_every_sample(
+    panda, surfaces, truth, monkeypatch
+):
+    """The tracker keeps an event's samples in one array, grown when full: a summary over
+    more samples than it first held gives the same track as a tracker that never grew."""
+    from ndo_pin.contact import tracker as module
+
+    rng = np.random.default_rng(4)
+    k = int(np.flatnonzero(truth.link == truth.links.index("panda_link6"))[7])
+    r, _, _ = _push(panda, truth, k, Q, 1.0, rng)
+    N = 40
+    residual = 15.0 * np.sin(np.linspace(0.1, np.pi - 0.1, N))[:, None] ** 2 * r
+    residual += rng.normal(size=(N, 7)) * SIGMA
+    t = 0.5 + 0.001 * np.arange(N)
+    summaries = []
+    for history in (8, N):  # 8: the array grows twice (16, 32, 64)
+        monkeypatch.setattr(module, "HISTORY", history)
+        tracker = ContactTracker(panda, surfaces=surfaces, sigma=SIGMA, seed=1)
+        tracker.start(Q, residual[0], t[0])
+        for i in range(1, N):
+            tracker.update(Q, residual[i], t[i])
+        summaries.append(tracker.summary())
+    small, large = summaries
+    np.testing.assert_array_equal(small.samples.t, t)
+    np.testing.assert_array_equal(small.samples.force, large.samples.force)
+    assert small.link == large.link and small.peak_index == large.peak_index
+
+
 def test_each_tracker_estimate_is_its_own_fit_through_the_sweeps(panda, surfaces, truth):
     """Once the first sweep is over, every sample's estimate is on the pushed link (the
     samples that reseed the particles after a later sweep included: an earlier tracker

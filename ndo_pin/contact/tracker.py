@@ -44,6 +44,7 @@ FORGET = 0.002  # the running mean's least weight on a new sample (a memory of ~
 REPLACE = 0.15  # the fraction of the particles replaced per sample
 SWEEP = 150  # candidates of the surfaces a sweep scores per sample (docs/contact.md: cost)
 RESEED = 2.0  # the particles are seeded again when ‖r/σ‖ has grown by this factor
+HISTORY = 4096  # samples of an event held before the history grows (4 s at 1 kHz)
 
 
 class _Groups(NamedTuple):
@@ -119,6 +120,9 @@ class ContactTracker:
         self._count = particles
         self._rng = np.random.default_rng(seed)
         self._rank: dict[int, int] = {}
+        # every sample of the event, [t, q, r] a row, for summary: reused from event to event
+        # (lists of arrays freed at the next onset cost it a tenth of a millisecond)
+        self._history = np.empty((HISTORY, 1 + self.model.nq + self.model.nv))
         self._started = False
 
     def set_sigma(self, sigma: float | ArrayLike | None) -> None:
@@ -157,7 +161,7 @@ class ContactTracker:
         self._cursor = 0  # a sweep over the whole arm begins (-1: none running)
         self._again = False  # another is to begin when this one ends
         self._excess = np.full(len(self._prep.surfaces), np.inf)
-        self._t, self._q, self._r = [], [], []
+        self._kept = 0  # the event's samples held in self._history (kept between events)
         self._started = True
         return self._record(q, r, t, chi2, F)
 
@@ -247,18 +251,28 @@ class ContactTracker:
         level = Found(fine, index, chi2[None], F[None], score)
         found = report([level], q[0], self._w, F[best], math.sqrt(chi2[best]),
                        rank=self._rank)  # fmt: skip
-        self._t.append(len(self._t) if t is None else float(t))
-        self._q.append(q[0])
-        self._r.append(r[0])
+        n = self._kept
+        if n == len(self._history):  # a long event: twice the room (rare, and amortized)
+            grown = np.empty((2 * n, *self._history.shape[1:]))
+            grown[:n] = self._history
+            self._history = grown
+        row = self._history[n]
+        row[0] = n if t is None else float(t)
+        row[1 : 1 + len(q[0])] = q[0]
+        row[1 + len(q[0]) :] = r[0]
+        self._kept = n + 1
         return found
 
     def summary(self) -> EventLocalization:
         """The event so far: the best particle's point, its force at the residual's peak,
-        and its force at every sample since ``start``."""
+        and its force at every sample since ``start`` (from the thread that updates it: the
+        samples are kept in one array that the next ``start`` reuses)."""
         if not self._started:
             raise InvalidInputError("expected start(q, residual) before summary")
         fine = self._fine
-        q, r = np.array(self._q), np.array(self._r)
+        rows = self._history[: self._kept]
+        nq = self.model.nq
+        times, q, r = rows[:, 0].copy(), rows[:, 1 : 1 + nq].copy(), rows[:, 1 + nq :].copy()
         score = self._mean + fine.penalty[self._particles]
         best = int(np.argmin(score))
         candidate = int(self._particles[best])
@@ -268,7 +282,6 @@ class ContactTracker:
         F_local = np.linalg.solve(self._rotation(q[peak], candidate), force[peak])
         misfit = math.sqrt(float(np.mean(chi**2)))
         found = report([level], q[peak], self._w, F_local, misfit, rank=self._rank)
-        times = np.array(self._t, dtype=float)
         if found.link is None:
             nan = np.full((len(q), 3), math.nan)
             track = SampleTrack(times, nan, nan.copy(), np.full(len(q), math.nan))
