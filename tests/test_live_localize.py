@@ -253,3 +253,23 @@ def test_live_sim_pushes_are_reported_on_their_links(tmp_path):
     # the link-4 one 10 cm off along the link, inside its spread of 46 cm (seed 1 draws a
     # 10.4 N push on link 4 that moves the joints too little to be detected)
     assert right >= 2, rows
+
+
+def test_the_bench_times_the_callback_with_the_tracker_in_it():
+    """``bench --only live-localize`` on two pushes (about 8 s of real time): every cycle is
+    timed, the cycles the tracker ran on are told apart from the others, and the pushes are
+    found (no timing is asserted: speed claims come from ``python -m ndo_pin bench``)."""
+    pytest.importorskip("franky", reason="franky-control has wheels for Linux x86_64 only")
+    pytest.importorskip("franky_sim", reason="franky-sim is not installed")
+    from ndo_pin.bench.live_localize import bench_live_localize, format_live_localize
+
+    bench = bench_live_localize(pushes=2, seed=1)
+    assert bench.duration == pytest.approx(2.0 + 2 * 1.2 + 1.0)
+    assert bench.cycles >= 0.99 * bench.duration * 1000 and bench.lost == 0
+    assert bench.pushed == 2 and bench.found >= 1
+    assert 200 <= bench.inside_cycles <= 0.5 * bench.cycles  # events of about 0.6-0.8 s
+    for p50, p99, top in (bench.inside, bench.outside):
+        assert 0.0 < p50 <= p99 <= top
+    assert bench.inside[0] > bench.outside[0]  # the tracker's work is in the callback
+    table = format_live_localize(bench)
+    assert table.count("\n") == 3 and "inside the events" in table and "0 lost" in table

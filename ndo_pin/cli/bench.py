@@ -6,7 +6,8 @@ before it (``ndo_pin.bench.engine``), certify / design_gain times
 (``ndo_pin.bench.certify``), ``estimate`` on a 10⁶-sample Panda log against the update
 loop (``ndo_pin.bench.batch``), contact localization per sample and per event
 (``ndo_pin.bench.contact``), the per-cycle cost of the live callback against franky-sim
-(``ndo_pin.bench.live``; skipped with a note where franky is not installed), and the six
+(``ndo_pin.bench.live``; skipped with a note where franky is not installed) and with the
+contact tracker in it while franky-sim pushes the arm (``ndo_pin.bench.live_localize``), and the six
 observers' costs in ABA calls (``ndo_pin.bench.observers``).
 ``--only SECTION`` runs one section.
 """
@@ -20,7 +21,8 @@ from ndo_pin.cli.args import fail, float_between, int_between
 __all__ = ["DEFAULT_MODELS", "add_arguments", "run"]
 
 DEFAULT_MODELS = ("arm3r", "ur5", "panda", "talos")
-SECTIONS = ("updates", "engine", "certify", "batch", "contact", "live", "observers")
+SECTIONS = ("updates", "engine", "certify", "batch", "contact", "live", "live-localize",
+            "observers")  # fmt: skip
 
 
 def _batch_samples(text: str) -> int:
@@ -91,6 +93,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.only == "live":
         return _live(args.live_duration or 60.0)
+    if args.only == "live-localize":
+        return _live(0.0, localize=True)
     only = args.only
     models = {}
     for name in args.models:
@@ -130,15 +134,25 @@ def run(args: argparse.Namespace) -> int:
     if args.live_duration and only is None:
         print()
         _live(args.live_duration)
+        print()
+        _live(0.0, localize=True)
     return 0
 
 
-def _live(duration: float) -> int:
+def _live(duration: float, localize: bool = False) -> int:
+    """The live section (``duration`` [s] of franky-sim), or with ``localize`` the
+    live-localize one (its own length: ten pushes)."""
     import importlib.util
 
+    name = "live-localize" if localize else "live"
     if importlib.util.find_spec("franky") is None or importlib.util.find_spec("franky_sim") is None:
-        print('live: skipped, franky-control and franky-sim are not installed (pip install'
+        print(f'{name}: skipped, franky-control and franky-sim are not installed (pip install'
               ' "ndo_pin[test]" on Linux x86_64)')  # fmt: skip
+        return 0
+    if localize:
+        from ndo_pin.bench.live_localize import bench_live_localize, format_live_localize
+
+        print(format_live_localize(bench_live_localize()), flush=True)
         return 0
     from ndo_pin.bench.live import bench_live, format_live
 
