@@ -11,8 +11,9 @@ the first pose, which brings that to ≤ 0.02 N·m. Pushes: on each link 10–25
 points sampled from the meshes apart from the candidates (4.3 mm spacing against 1 cm),
 while a joint impedance holds the pose. The residual: a momentum observer (K = 20) on the
 identified model; events: ``detect_contacts`` with the first 0.45 s as the quiet window;
-σ per joint: the window's standard deviation (at least 0.01 N·m, ``residual_sigma``); each event is
-``localize_event``'d between its start and end, tared by the detector's tare.
+σ per joint: the window's standard deviation (``residual_sigma``: at least a fifth of the
+largest); each event is ``localize_event``'d between its start and end, tared by the
+detector's tare.
 """
 
 from __future__ import annotations

@@ -397,3 +397,23 @@ def test_primitives_are_sampled_and_a_missing_mesh_is_named(tmp_path):
         ndo_pin.errors.UrdfError, match=r"'package://nowhere/lower.stl' of link 'lower'"
     ):
         contact_surfaces(ndo_pin.load_model(str(broken)), urdf=broken)
+
+
+def test_the_noise_floor_is_a_fifth_of_the_largest_joint_s():
+    """``residual_sigma``: each joint's standard deviation, at least RELATIVE_FLOOR of the
+    largest and SIGMA_FLOOR: the weights w = 1/σ keep their ratios when every joint's noise
+    scales together (a faster observer), which an absolute floor does not."""
+    from ndo_pin.contact import residual_sigma
+    from ndo_pin.contact.results import RELATIVE_FLOOR, SIGMA_FLOOR
+
+    rng = np.random.default_rng(8)
+    spread = np.array([0.07, 0.08, 0.05, 0.04, 0.004, 0.005, 0.012])
+    x = rng.normal(size=(20000, 7))
+    x = (x - x.mean(axis=0)) / x.std(axis=0) * spread  # exactly these deviations
+    sigma = residual_sigma(x)
+    np.testing.assert_allclose(sigma, np.maximum(spread, RELATIVE_FLOOR * 0.08), rtol=1e-12)
+    np.testing.assert_allclose(sigma[4:6], 0.016, rtol=1e-12)  # the wrist: a fifth of 0.08
+    np.testing.assert_allclose(residual_sigma(0.5 * x), 0.5 * sigma, rtol=1e-12)  # same weights
+    np.testing.assert_allclose(residual_sigma(np.zeros((5, 7))), SIGMA_FLOOR, rtol=0)
+    np.testing.assert_allclose(residual_sigma(x, relative=0.0), np.maximum(spread, SIGMA_FLOOR),
+                               rtol=1e-12)  # fmt: skip

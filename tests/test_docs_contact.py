@@ -19,7 +19,7 @@ def test_the_contact_page_s_example_prints_what_it_shows(tmp_path, monkeypatch, 
     for block, expected in zip(found, shown[:2], strict=True):
         exec(compile(block.code, f"contact.md:{block.line}", "exec"), namespace)
         assert capsys.readouterr().out == expected
-    # "the one found is on link 6's surface 2 cm from" the force's line of action
+    # "the one found is on link 6's surface 2.5 cm from" the force's line of action
     model, log = namespace["model"], namespace["log"]
     (event,) = namespace["ndo_pin"].detect_contacts(
         namespace["estimate"], quiet=(0.5, 2.0), model=model, log=log, localize=True
@@ -30,4 +30,4 @@ def test_the_contact_page_s_example_prints_what_it_shows(tmp_path, monkeypatch, 
     assert "(0.163, −0.141, 0.958) m" in text
     np.testing.assert_allclose(origin, [0.163, -0.141, 0.958], atol=5e-4)
     off_line = np.linalg.norm(event.point[:2] - origin[:2])
-    assert 0.015 <= off_line <= 0.025, off_line
+    assert 0.02 <= off_line <= 0.03, off_line

@@ -250,7 +250,7 @@ def test_live_sim_pushes_are_reported_on_their_links(tmp_path):
         right += body_of(found[0].link) == body
     assert "hold for 7 s: momentum observer K = 20" in done.stdout  # --localize's gain
     # measured with seed 6: all three on their links, the link-5 pushes 0.7 and 1.0 cm off,
-    # the link-4 one 10 cm off along the link, inside its spread of 46 cm (seed 1 draws a
+    # the link-4 one 11 cm off along the link, inside its spread of 21 cm (seed 1 draws a
     # 10.4 N push on link 4 that moves the joints too little to be detected)
     assert right >= 2, rows
 

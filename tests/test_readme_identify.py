@@ -36,7 +36,7 @@ def test_identification_section_prints_what_readme_shows(tmp_path, monkeypatch, 
     print("held-out drop", np.round(drop, 1))
     assert 73.5 <= drop.min() and drop.max() <= 138.0
     # "--localize puts it on the hand's surface, on the force's vertical line through the
-    # hand's origin (within 8 mm)": the point against the origin at the residual's peak
+    # hand's origin (within 6 mm)": the point against the origin at the residual's peak
     import pinocchio as pin
 
     import ndo_pin
@@ -56,5 +56,5 @@ def test_identification_section_prints_what_readme_shows(tmp_path, monkeypatch, 
     origin = data.oMf[model.getFrameId("panda_hand")].translation
     off_line = np.linalg.norm(event.point[:2] - origin[:2])
     print(f"hand push: {1000 * off_line:.1f} mm off the line of action")
-    assert event.link == "panda_hand" and off_line <= 8e-3  # 7.1 mm measured
-    assert abs(np.linalg.norm(event.force) - 40.0) <= 2.5  # "41.1 N for the 40 pushed"
+    assert event.link == "panda_hand" and off_line <= 6e-3  # 5.7 mm measured
+    assert abs(np.linalg.norm(event.force) - 40.0) <= 2.5  # "41.6 N for the 40 pushed"

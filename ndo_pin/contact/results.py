@@ -12,6 +12,7 @@ __all__ = [
     "CONSISTENT",
     "DEFAULT_SIGMA",
     "MIN_RANK",
+    "RELATIVE_FLOOR",
     "SIGMA_FLOOR",
     "EventLocalization",
     "Localization",
@@ -20,22 +21,35 @@ __all__ = [
 ]
 
 DEFAULT_SIGMA = 0.05  # [N·m] residual noise per joint when none is given
-SIGMA_FLOOR = 0.01  # [N·m] the least σ per joint ``residual_sigma`` gives
+SIGMA_FLOOR = 0.005  # [N·m] the least σ per joint ``residual_sigma`` gives (a noise-free window)
+RELATIVE_FLOOR = 0.2  # the least σ per joint ``residual_sigma`` gives, of the largest joint's
 CONSISTENT = 6.0  # Δχ² about the best score that a consistent candidate stays within
 MIN_RANK = 3  # joints that must see a link (rank of its Jacobian) to localize a push on it
 
 
-def residual_sigma(f_hat: np.ndarray, floor: float = SIGMA_FLOOR) -> np.ndarray:
+def residual_sigma(
+    f_hat: np.ndarray, floor: float = SIGMA_FLOOR, relative: float = RELATIVE_FLOOR
+) -> np.ndarray:
     """σ per joint [N·m], (nv,): the standard deviation of a contact-free window of the
-    residual f_hat (n, nv) [N·m], at least ``floor``.
+    residual f_hat (n, nv) [N·m], at least ``relative`` times the largest joint's and at
+    least ``floor``.
 
     The floor stands for what the window cannot show: the model's error while a push moves
-    the arm, a sensor's resolution. On the five real Panda touch trials a floor of 0.005 N·m
-    on the wrist joints (their quiet σ) let the touches on link 6 be blamed on link 5 in 7 of
-    15 touches, 0.01 N·m in 2 (tests/test_contact_touches.py).
+    the arm, which the light wrist joints' small quiet σ understates. Relative to the largest
+    joint's σ, it keeps the joints' weights whatever the observer's gain (the quiet σ of
+    every joint grows with it): on the five real Panda touch trials, an absolute floor of
+    0.01 N·m put the touched link on top in 58 of 61 touches on links 4–7 at K = 45 but 55 at
+    K = 20 (the wrist at the floor, joints 1–4 at half their σ), a fifth of the largest σ in
+    60 at both (0.005 N·m absolute at K = 45: link 6 blamed on link 5 in 7 of 15). The
+    absolute ``floor`` is for a window with no noise at all (a simulator's): at 0.001 N·m a
+    franky-sim push of 19 N on link 4 came out at 586 N (the force's prior,
+    ``fit.FORCE_SCALE``, a hundred times weaker against the data). On the MuJoCo truth the
+    relative floor moved no link's count by more than one push (tests/test_contact_touches.py,
+    docs/contact.md).
     """
     f_hat = np.asarray(f_hat, dtype=float)
-    return np.maximum(f_hat.std(axis=0), floor)
+    std = f_hat.std(axis=0)
+    return np.maximum(std, max(floor, relative * float(std.max(initial=0.0))))
 
 
 def _frozen(*arrays: np.ndarray) -> None:

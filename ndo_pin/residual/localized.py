@@ -3,10 +3,11 @@
 ``detect_contacts(..., localize=True)`` hands every event here: the samples from the event's
 start to its end, q from the log (the sample nearest each estimate's time), the residual
 tared as the detector tared it (f̂ − μ), and the residual's noise per joint measured in the
-quiet window (its standard deviation about the window's trend line, at least 0.01 N·m:
-``ndo_pin.contact.residual_sigma``). The event's ``Contact`` then carries the link, the point, the
-force at the residual's peak, the misfit and the spread (``localized``); the live loop's
-tracker (``ndo_pin.live.localizing``) fills the same fields through ``localized``.
+quiet window (its standard deviation about the window's trend line, at least a fifth of the
+largest joint's: ``ndo_pin.contact.residual_sigma``). The event's ``Contact`` then carries the
+link, the point, the force at the residual's peak, the misfit and the spread (``localized``);
+the live loop's tracker (``ndo_pin.live.localizing``) fills the same fields through
+``localized``.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ __all__ = [
 def quiet_noise(t: np.ndarray, f_hat: np.ndarray, window: tuple[float, float]) -> np.ndarray:
     """σ per joint [N·m], (nv,): f̂'s standard deviation about its trend line over
     ``window`` (t0, t1) [s] (a slow drift is no noise), at least the contact package's floor
-    (``ndo_pin.contact.residual_sigma``: 0.01 N·m).
+    (``ndo_pin.contact.residual_sigma``: a fifth of the largest joint's, 0.005 N·m at least).
 
     Raises:
         InvalidInputError: fewer than 3 samples in the window.
