@@ -163,14 +163,12 @@ base = [c for c in found["f2"] if c.link in beyond_3]
 print(f"links 4–7: the touched link on top in {100 * top:.0f} % of {len(distal)} touches,"
       f" inside the consistent set in {100 * inside:.0f} %; link 2: {len(base)} of"
       f" {len(found['f2'])} placed on links 4–7")  # fmt: skip
-assert top >= 0.90 and inside >= 0.95 and len(base) <= 1
+assert top >= 0.95 and inside >= 0.95 and len(base) == 0  # 98 %, 98 %, 0 of 16
 
 # %% [markdown]
 # Near the base the joints above the touched link see too little of a push to place it: a
 # touch on link 2 loads joints 1 and 2 only, and the two torques cannot fix a point, a
 # direction and a magnitude. Such a touch is reported as beyond point localization (no
-# link, no point) rather than given a confident point on the wrong link (all but one of the
-# 16 here; that one is placed on link 4, the consistent set still naming link 2).
-# `docs/live.md`
-# gives the command-line version (`live --sim --sim-pushes 3 --localize`, `estimate
-# --contacts --localize`) and what contacts.csv holds.
+# link, no point) rather than given a confident point on the wrong link: all 16 here.
+# `docs/live.md` gives the command-line version (`live --sim --sim-pushes 3 --localize`,
+# `estimate --contacts --localize`) and what contacts.csv holds.
