@@ -145,17 +145,14 @@ class Prepared:
     def rank(self, q: np.ndarray, joint: int, w: np.ndarray) -> int:
         """The rank of joint ``joint``'s weighted Jacobian at q: the joints that see it."""
         J = pin.computeJointJacobian(self.model, self.data, q, int(joint)) * w
-        s = np.linalg.svd(J, compute_uv=False)
-        return int(np.sum(s > 1e-6 * max(s[0], 1e-300)))
+        return int(_ranks(J[None])[0])
 
     def ranks(self, q: np.ndarray, w: np.ndarray, J: np.ndarray | None = None) -> dict[int, int]:
         """{joint: ``rank(q, joint, w)``} for every joint with candidates, in one batched SVD
         (a tracker's onset asks for all; ``J``: (njoints, 6, nv) the ``jacobians`` at q)."""
         if J is None:
             J = self.jacobians(np.asarray(q, dtype=float)[None], w)[0]
-        s = np.linalg.svd(J[self.joints], compute_uv=False)
-        seen = np.sum(s > 1e-6 * np.maximum(s[:, :1], 1e-300), axis=1)
-        return dict(zip(self.joints.tolist(), seen.tolist(), strict=True))
+        return dict(zip(self.joints.tolist(), _ranks(J[self.joints]).tolist(), strict=True))
 
     def world_points(
         self, q: np.ndarray, index: np.ndarray, F_local: np.ndarray | None = None
@@ -190,6 +187,13 @@ class Prepared:
         link = int(self.surfaces.link[index])
         local = self.link_placement[link].actInv(p)
         return R[joint] @ p + o[joint], np.asarray(local), R[joint] @ F_local
+
+
+def _ranks(J: np.ndarray) -> np.ndarray:
+    """(n,) the numerical rank of each matrix of J (n, 6, nv): its singular values above
+    1e-6 of its largest."""
+    s = np.linalg.svd(J, compute_uv=False)
+    return np.sum(s > 1e-6 * np.maximum(s[:, :1], 1e-300), axis=1)
 
 
 def prepared(model: pin.Model, surfaces: ContactSurfaces, mu: float) -> Prepared:
