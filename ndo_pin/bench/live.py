@@ -21,7 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["LiveBench", "bench_live", "format_live"]
+__all__ = ["LiveBench", "bench_live", "format_live", "robot_model", "stats"]
 
 
 class LiveBench(NamedTuple):
@@ -37,7 +37,10 @@ class LiveBench(NamedTuple):
     warm: tuple[float, float, float]
 
 
-def _stats(x: np.ndarray) -> tuple[float, float, float]:
+def stats(x: np.ndarray) -> tuple[float, float, float]:
+    """(p50, p99, max) of x (NaN for none)."""
+    if len(x) == 0:
+        return (np.nan, np.nan, np.nan)
     return float(np.percentile(x, 50)), float(np.percentile(x, 99)), float(x.max())
 
 
@@ -65,10 +68,7 @@ def _measure(franka, duration: float, bare: float) -> LiveBench:
     from ndo_pin.live.cycle import CycleProbe
     from ndo_pin.residual.detector import ContactDetector
 
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "fr3.urdf"
-        path.write_text(franka.urdf, encoding="utf-8")
-        model = ndo_pin.load_model(str(path))
+    model = robot_model(franka)
     capacity = int((duration + 2.0) * 1000)
     estimator = LiveEstimator(ndo_pin.MomentumObserver(model, 45.0), capacity=capacity)
     detector = ContactDetector(model.nv, quiet=1.0)
@@ -83,11 +83,21 @@ def _measure(franka, duration: float, bare: float) -> LiveBench:
         duration,
         probe.count,
         probe.lost(),
-        {name: _stats(values) for name, values in splits.items()},
+        {name: stats(values) for name, values in splits.items()},
         reads.count,
-        _stats(reads.splits()["read"]),
-        _stats(warm),
+        stats(reads.splits()["read"]),
+        stats(warm),
     )
+
+
+def robot_model(franka):
+    """The connected robot's own URDF (``franka.urdf``) as a ``pinocchio.Model``."""
+    import ndo_pin
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "fr3.urdf"
+        path.write_text(franka.urdf, encoding="utf-8")
+        return ndo_pin.load_model(str(path))
 
 
 def _warm(model, log) -> np.ndarray:

@@ -13,11 +13,11 @@ computed after the hold (``LiveEstimator.finish``), not in the callback.
 
 from __future__ import annotations
 
-import tempfile
-from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
+
+from ndo_pin.bench.live import robot_model, stats
 
 __all__ = ["LocalizeBench", "bench_live_localize", "format_live_localize"]
 
@@ -42,12 +42,6 @@ class LocalizeBench(NamedTuple):
     on_link: int
 
 
-def _stats(x: np.ndarray) -> tuple[float, float, float]:
-    if len(x) == 0:
-        return (np.nan, np.nan, np.nan)
-    return float(np.percentile(x, 50)), float(np.percentile(x, 99)), float(x.max())
-
-
 def bench_live_localize(pushes: int = 10, seed: int = 0) -> LocalizeBench:
     """Hold franky-sim's FR3 while it is pushed ``pushes`` times (module docstring)."""
     from ndo_pin.live.franka import Franka
@@ -65,10 +59,7 @@ def _measure(sim, franka, count: int, seed: int) -> LocalizeBench:
     from ndo_pin.live.surface_pushes import body_of, surface_pushes
     from ndo_pin.residual.detector import ContactDetector
 
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "fr3.urdf"
-        path.write_text(franka.urdf, encoding="utf-8")
-        model = ndo_pin.load_model(str(path))
+    model = robot_model(franka)
     geometry, surfaces = surfaces_for(model)
     prepare_localizing(model)  # the tracker's pieces now, not in the callback
     observer = ndo_pin.MomentumObserver(model, GAIN)
@@ -94,7 +85,7 @@ def _measure(sim, franka, count: int, seed: int) -> LocalizeBench:
         found += bool(hits)
         on_link += bool(hits) and hits[0].link is not None and body_of(hits[0].link) == push.body
     return LocalizeBench(duration, probe.count, probe.lost(), int(inside.sum()),
-                         _stats(total[inside]), _stats(total[~inside]), len(planned), found,
+                         stats(total[inside]), stats(total[~inside]), len(planned), found,
                          on_link)  # fmt: skip
 
 

@@ -25,14 +25,13 @@ from numpy.typing import ArrayLike
 from scipy.spatial import cKDTree
 
 from ndo_pin.contact.cone import cone_edges
-from ndo_pin.contact.surfaces import ContactSurfaces, thin
+from ndo_pin.contact.surfaces import ContactSurfaces
 from ndo_pin.errors import InvalidInputError
 
 __all__ = ["DEPTH_CAP", "DEPTH_PENALTY", "FORCE_SCALE", "Prepared", "check_sigma", "prepared"]
 
 DEPTH_PENALTY = 2.0  # χ² per joint moving the link
 DEPTH_CAP = 7  # joints counted at most
-COARSE = 0.025  # [m] the coarse candidates' spacing (the first look over the whole arm)
 FORCE_SCALE = 100.0  # [N] the prior's scale on the force's size: ‖F‖²/F₀² is added to χ²
 RIDGE = 1.0 / FORCE_SCALE**2
 KNN = 12  # neighbours of a candidate in the table a particle moves by
@@ -66,7 +65,6 @@ class Prepared:
             frame = model.frames[model.getFrameId(name, pin.FrameType.BODY)]
             placements.append(frame.placement)
         self.link_placement = placements
-        self.coarse = thin(surfaces.point, COARSE, surfaces.link).astype(np.int64)
         self._trees = {}
         for link in range(len(surfaces.links)):
             members = np.flatnonzero(surfaces.link == link)

@@ -173,11 +173,6 @@ class ContactTracker:
         at = start[link] + (self._rng.random(count) * size[link]).astype(np.int64)
         return groups.order[at]
 
-    def _around(self, seeds: np.ndarray) -> np.ndarray:
-        """Fine candidates about the candidates ``seeds`` of the surfaces: two random steps
-        from the nearest fine one."""
-        return self._hop(self._to_fine[seeds])
-
     def _hop(self, index: np.ndarray, hops: int = 2) -> np.ndarray:
         """Random walks of ``hops`` steps on the neighbour table (fine candidates)."""
         knn = self._knn

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["CycleProbe", "CycleState", "make_callbacks"]
+__all__ = ["CycleProbe", "CycleState", "make_callbacks", "skipped_cycles"]
 
 
 class CycleState:
@@ -66,8 +66,14 @@ class CycleProbe:
 
     def lost(self) -> int:
         """Cycles the robot's clock skipped (steps over 1 ms between timed cycles)."""
-        steps = np.rint(np.diff(self.t[: self.count]) * 1e3).astype(int)
-        return int(np.sum(np.maximum(steps - 1, 0)))
+        return skipped_cycles(self.t[: self.count])
+
+
+def skipped_cycles(t: np.ndarray) -> int:
+    """The robot's 1 ms cycles that fall between the stamps t (n,) [s] and none of them
+    holds: every step over 1 ms, rounded to whole cycles, less the one it is."""
+    steps = np.rint(np.diff(t) * 1e3)
+    return int(np.sum(np.maximum(steps - 1.0, 0.0)))
 
 
 def make_callbacks(

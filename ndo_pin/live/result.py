@@ -11,6 +11,7 @@ import numpy as np
 
 from ndo_pin.estimation.result import Estimate
 from ndo_pin.live.cost import StepTiming
+from ndo_pin.live.cycle import skipped_cycles
 from ndo_pin.logs.joint_log import JointLog
 from ndo_pin.residual.contacts import Contact
 
@@ -71,5 +72,4 @@ class LiveResult:
         """The robot's 1 ms cycles between the log's first and last rows that no row holds:
         callbacks the robot library dropped or never made (a starved Python thread; franky
         drops what it cannot deliver), 0 when every cycle arrived."""
-        steps = np.round(np.diff(self.log.t) * 1e3)
-        return int(np.sum(np.maximum(steps - 1.0, 0.0)))
+        return skipped_cycles(self.log.t)
